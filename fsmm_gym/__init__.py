@@ -1,0 +1,20 @@
+"""fsmm_gym: contact control benchmarks for flexible-structure-mounted manipulators.
+
+Importing the package registers the environments with Gymnasium:
+
+* ``FSMMContact-v0``: the 2-DOF lab rig of the report (Table 4.1) against a wall;
+* ``FSMMContact1D-v0``: the 1-DOF contact model of the report (Fig 3.2).
+"""
+
+from gymnasium.envs.registration import register
+
+__version__ = "0.1.0"
+
+EPISODE_STEPS = 300  # 3 s at the default 100 Hz agent rate
+
+register(id="FSMMContact-v0", entry_point="fsmm_gym.envs.contact_v0:FSMMContactRigEnv",
+         max_episode_steps=EPISODE_STEPS)
+register(id="FSMMContact1D-v0", entry_point="fsmm_gym.envs.contact_1d_v0:FSMMContact1DEnv",
+         max_episode_steps=EPISODE_STEPS)
+
+ENV_IDS = ("FSMMContact-v0", "FSMMContact1D-v0")

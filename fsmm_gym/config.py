@@ -1,0 +1,38 @@
+"""Loading of the YAML files shipped under ``configs/`` (import name ``fsmm_gym.configs``)."""
+
+from __future__ import annotations
+
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from fsmm_gym.errors import ConfigFileError
+
+
+def config_path(*parts: str) -> Path:
+    """Path of a shipped config file, e.g. ``config_path("randomization", "fsmm_contact_v0.yaml")``."""
+    return Path(str(resources.files("fsmm_gym.configs").joinpath(*parts)))
+
+
+def load_yaml(path: str | Path) -> dict[str, Any]:
+    """Read a YAML mapping; a missing, unreadable or non-mapping file raises ConfigFileError."""
+    path = Path(path)
+    try:
+        data = yaml.safe_load(path.read_text())
+    except FileNotFoundError:
+        raise ConfigFileError(str(path), None, "file not found") from None
+    except yaml.YAMLError as exc:
+        raise ConfigFileError(str(path), None, f"malformed YAML: {exc}") from None
+    if not isinstance(data, dict):
+        raise ConfigFileError(str(path), None, f"expected a mapping at top level, got {type(data).__name__}")
+    return data
+
+
+def check_keys(data: dict[str, Any], allowed: set[str], path: str, where: str = "") -> None:
+    """Raise ConfigFileError naming the first key of ``data`` not in ``allowed``."""
+    for key in data:
+        if key not in allowed:
+            field = f"{where}.{key}" if where else str(key)
+            raise ConfigFileError(path, field, f"unknown key; allowed: {', '.join(sorted(allowed))}")

@@ -1,0 +1,91 @@
+"""The protocol between the envs and the inner (1 kHz) controllers.
+
+An inner controller sees only measured signals (``Measurement``) and a description of the
+nominal rig (``RigSpec``), never the true state or the episode's parameters. It returns the
+force it commands at the tip, in the base axes (N); the env maps it to joint torques with
+``tau = J(q_measured)^T f`` and applies the motor limits.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+from fsmm_gym.kinematics import PlanarArm
+
+
+@dataclass(slots=True)
+class Measurement:
+    """One control-period sample of the rig's sensors.
+
+    Attributes:
+        joint_positions: encoder readings (m for the 1-DOF slide, rad for the hinges).
+        joint_velocities: encoder difference over one control period (m/s or rad/s).
+        force: F/T sensor, force of the environment on the tip in base axes (N).
+            Pressing into the wall (normal -X) gives a negative X component.
+        base_acceleration: accelerometer under the base, along the base axes (m/s²).
+        target_force: desired normal force on the wall (N, positive pushes into it).
+    """
+
+    joint_positions: tuple[float, ...]
+    joint_velocities: tuple[float, ...]
+    force: tuple[float, ...]
+    base_acceleration: tuple[float, ...]
+    target_force: float
+
+
+@dataclass(frozen=True)
+class RigSpec:
+    """What a controller designer knows of the rig: its nominal model and geometry.
+
+    Attributes:
+        name: ``"1d"`` (Fig 3.2 model) or ``"2dof"`` (Table 4.1 rig).
+        control_dt_s: control period (s).
+        task_dim: number of task-space force components (1 or 2).
+        nominal_tip_mass: nominal effective tip mass along the wall normal (kg).
+        nominal_wall_x: X of the nominal wall surface in the base frame (m).
+        contact_position: nominal contact point in the base frame (m).
+        arm: closed-form arm model (2-DOF rig only).
+    """
+
+    name: str
+    control_dt_s: float
+    task_dim: int
+    nominal_tip_mass: float
+    nominal_wall_x: float
+    contact_position: tuple[float, ...]
+    arm: PlanarArm | None = None
+
+    def tip_position(self, q: tuple[float, ...]) -> tuple[float, ...]:
+        """Tip position in the base frame from encoder readings (m)."""
+        if self.arm is None:
+            return (q[0] + self.nominal_wall_x,)
+        return self.arm.tip_position(q[0], q[1])
+
+    def jacobian(self, q: tuple[float, ...]) -> np.ndarray:
+        if self.arm is None:
+            return np.ones((1, 1))
+        return self.arm.jacobian(q[0], q[1])
+
+    def task_space_inertia(self, q: tuple[float, ...]) -> np.ndarray:
+        """M~ = (J M^-1 J^T)^-1 of the nominal rigid-base model (kg)."""
+        if self.arm is None:
+            return np.array([[self.nominal_tip_mass]])
+        return self.arm.task_space_inertia(q[0], q[1])
+
+
+@runtime_checkable
+class Controller(Protocol):
+    """An inner controller that runs once per control period."""
+
+    def bind(self, spec: RigSpec) -> None:
+        """Adopt the rig; raise ControllerMismatchError if the controller does not fit it."""
+
+    def reset(self) -> None:
+        """Clear filter states at the start of an episode."""
+
+    def command(self, measurement: Measurement) -> tuple[float, ...]:
+        """Tip force to command (N, base axes, ``spec.task_dim`` components)."""
+        ...

@@ -1,0 +1,52 @@
+"""The parts of the env docstrings that both models share (kept in one place)."""
+
+COMMON_SECTIONS = """
+    ## Reward
+    The reward of an agent step is exactly the sum of four terms, each averaged over the
+    control ticks of the step and reported in ``info``:
+
+    * ``reward_force_tracking = -force_weight · mean(min(((F - F*) / F*)², 1))``, with F the
+      true normal contact force and F* the target force (N);
+    * ``reward_vibration = -vibration_weight · mean(min(|a_base|² / g², 1))``;
+    * ``reward_residual_effort = -effort_weight · mean(action²)`` (the normalized action);
+    * ``reward_contact_loss = -contact_loss_weight · (fraction of ticks out of contact
+      after contact_grace_s)``.
+
+    A diverged step takes the worst value (1) of every per-tick cost.
+
+    ## Episode End
+    * Termination: the simulation diverges (NaN, MuJoCo's bad-acceleration warning, or a
+      velocity above 50 m/s or rad/s); ``info["diverged"]`` is then True and the observation is
+      the last finite one.
+    * Truncation: the TimeLimit wrapper after ``max_episode_steps`` (300 steps = 3 s at the
+      default 100 Hz; pass ``max_episode_steps`` to ``gym.make`` with another agent rate).
+
+    ## Starting State
+    Base at rest at its springs' origin; arm at rest with its tip ``initial_gap_m`` before the
+    nominal wall. The target force is ``preload_force`` until ``force_step_time_s`` and
+    ``target_force`` after it (report Figs 4.7-4.9). Parameters are drawn at every reset from
+    ``configs/randomization/<env>.yaml`` using ``self.np_random`` only; ``reset(options={name:
+    value})`` pins any of them (``wall_stiffness`` N/m, ``wall_damping`` N·s/m,
+    ``wall_damping_ratio``, ``wall_position_offset`` m, ``base_mass`` kg, ``base_stiffness`` N/m,
+    ``base_damping`` N·s/m, ``base_natural_frequency_hz`` Hz, ``base_damping_ratio``,
+    ``preload_force`` N, ``target_force`` N, ``sensor_noise_scale``, and ``ee_mass`` kg in 1-D).
+    Every value used is in ``info["params"]`` at reset.
+
+    ## Info (every step)
+    ``contact_force`` (true, N), ``measured_force`` (F/T, N, along the wall normal),
+    ``penetration`` (m), ``base_acceleration`` (m/s²), ``in_contact``, the four reward terms,
+    ``diverged``, ``action_clipped`` (components outside [-1, 1], clipped),
+    ``actuator_saturation_fraction``, ``time_s``, ``target_force``; with ``record_trace=True``
+    also ``trace``: per control tick lists of contact force, base acceleration, target force.
+
+    ## Arguments
+    ``agent_frequency_hz`` (100), ``control_frequency_hz`` (1000, zero-order hold),
+    ``physics_timestep_s`` (0.0005, chosen from the timestep-convergence test),
+    ``force_step_time_s`` (1.0), ``randomize`` (True; False gives the nominal rig),
+    ``randomization`` (overrides of config entries, e.g. ``{"wall_stiffness": {"low": 1e4}}``),
+    ``sensor_noise`` (True), ``privileged_observation`` (False), ``controller`` (None; an
+    inner controller of ``fsmm_gym.controller.Controller``), ``residual_scale`` (20 N),
+    ``max_command_force`` (100 N), ``force_weight`` (1), ``vibration_weight`` (0.1),
+    ``effort_weight`` (0.01), ``contact_loss_weight`` (1), ``contact_grace_s`` (0.5),
+    ``initial_gap_m`` (0.001), ``record_trace`` (False).
+"""

@@ -1,0 +1,61 @@
+"""Named exceptions raised by fsmm_gym.
+
+Every error says which value was wrong and why, so that a bad configuration is
+caught before any simulation runs.
+"""
+
+from __future__ import annotations
+
+
+class FSMMError(Exception):
+    """Base class of every error raised on purpose by fsmm_gym."""
+
+
+class InvalidParameterError(FSMMError, ValueError):
+    """A physical or configuration parameter is out of its valid domain.
+
+    Args:
+        name: The parameter's name (for example ``"wall_stiffness"``).
+        value: The offending value.
+        reason: Why it is invalid (for example ``"must be > 0"``).
+    """
+
+    def __init__(self, name: str, value: object, reason: str) -> None:
+        self.name = name
+        self.value = value
+        self.reason = reason
+        super().__init__(f"invalid {name}={value!r}: {reason}")
+
+
+class UnknownParameterError(FSMMError, KeyError):
+    """A parameter, option or config key name is not recognised."""
+
+    def __init__(self, name: str, known: list[str] | tuple[str, ...], where: str = "parameter") -> None:
+        self.name = name
+        self.known = tuple(sorted(known))
+        super().__init__(f"unknown {where} {name!r}; known names: {', '.join(self.known)}")
+
+    def __str__(self) -> str:  # KeyError quotes its message otherwise
+        return str(self.args[0])
+
+
+class ConflictingParametersError(FSMMError, ValueError):
+    """Two parameters were pinned that determine the same quantity."""
+
+
+class InvalidActionError(FSMMError, ValueError):
+    """An action contains NaN or infinite values, or has the wrong shape."""
+
+
+class ControllerMismatchError(FSMMError, TypeError):
+    """A controller was given to an environment it does not fit."""
+
+
+class ConfigFileError(FSMMError, ValueError):
+    """A YAML configuration file is malformed; the message names the file and field."""
+
+    def __init__(self, path: str, field: str | None, reason: str) -> None:
+        self.path = path
+        self.field = field
+        where = f"{path}" + (f", field {field!r}" if field else "")
+        super().__init__(f"{where}: {reason}")
