@@ -9,11 +9,14 @@ force it commands at the tip, in the base axes (N); the env maps it to joint tor
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 import numpy as np
 
 from fsmm_gym.kinematics import PlanarArm
+
+if TYPE_CHECKING:
+    from fsmm_gym.observation import ObservationLayout
 
 
 @dataclass(slots=True)
@@ -47,6 +50,10 @@ class RigSpec:
         nominal_tip_mass: nominal effective tip mass along the wall normal (kg).
         nominal_wall_x: X of the nominal wall surface in the base frame (m).
         contact_position: nominal contact point in the base frame (m).
+        observation_layout: how the env encodes a Measurement (to decode observations
+            in ``predict``).
+        agent_dt_s: the env's agent step (s); ``predict`` needs it equal to ``control_dt_s``.
+        max_command_force: action scale of the env without an inner controller (N).
         arm: closed-form arm model (2-DOF rig only).
     """
 
@@ -56,6 +63,9 @@ class RigSpec:
     nominal_tip_mass: float
     nominal_wall_x: float
     contact_position: tuple[float, ...]
+    observation_layout: "ObservationLayout"
+    agent_dt_s: float
+    max_command_force: float
     arm: PlanarArm | None = None
 
     def tip_position(self, q: tuple[float, ...]) -> tuple[float, ...]:

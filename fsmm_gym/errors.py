@@ -59,3 +59,27 @@ class ConfigFileError(FSMMError, ValueError):
         self.field = field
         where = f"{path}" + (f", field {field!r}" if field else "")
         super().__init__(f"{where}: {reason}")
+
+
+class TraceError(FSMMError, ValueError):
+    """An episode trace is malformed, missing from the step infos, or too short for its metrics."""
+
+
+class ControllerNotBoundError(FSMMError, RuntimeError):
+    """A controller was used before ``bind(spec)`` gave it a rig (and its control period)."""
+
+
+class FreeSpaceUnstableError(FSMMError, ValueError):
+    """An admittance T(s) has poles in the open right half-plane before contact (k = 0).
+
+    Contact-stability analysis assumes the end-effector is stable in free space; the
+    message lists the offending poles.
+    """
+
+    def __init__(self, poles: object, what: str = "T(s)") -> None:
+        self.poles = poles
+        super().__init__(f"{what} is unstable in free space (wall stiffness 0): right half-plane poles {poles}")
+
+
+class LagFilterDesignError(FSMMError, RuntimeError):
+    """No lag filter Q(s) on the searched grid keeps contact stable over the base-parameter box."""

@@ -9,9 +9,9 @@ and it acts on the tip along -X (frictionless wall).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from importlib import resources
+from math import cos, sin
 
 import mujoco
 import numpy as np
@@ -75,6 +75,9 @@ class ContactPhysics:
         self._qpos, self._qvel, self._qacc = d.qpos, d.qvel, d.qacc
         self._qfrc, self._ctrl = d.qfrc_applied, d.ctrl
         self._bad_qacc = d.warning[mujoco.mjtWarning.mjWARN_BADQACC]
+        self._n_base = len(self._base_dofs)
+        # the readouts slice qpos/qacc: base DOFs first, then the arm's, one qpos per DOF
+        assert self._base_dofs + self._arm_dofs == list(range(m.nv)) and m.nq == m.nv
 
     def __getstate__(self) -> dict:
         return {k: v for k, v in self.__dict__.items() if k not in self._views}
@@ -107,22 +110,29 @@ class ContactPhysics:
     # -- stepping -----------------------------------------------------------------
     def step(self, torques: tuple[float, ...], n_substeps: int) -> None:
         """Hold the actuator torques (N or N·m) for ``n_substeps`` physics steps."""
-        self._ctrl[:] = torques
+        ctrl = self._ctrl
+        for i, tau in enumerate(torques):
+            ctrl[i] = tau
+        model, data, update = self.model, self.data, self._update_contact
         for _ in range(n_substeps):
-            mujoco.mj_step(self.model, self.data)
-            if not self._update_contact():
+            mujoco.mj_step(model, data)
+            if not update():
                 self.diverged = True
                 return
         if self._bad_qacc.number:
             self.diverged = True
 
     def _wall_force(self, x_tip: float, v_tip: float) -> float:
+        """Set ``penetration`` and ``contact_force`` for the tip state; return the force (N)."""
         d = x_tip - self.wall_x
         self.penetration = d
-        if d <= 0.0:
-            return 0.0
-        f = self._k_wall * d + self._b_wall * v_tip
-        return f if f > 0.0 else 0.0
+        f = 0.0
+        if d > 0.0:
+            f = self._k_wall * d + self._b_wall * v_tip
+            if f < 0.0:
+                f = 0.0
+        self.contact_force = f
+        return f
 
     def _update_contact(self) -> bool:
         """Set qfrc_applied to the wall force at the current state; False if diverged."""
@@ -139,18 +149,18 @@ class ContactPhysics:
 
     def base_acceleration(self) -> tuple[float, ...]:
         """Platform acceleration along the base axes, m/s² (what the accelerometer sees)."""
-        return tuple(float(self._qacc[d]) for d in self._base_dofs)
+        return tuple(self._qacc.tolist()[: self._n_base])
 
     def base_position(self) -> tuple[float, ...]:
-        return tuple(float(self._qpos[d]) for d in self._base_dofs)
+        return tuple(self._qpos.tolist()[: self._n_base])
 
     def arm_positions(self) -> tuple[float, ...]:
         """Joint coordinates relative to the base (m for the 1-DOF slide, rad for hinges)."""
-        return tuple(float(self._qpos[d]) for d in self._arm_dofs)
+        return tuple(self._qpos.tolist()[self._n_base :])
 
     def contact_force_vector(self) -> tuple[float, ...]:
         """Force of the wall on the tip in the base axes, N (X component <= 0)."""
-        return (-self.contact_force,) + (0.0,) * (len(self._base_dofs) - 1)
+        return (-self.contact_force, 0.0) if self._n_base == 2 else (-self.contact_force,)
 
 
 class Contact1DPhysics(ContactPhysics):
@@ -168,14 +178,14 @@ class Contact1DPhysics(ContactPhysics):
         self.model.body_mass[self.model.body("end_effector").id] = p.ee_mass
 
     def _update_contact(self) -> bool:
-        qpos, qvel = self._qpos, self._qvel
-        v = qvel[0] + qvel[1]
-        if not abs(v) < RUNAWAY_VELOCITY:
+        xb, xe = self._qpos.tolist()
+        vb, ve = self._qvel.tolist()
+        v = vb + ve
+        if not -RUNAWAY_VELOCITY < v < RUNAWAY_VELOCITY:
             return False
-        f = self._wall_force(qpos[0] + qpos[1] + self.nominal_wall_x, v)
-        self.contact_force = f
-        self._qfrc[0] = -f
-        self._qfrc[1] = -f
+        f = self._wall_force(xb + xe + self.nominal_wall_x, v)
+        qfrc = self._qfrc
+        qfrc[0] = qfrc[1] = -f
         return True
 
 
@@ -194,21 +204,29 @@ class RigPhysics(ContactPhysics):
         self._l1, self._l2 = LAB_ARM.link_lengths_m
 
     def _update_contact(self) -> bool:
-        qpos, qvel = self._qpos, self._qvel
-        q1, q12 = qpos[2], qpos[2] + qpos[3]
-        s12 = self._l2 * math.sin(q12)
-        dx_dq1 = -self._l1 * math.sin(q1) - s12
-        dx_dq2 = -s12
-        v = qvel[0] + dx_dq1 * qvel[2] + dx_dq2 * qvel[3]
-        if not (abs(v) < RUNAWAY_VELOCITY and abs(qvel[2]) + abs(qvel[3]) < RUNAWAY_VELOCITY):
+        # _wall_force inlined: this runs at every physics step
+        xb, _, q1, q2 = self._qpos.tolist()
+        vb, _, w1, w2 = self._qvel.tolist()
+        q12 = q1 + q2
+        l1, l2 = self._l1, self._l2
+        s12 = l2 * sin(q12)
+        dx_dq1 = -l1 * sin(q1) - s12  # dx_tip/dq1; dx_tip/dq2 = -s12
+        v = vb + dx_dq1 * w1 - s12 * w2
+        if not (-RUNAWAY_VELOCITY < v < RUNAWAY_VELOCITY and -RUNAWAY_VELOCITY < w1 + w2 < RUNAWAY_VELOCITY
+                and -RUNAWAY_VELOCITY < w1 < RUNAWAY_VELOCITY):
             return False
-        x_tip = qpos[0] + self._l1 * math.cos(q1) + self._l2 * math.cos(q12)
-        f = self._wall_force(x_tip, v)
+        d = xb + l1 * cos(q1) + l2 * cos(q12) - self.wall_x
+        self.penetration = d
+        f = 0.0
+        if d > 0.0:
+            f = self._k_wall * d + self._b_wall * v
+            if f < 0.0:
+                f = 0.0
         self.contact_force = f
         qfrc = self._qfrc
         qfrc[0] = -f
         qfrc[2] = -f * dx_dq1
-        qfrc[3] = -f * dx_dq2
+        qfrc[3] = f * s12
         return True
 
     def tip_position(self) -> tuple[float, float]:

@@ -17,14 +17,6 @@ from fsmm_gym.controller import Measurement
 from fsmm_gym.rig import SensorSpec
 
 
-def _quantize(x: float, step: float) -> float:
-    return round(x / step) * step
-
-
-def _clip(x: float, limit: float) -> float:
-    return limit if x > limit else (-limit if x < -limit else x)
-
-
 class SensorSuite:
     """Turns true signals into a ``Measurement`` at each control tick."""
 
@@ -48,19 +40,30 @@ class SensorSuite:
 
     def measure(self, joints: tuple[float, ...], force: tuple[float, ...], accel: tuple[float, ...],
                 target_force: float, noise: list[float] | None) -> Measurement:
-        """One sample; ``noise`` holds ``n_noise_channels`` standard-normal draws."""
-        if self.enabled:
-            s = self.spec
-            q = tuple(_quantize(x, r) for x, r in zip(joints, self.encoder_resolutions))
-            n = noise or [0.0] * self.n_noise_channels
-            d = self.task_dim
-            f = tuple(_clip(_quantize(force[i] + self._force_std * n[i], s.force_resolution_n), s.force_range_n)
-                      for i in range(d))
-            a = tuple(_clip(accel[i] + self._accel_std * n[d + i], s.accel_range_m_s2) for i in range(d))
+        """One sample; ``noise`` holds ``n_noise_channels`` standard-normal draws (or None)."""
+        if self.enabled:  # plain loops: this runs once per control tick
+            s, d = self.spec, self.task_dim
+            n = noise if noise is not None else [0.0] * self.n_noise_channels
+            q = []
+            for x, r in zip(joints, self.encoder_resolutions):
+                q.append(round(x / r) * r)
+            res, lim, std = s.force_resolution_n, s.force_range_n, self._force_std
+            f = []
+            for i in range(d):
+                y = round((force[i] + std * n[i]) / res) * res
+                f.append(lim if y > lim else (-lim if y < -lim else y))
+            lim, std = s.accel_range_m_s2, self._accel_std
+            a = []
+            for i in range(d):
+                y = accel[i] + std * n[d + i]
+                a.append(lim if y > lim else (-lim if y < -lim else y))
+            q_t, f_t, a_t = tuple(q), tuple(f), tuple(a)
         else:
-            q, f, a = joints, force, accel
-        previous = self._previous if self._previous is not None else q
-        dt = self.control_dt_s
-        v = tuple((x - x0) / dt for x, x0 in zip(q, previous))
-        self._previous = q
-        return Measurement(q, v, f, a, target_force)
+            q_t, f_t, a_t = joints, force, accel
+        previous = self._previous if self._previous is not None else q_t
+        inv_dt = 1.0 / self.control_dt_s
+        v = []
+        for x, x0 in zip(q_t, previous):
+            v.append((x - x0) * inv_dt)
+        self._previous = q_t
+        return Measurement(q_t, tuple(v), f_t, a_t, target_force)

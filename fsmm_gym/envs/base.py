@@ -115,8 +115,8 @@ class FSMMContactEnv(gym.Env):
         self.render_mode = render_mode
 
         self.physics = self._make_physics(dt)
-        self.rig_spec = self._make_rig_spec()
         self.layout = self._observation_layout()
+        self.rig_spec = self._make_rig_spec()
         self.sensors = SensorSuite(self.sensor_spec, self._encoder_resolutions, self.rig_spec.task_dim,
                                    self.control_dt, enabled=bool(sensor_noise))
         self.controller = controller
@@ -170,9 +170,10 @@ class FSMMContactEnv(gym.Env):
             return [None] * n
         return self.np_random.standard_normal((n, self.sensors.n_noise_channels)).tolist()
 
-    def _measure(self, noise: list[float] | None) -> Measurement:
+    def _measure(self, noise: list[float] | None, accel: tuple[float, ...] | None = None) -> Measurement:
         ph = self.physics
-        return self.sensors.measure(ph.arm_positions(), ph.contact_force_vector(), ph.base_acceleration(),
+        return self.sensors.measure(ph.arm_positions(), ph.contact_force_vector(),
+                                    ph.base_acceleration() if accel is None else accel,
                                     self._target_force(self._tick * self.control_dt), noise)
 
     def step(self, action):
@@ -189,12 +190,13 @@ class FSMMContactEnv(gym.Env):
         g2 = STANDARD_GRAVITY**2
         force_cost = vib_cost = lost = 0.0
         saturated = ticks = 0
-        trace = {"contact_force": [], "base_acceleration": [], "target_force": []} if self.record_trace else None
+        trace = ({"contact_force": [], "base_acceleration": [], "target_force": [], "actuator_saturated": []}
+                 if self.record_trace else None)
         m = self._measurement
+        grace_tick = self.contact_grace_s / self.control_dt
         for k in range(self.ticks_per_step):
             if ctrl is not None:
-                cmd = ctrl.command(m)
-                push_k = [c + r for c, r in zip(cmd, push)]
+                push_k = [c + r for c, r in zip(ctrl.command(m), push)]
             else:
                 push_k = push
             torques, sat = self._joint_torques(push_k, m.joint_positions)
@@ -204,19 +206,20 @@ class FSMMContactEnv(gym.Env):
             saturated += sat
             if ph.diverged:
                 break
-            t = self._tick * self.control_dt
-            target = self._target_force(t)
-            err = (ph.contact_force - target) / target
+            force = ph.contact_force
+            target = self._target_force(self._tick * self.control_dt)
+            err = (force - target) / target
             force_cost += min(err * err, 1.0)
             acc = ph.base_acceleration()
-            vib_cost += min(sum(x * x for x in acc) / g2, 1.0)
-            if t > self.contact_grace_s and ph.contact_force <= 0.0:
+            vib_cost += min(sum([x * x for x in acc]) / g2, 1.0)
+            if force <= 0.0 and self._tick > grace_tick:
                 lost += 1.0
             if trace is not None:
-                trace["contact_force"].append(ph.contact_force)
+                trace["contact_force"].append(force)
                 trace["base_acceleration"].append(acc)
                 trace["target_force"].append(target)
-            m = self._measure(noise[k])
+                trace["actuator_saturated"].append(sat)
+            m = self._measure(noise[k], acc)
         diverged = ph.diverged
         if not diverged:
             self._measurement = m
@@ -241,11 +244,11 @@ class FSMMContactEnv(gym.Env):
         return {
             "time_s": t,
             "target_force": self._target_force(t),
-            "contact_force": ph.contact_force,
+            "contact_force": float(ph.contact_force),
             "measured_force": -m.force[0],
-            "penetration": ph.penetration,
+            "penetration": float(ph.penetration),
             "base_acceleration": ph.base_acceleration(),
-            "in_contact": ph.in_contact,
+            "in_contact": bool(ph.in_contact),
             "diverged": diverged,
             "action_clipped": n_clipped,
             "actuator_saturation_fraction": saturation,

@@ -43,7 +43,8 @@ class FSMMContact1DEnv(FSMMContactEnv):
 
     def _make_rig_spec(self) -> RigSpec:
         wall = Contact1DPhysics.nominal_wall_x
-        return RigSpec("1d", self.control_dt, 1, self.space.ranges["ee_mass"].nominal, wall, (wall,))
+        return RigSpec("1d", self.control_dt, 1, self.space.ranges["ee_mass"].nominal, wall, (wall,),
+                       self._observation_layout(), self.dt, self.max_command_force)
 
     def _observation_layout(self) -> ObservationLayout:
         return ObservationLayout(1, 1, (0.0,), 0.01, 0.1)

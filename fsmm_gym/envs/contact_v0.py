@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-import math
+from math import cos, sin
 
 from fsmm_gym.controller import RigSpec
 from fsmm_gym.envs.base import FSMMContactEnv
@@ -11,6 +11,8 @@ from fsmm_gym.kinematics import PlanarArm
 from fsmm_gym.observation import ObservationLayout
 from fsmm_gym.physics import RigPhysics
 from fsmm_gym.rig import CONTACT_JOINT_ANGLES_RAD, LAB_ARM
+
+TORQUE_LIMITS_NM = LAB_ARM.torque_limits_nm
 
 
 class FSMMContactRigEnv(FSMMContactEnv):
@@ -49,7 +51,8 @@ class FSMMContactRigEnv(FSMMContactEnv):
     def _make_rig_spec(self) -> RigSpec:
         tip_mass = float(self.arm.task_space_inertia(*CONTACT_JOINT_ANGLES_RAD)[0, 0])
         contact = self.arm.tip_position(*CONTACT_JOINT_ANGLES_RAD)
-        return RigSpec("2dof", self.control_dt, 2, tip_mass, RigPhysics.nominal_wall_x, contact, self.arm)
+        return RigSpec("2dof", self.control_dt, 2, tip_mass, RigPhysics.nominal_wall_x, contact,
+                       self._observation_layout(), self.dt, self.max_command_force, self.arm)
 
     def _observation_layout(self) -> ObservationLayout:
         return ObservationLayout(2, 2, CONTACT_JOINT_ANGLES_RAD, 0.05, 0.5)
@@ -64,11 +67,11 @@ class FSMMContactRigEnv(FSMMContactEnv):
     def _joint_torques(self, force: list[float], q: tuple[float, ...]) -> tuple[tuple[float, ...], bool]:
         l1, l2 = self.arm.l1, self.arm.l2
         q1, q12 = q[0], q[0] + q[1]
-        s1, c1, s12, c12 = math.sin(q1), math.cos(q1), math.sin(q12), math.cos(q12)
+        s12, c12 = l2 * sin(q12), l2 * cos(q12)
         fx, fy = force
-        t1 = (-l1 * s1 - l2 * s12) * fx + (l1 * c1 + l2 * c12) * fy
-        t2 = -l2 * s12 * fx + l2 * c12 * fy
-        lim1, lim2 = LAB_ARM.torque_limits_nm
+        t2 = c12 * fy - s12 * fx  # tau = J^T f
+        t1 = t2 + l1 * (cos(q1) * fy - sin(q1) * fx)
+        lim1, lim2 = TORQUE_LIMITS_NM
         saturated = abs(t1) > lim1 or abs(t2) > lim2
         if saturated:
             t1, t2 = max(-lim1, min(lim1, t1)), max(-lim2, min(lim2, t2))

@@ -1,0 +1,44 @@
+"""``fsmm demo``: one short rollout that prints the contact force and whether contact is stable."""
+
+from __future__ import annotations
+
+import argparse
+
+import gymnasium as gym
+import numpy as np
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser("demo", help="run one short rollout and print contact force and stability",
+                              description=__doc__)
+    p.add_argument("--env", default="FSMMContact-v0", help="env id (default FSMMContact-v0)")
+    p.add_argument("--baseline", default="robust_force_fig4_7",
+                   help="inner controller config name from configs/baselines (default robust_force_fig4_7)")
+    p.add_argument("--wall-stiffness", type=float, default=1e5, help="wall stiffness, N/m (default 1e5)")
+    p.add_argument("--seed", type=int, default=0, help="reset seed (default 0)")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    import fsmm_gym  # noqa: F401  (registers the envs)
+    from fsmm_gym.baselines import load_baseline
+    from fsmm_gym.evaluation.metrics import episode_metrics
+    from fsmm_gym.evaluation.trace import EpisodeTrace
+
+    env = gym.make(args.env, controller=load_baseline(args.baseline), record_trace=True)
+    obs, info = env.reset(seed=args.seed, options={"wall_stiffness": args.wall_stiffness})
+    infos = []
+    print(f"{args.env} with {args.baseline}, wall {args.wall_stiffness:.3g} N/m, "
+          f"target {info['params']['preload_force']:.1f} N then {info['params']['target_force']:.1f} N")
+    done = False
+    while not done:
+        obs, reward, terminated, truncated, step_info = env.step(np.zeros(env.action_space.shape, np.float32))
+        infos.append(step_info)
+        if len(infos) % 25 == 0:
+            print(f"  t = {step_info['time_s']:4.2f} s   contact force {step_info['contact_force']:7.2f} N   "
+                  f"target {step_info['target_force']:5.1f} N")
+        done = terminated or truncated
+    unwrapped = env.unwrapped
+    metrics = episode_metrics(EpisodeTrace.from_step_infos(infos, unwrapped.control_dt, unwrapped.force_step_time_s))
+    print(f"stable: {metrics.stable}   RMS force error after the step: {metrics.force_rms_error_n:.2f} N")
+    return 0
