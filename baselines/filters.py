@@ -62,6 +62,11 @@ class DiscreteFilter:
         self.b: tuple[float, ...] = tuple(float(x) for x in b)  # b0..bn of z^0..z^-n
         self.a: tuple[float, ...] = tuple(float(x) for x in a[1:])  # a1..an (a0 = 1)
         self._z = [0.0] * self.order
+        if self.order in (1, 2):  # the same recursion without the loop (the common cases)
+            self._b0, self._b1, self._a1 = self.b[0], self.b[1], self.a[0]
+            if self.order == 2:
+                self._b2, self._a2 = self.b[2], self.a[1]
+            self.step = self._step1 if self.order == 1 else self._step2  # type: ignore[method-assign]
 
     @property
     def dc_gain(self) -> float:
@@ -104,6 +109,19 @@ class DiscreteFilter:
         z[n - 1] = b[n] * u - a[n - 1] * y
         return y
 
+    def _step1(self, u: float) -> float:  # ``step`` unrolled for order 1
+        z = self._z
+        y = self._b0 * u + z[0]
+        z[0] = self._b1 * u - self._a1 * y
+        return y
+
+    def _step2(self, u: float) -> float:  # ``step`` unrolled for order 2
+        z = self._z
+        y = self._b0 * u + z[0]
+        z[0] = self._b1 * u - self._a1 * y + z[1]
+        z[1] = self._b2 * u - self._a2 * y
+        return y
+
 
 class FilterBank:
     """The same ``G(s)`` on each axis of a vector signal (one ``DiscreteFilter`` per axis)."""
@@ -116,7 +134,10 @@ class FilterBank:
             f.reset(None if u0 is None else u0[i])
 
     def step(self, u: Sequence[float]) -> list[float]:
-        return [f.step(x) for f, x in zip(self.filters, u)]
+        f = self.filters
+        if len(f) == 1:
+            return [f[0].step(u[0])]
+        return [f[0].step(u[0]), f[1].step(u[1])] if len(f) == 2 else [g.step(x) for g, x in zip(f, u)]
 
 
 class SwitchedLagInverse:

@@ -40,5 +40,5 @@ def run(args: argparse.Namespace) -> int:
         done = terminated or truncated
     unwrapped = env.unwrapped
     metrics = episode_metrics(EpisodeTrace.from_step_infos(infos, unwrapped.control_dt, unwrapped.force_step_time_s))
-    print(f"stable: {metrics.stable}   RMS force error after the step: {metrics.force_rms_error_n:.2f} N")
+    print(f"stable: {metrics.stable}   RMS force error after the step: {metrics.force_error_rms_n:.2f} N")
     return 0

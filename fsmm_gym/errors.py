@@ -83,3 +83,7 @@ class FreeSpaceUnstableError(FSMMError, ValueError):
 
 class LagFilterDesignError(FSMMError, RuntimeError):
     """No lag filter Q(s) on the searched grid keeps contact stable over the base-parameter box."""
+
+
+class ModelMismatchError(FSMMError, ValueError):
+    """A saved model does not fit the env it is evaluated or trained on (spaces, algorithm)."""

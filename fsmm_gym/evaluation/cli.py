@@ -1,0 +1,52 @@
+"""``fsmm leaderboard``: rank entries on a suite and write tables, per-episode data and plots."""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+from fsmm_gym.errors import ConfigFileError
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser(
+        "leaderboard", help="rank controllers on contact stability and force error",
+        description="Run every entry on a suite (resuming from finished episodes in --out), then write "
+                    "leaderboard.md/.csv/.json, episodes.csv and plots/ under --out, and print the table. "
+                    "Exit code 0 on success, 2 on bad input (unknown suite/entry, malformed YAML, model "
+                    "that does not fit the env).")
+    p.add_argument("--suite", default="standard", help="suite name (quick, standard, test) or YAML path; default standard")
+    p.add_argument("--entries", nargs="+", metavar="ENTRY",
+                   help="entry names (configs/entries) or YAML paths; default: every shipped entry")
+    p.add_argument("--out", default="results", help="output folder (default results/)")
+    p.add_argument("--workers", type=int, default=None, help="worker processes (default: number of cores)")
+    p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    p.add_argument("--no-plots", action="store_true", help="skip the figures")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from fsmm_gym.evaluation.entries import load_entry, load_sb3_model, model_path, shipped_entries
+    from fsmm_gym.evaluation.leaderboard import build_leaderboard
+    from fsmm_gym.evaluation.runner import default_workers
+    from fsmm_gym.evaluation.suites import load_suite
+
+    suite = load_suite(args.suite)
+    entries = [load_entry(e) for e in (args.entries or shipped_entries())]
+    names = [e.name for e in entries]
+    for name in set(names):
+        if names.count(name) > 1:
+            raise ConfigFileError(name, "name", "two entries share this name")
+    for entry in entries:  # fail before any episode runs if a model does not fit
+        if entry.kind == "sb3":
+            env = entry.make_env(suite.env_id)
+            for m in entry.models:
+                load_sb3_model(entry.algo or "", model_path(m), env)
+            env.close()
+    workers = args.workers if args.workers is not None else default_workers()
+    t0 = time.perf_counter()
+    text = build_leaderboard(entries, suite, Path(args.out), workers, progress=not args.no_progress,
+                             plots_on=not args.no_plots, started=t0)
+    print(text)
+    return 0

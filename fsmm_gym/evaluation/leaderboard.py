@@ -1,0 +1,53 @@
+"""The leaderboard job: evaluate entries on a suite, aggregate, write files and figures."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from fsmm_gym.evaluation import plots
+from fsmm_gym.evaluation.entries import Entry
+from fsmm_gym.evaluation.prediction import predicted_unstable_ranges
+from fsmm_gym.evaluation.report import EntryResult, markdown, ranked, summarize, write_reports
+from fsmm_gym.evaluation.runner import Task, evaluate, run_episode
+from fsmm_gym.evaluation.suites import Suite
+
+
+def _example_episode(results: list[EntryResult], suite: Suite):
+    """The sweep episode where the worst entry is least stable, else the suite's first episode."""
+    worst = ranked(results)[-1]
+    unstable = [k for k, ok in worst.sweep if not ok]
+    for ep in suite.episodes:
+        if unstable and ep.part == "stiffness_sweep" and ep.options.get("wall_stiffness") == unstable[0]:
+            return ep
+    return suite.episodes[0]
+
+
+def build_leaderboard(entries: list[Entry], suite: Suite, out: Path, workers: int, progress: bool = True,
+                      plots_on: bool = True, started: float | None = None) -> str:
+    """Run and write everything; return the Markdown table."""
+    started = time.perf_counter() if started is None else started
+    records = evaluate(entries, suite, out, workers, progress)
+    by_entry = {e.name: [r for r in records if r["entry"] == e.name] for e in entries}
+    results = [summarize(e, by_entry[e.name], predicted_unstable_ranges(e, suite.env_id)) for e in entries]
+    if plots_on:
+        _write_plots(results, by_entry, suite, out)
+    elapsed = time.perf_counter() - started
+    write_reports(results, records, suite, out, elapsed)
+    return markdown(results, suite, elapsed)
+
+
+def _write_plots(results: list[EntryResult], by_entry: dict[str, list[dict]], suite: Suite, out: Path) -> None:
+    folder = out / "plots"
+    plots.stability_vs_stiffness(results, by_entry, folder / "stability_vs_stiffness.png")
+    plots.force_error_distributions(results, by_entry, folder / "force_error_distributions.png")
+    order = ranked(results)
+    episode = _example_episode(results, suite)
+    traces = {}
+    for r in (order[0], order[-1]) if len(order) > 1 else (order[0],):
+        _, trace = run_episode(Task(r.entry, r.entry.members[0], suite.env_id, episode))
+        traces[f"{r.entry.name} ({'best' if r is order[0] else 'worst'})"] = trace
+    k = episode.options.get("wall_stiffness")
+    where = f"wall {k:.3g} N/m" if k else f"episode {episode.key}"
+    plots.example_traces(traces, f"Best and worst entries, {suite.name} suite, {where}",
+                         folder / "traces_best_worst.png")

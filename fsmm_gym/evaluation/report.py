@@ -1,0 +1,180 @@
+"""Leaderboard tables from episode records: Markdown, CSV, JSON (compute; plots.py draws)."""
+
+from __future__ import annotations
+
+import csv
+import io
+import platform
+import subprocess
+from dataclasses import dataclass
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from fsmm_gym.evaluation.aggregate import STIFFNESS_DECADES, EntrySummary, iqm, rank_entries, summarize_entry
+from fsmm_gym.evaluation.entries import Entry
+from fsmm_gym.evaluation.metrics import EpisodeMetrics
+from fsmm_gym.evaluation.suites import Suite, stable_hash
+from fsmm_gym.io import atomic_write_json, atomic_write_text
+
+RANKING_RULE = ("stability rate (higher first), then interquartile mean of the relative force error "
+                "(lower first), then entry name")
+PACKAGES = ("fsmm-gym", "gymnasium", "mujoco", "stable-baselines3", "torch", "numpy", "scipy", "control")
+
+
+@dataclass(frozen=True)
+class EntryResult:
+    """One entry's aggregates, its members' spread and its stiffness-sweep outcome."""
+
+    entry: Entry
+    summary: EntrySummary
+    member_iqm: dict[str, float]  # per training seed
+    member_stability: dict[str, float]
+    sweep: list[tuple[float, bool]]  # (wall stiffness N/m, stable), members pooled: all stable
+    medians: dict[str, float]
+    predicted_unstable: list[tuple[float, float]] | None
+
+
+def _wall(record: dict[str, Any]) -> float:
+    return float(record["params"]["wall_stiffness"])
+
+
+def summarize(entry: Entry, records: list[dict[str, Any]],
+              predicted_unstable: list[tuple[float, float]] | None = None) -> EntryResult:
+    metrics = [EpisodeMetrics.from_dict(r["metrics"]) for r in records]
+    summary = summarize_entry(entry.name, metrics, [_wall(r) for r in records])
+    members: dict[str, list[EpisodeMetrics]] = {}
+    for r, m in zip(records, metrics):
+        members.setdefault(r["member"], []).append(m)
+    member_iqm = {k: float(iqm(np.array([m.force_error_rel for m in v]))) for k, v in members.items()}
+    member_stab = {k: sum(m.stable for m in v) / len(v) for k, v in members.items()}
+    sweep: dict[float, bool] = {}
+    for r, m in zip(records, metrics):
+        if r["part"] == "stiffness_sweep":
+            sweep[_wall(r)] = sweep.get(_wall(r), True) and bool(m.stable)
+    medians = {name: float(np.median([getattr(m, name) for m in metrics]))
+               for name in ("settling_time_s", "overshoot_pct", "base_acc_rms_m_s2", "saturation_fraction")}
+    medians["contact_losses_mean"] = float(np.mean([m.contact_losses for m in metrics]))
+    return EntryResult(entry, summary, member_iqm, member_stab, sorted(sweep.items()), medians, predicted_unstable)
+
+
+def ranked(results: list[EntryResult]) -> list[EntryResult]:
+    order = {s.name: i for i, s in enumerate(rank_entries(r.summary for r in results))}
+    return sorted(results, key=lambda r: order[r.entry.name])
+
+
+def _ci(lo_hi: tuple[float, float], fmt: str = "{:.3f}") -> str:
+    return f"[{fmt.format(lo_hi[0])}, {fmt.format(lo_hi[1])}]"
+
+
+def _spread(values: dict[str, float]) -> str:
+    if len(values) < 2:
+        return ""
+    v = np.array(list(values.values()))
+    return f"{v.mean():.3f} ± {v.std(ddof=1):.3f} (n={len(v)})"
+
+
+def _ranges(ranges: list[tuple[float, float]] | None) -> str:
+    if ranges is None:
+        return "n/a"
+    return "none" if not ranges else "; ".join(f"{a:.3g}–{b:.3g}" for a, b in ranges)
+
+
+def table_rows(results: list[EntryResult]) -> list[dict[str, Any]]:
+    rows = []
+    for rank, r in enumerate(ranked(results), start=1):
+        o = r.summary.overall
+        row = {"rank": rank, "entry": r.entry.name, "kind": r.entry.kind, "members": len(r.member_iqm),
+               "episodes": o.n_episodes, "stability_rate": o.stability_rate,
+               "stability_ci_low": o.stability_ci[0], "stability_ci_high": o.stability_ci[1],
+               "iqm_force_error_rel": o.iqm_force_error_rel,
+               "iqm_ci_low": o.iqm_force_error_rel_ci[0], "iqm_ci_high": o.iqm_force_error_rel_ci[1],
+               "seed_iqm_mean_std": _spread(r.member_iqm), "seed_stability_mean_std": _spread(r.member_stability)}
+        for label, _, _ in STIFFNESS_DECADES:
+            g = r.summary.by_decade.get(label)
+            row[f"iqm_{label}"] = g.iqm_force_error_rel if g else float("nan")
+            row[f"stable_{label}"] = g.stability_rate if g else float("nan")
+        row.update({f"median_{k}" if not k.endswith("mean") else k: v for k, v in r.medians.items()})
+        rows.append(row)
+    return rows
+
+
+def markdown(results: list[EntryResult], suite: Suite, elapsed_s: float | None = None) -> str:
+    lines = [f"# Leaderboard — suite `{suite.name}` ({len(suite.episodes)} episodes per member, {suite.env_id})", "",
+             f"Ranking: {RANKING_RULE}. Intervals are 95% (Wilson for the stability rate; stratified bootstrap "
+             "by wall-stiffness decade for the IQM).", "",
+             "| # | entry | stable | 95% CI | IQM rel. force error | 95% CI | seeds: IQM mean ± sd | "
+             + " | ".join(f"IQM {d[0]} N/m" for d in STIFFNESS_DECADES) + " | median settling s | median base acc RMS m/s² |",
+             "|---|---|---|---|---|---|---|" + "---|" * len(STIFFNESS_DECADES) + "---|---|"]
+    for row in table_rows(results):
+        decades = " | ".join(f"{row[f'iqm_{d[0]}']:.3f}" for d in STIFFNESS_DECADES)
+        lines.append(f"| {row['rank']} | {row['entry']} | {row['stability_rate']:.3f} | "
+                     f"{_ci((row['stability_ci_low'], row['stability_ci_high']), '{:.2f}')} | "
+                     f"{row['iqm_force_error_rel']:.3f} | {_ci((row['iqm_ci_low'], row['iqm_ci_high']))} | "
+                     f"{row['seed_iqm_mean_std']} | {decades} | {row['median_settling_time_s']:.2f} | "
+                     f"{row['median_base_acc_rms_m_s2']:.3f} |")
+    lines += ["", "## Wall-stiffness sweep (nominal rig)", "",
+              "Measured: sweep stiffnesses (N/m) at which the episode was not stable. Predicted: the unstable "
+              "ranges of the 1-D contact model of the rig (fsmm_gym.analysis) for analytical entries.", "",
+              "| entry | measured unstable at | predicted unstable ranges |", "|---|---|---|"]
+    for r in ranked(results):
+        bad = [f"{k:.3g}" for k, ok in r.sweep if not ok]
+        lines.append(f"| {r.entry.name} | {', '.join(bad) or 'none'} | {_ranges(r.predicted_unstable)} |")
+    if elapsed_s is not None:
+        lines += ["", f"Wall time of this run: {elapsed_s:.0f} s."]
+    return "\n".join(lines) + "\n"
+
+
+def csv_text(rows: list[dict[str, Any]]) -> str:
+    buf = io.StringIO()
+    writer = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
+    writer.writeheader()
+    writer.writerows(rows)
+    return buf.getvalue()
+
+
+def episode_rows(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    rows = []
+    for r in records:
+        row = {k: r[k] for k in ("entry", "member", "suite", "part", "index", "seed")}
+        row.update({f"param_{k}": v for k, v in sorted(r["params"].items())})
+        row.update({k: (";".join(v) if isinstance(v, list) else v) for k, v in r["metrics"].items()})
+        rows.append(row)
+    return rows
+
+
+def provenance() -> dict[str, Any]:
+    versions = {}
+    for name in PACKAGES:
+        try:
+            versions[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            versions[name] = None
+    try:
+        commit = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True, check=True,
+                                cwd=Path(__file__).parent).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        commit = None
+    return {"packages": versions, "python": platform.python_version(), "git_commit": commit}
+
+
+def write_reports(results: list[EntryResult], records: list[dict[str, Any]], suite: Suite, out_dir: str | Path,
+                  elapsed_s: float | None = None) -> dict[str, Path]:
+    """Write leaderboard.md/.csv/.json and episodes.csv atomically; return their paths."""
+    out = Path(out_dir)
+    rows = table_rows(results)
+    configs = [r.entry.config() | {"source": r.entry.source} for r in ranked(results)]
+    doc = {"suite": suite.to_dict(), "entries": configs, "ranking_rule": RANKING_RULE, "rows": rows,
+           "summaries": [r.summary.to_dict() for r in ranked(results)],
+           "sweep": {r.entry.name: {"measured": r.sweep, "predicted_unstable": r.predicted_unstable}
+                     for r in ranked(results)},
+           "config_hash": stable_hash([suite.to_dict()["hash"], configs]), **provenance()}
+    paths = {"md": out / "leaderboard.md", "csv": out / "leaderboard.csv", "json": out / "leaderboard.json",
+             "episodes": out / "episodes.csv"}
+    atomic_write_text(paths["md"], markdown(results, suite, elapsed_s))
+    atomic_write_text(paths["csv"], csv_text(rows))
+    atomic_write_json(paths["json"], doc)
+    atomic_write_text(paths["episodes"], csv_text(episode_rows(records)))
+    return paths

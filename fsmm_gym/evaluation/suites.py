@@ -1,0 +1,127 @@
+"""Named evaluation suites with fixed seeds (``configs/suites/*.yaml``).
+
+A suite is a list of parts; each part expands to episodes, each with its own reset seed
+and pinned options, so that every episode is reproducible on its own (and the results do
+not depend on how episodes are spread over worker processes).
+
+YAML layout::
+
+    name: standard
+    env_id: FSMMContact-v0
+    description: ...
+    parts:
+      randomized: {episodes: 200, seed: 10000}
+      stiffness_sweep:
+        seed: 20000
+        env_kwargs: {randomize: false}
+        sweep: {wall_stiffness: {start: 1.0e+3, stop: 1.0e+6, num: 13}}   # log-spaced
+
+Episode ``i`` of a part resets with ``seed = part.seed + i``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from fsmm_gym.config import check_keys, config_path, load_yaml
+from fsmm_gym.errors import ConfigFileError, UnknownParameterError
+
+_SUITE_KEYS = {"name", "env_id", "description", "parts"}
+_PART_KEYS = {"episodes", "seed", "env_kwargs", "options", "sweep"}
+_SWEEP_KEYS = {"start", "stop", "num"}
+
+
+def stable_hash(obj: Any) -> str:
+    """Short SHA-256 of the canonical JSON form of ``obj``."""
+    text = json.dumps(obj, sort_keys=True, separators=(",", ":"), default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:12]
+
+
+@dataclass(frozen=True)
+class EpisodeSpec:
+    """One evaluation episode: where it belongs and how to reset it."""
+
+    suite: str
+    part: str
+    index: int
+    seed: int
+    options: dict[str, float] = field(default_factory=dict)
+    env_kwargs: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def key(self) -> str:
+        return f"{self.part}-{self.index:04d}-{stable_hash([self.seed, self.options, self.env_kwargs])}"
+
+
+@dataclass(frozen=True)
+class Suite:
+    name: str
+    env_id: str
+    description: str
+    episodes: tuple[EpisodeSpec, ...]
+    source: str
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"name": self.name, "env_id": self.env_id, "description": self.description,
+                "source": self.source, "n_episodes": len(self.episodes),
+                "hash": stable_hash([e.__dict__ for e in self.episodes])}
+
+
+def _expand_part(suite: str, part: str, spec: dict[str, Any], path: str) -> list[EpisodeSpec]:
+    check_keys(spec, _PART_KEYS, path, where=f"parts.{part}")
+    if "seed" not in spec or not isinstance(spec["seed"], int):
+        raise ConfigFileError(path, f"parts.{part}.seed", "an integer seed is required")
+    env_kwargs = dict(spec.get("env_kwargs") or {})
+    options = dict(spec.get("options") or {})
+    if "sweep" in spec:
+        if "episodes" in spec:
+            raise ConfigFileError(path, f"parts.{part}", "give either 'episodes' or 'sweep', not both")
+        sweep = spec["sweep"]
+        if not isinstance(sweep, dict) or len(sweep) != 1:
+            raise ConfigFileError(path, f"parts.{part}.sweep", "expected one parameter name with start/stop/num")
+        (name, grid), = sweep.items()
+        check_keys(grid, _SWEEP_KEYS, path, where=f"parts.{part}.sweep.{name}")
+        try:
+            values = np.logspace(np.log10(float(grid["start"])), np.log10(float(grid["stop"])), int(grid["num"]))
+        except (KeyError, TypeError, ValueError) as exc:
+            raise ConfigFileError(path, f"parts.{part}.sweep.{name}", f"needs numeric start, stop, num ({exc})") from None
+        return [EpisodeSpec(suite, part, i, spec["seed"] + i, {**options, name: float(v)}, env_kwargs)
+                for i, v in enumerate(values)]
+    n = spec.get("episodes")
+    if not isinstance(n, int) or n < 1:
+        raise ConfigFileError(path, f"parts.{part}.episodes", "must be a positive integer")
+    return [EpisodeSpec(suite, part, i, spec["seed"] + i, options, env_kwargs) for i in range(n)]
+
+
+def load_suite(name_or_path: str | Path) -> Suite:
+    """A shipped suite by name (``quick``, ``standard``, ``test``) or a YAML file path."""
+    path = Path(name_or_path)
+    if not path.suffix:
+        path = config_path("suites", f"{name_or_path}.yaml")
+        if not path.exists():
+            known = sorted(p.stem for p in config_path("suites").glob("*.yaml"))
+            raise UnknownParameterError(str(name_or_path), known, where="suite")
+    data = load_yaml(path)
+    check_keys(data, _SUITE_KEYS, str(path))
+    for key in ("name", "env_id", "parts"):
+        if key not in data:
+            raise ConfigFileError(str(path), key, "required")
+    if not isinstance(data["parts"], dict) or not data["parts"]:
+        raise ConfigFileError(str(path), "parts", "expected a non-empty mapping of parts")
+    episodes: list[EpisodeSpec] = []
+    for part, spec in data["parts"].items():
+        if not isinstance(spec, dict):
+            raise ConfigFileError(str(path), f"parts.{part}", "expected a mapping")
+        episodes += _expand_part(data["name"], part, spec, str(path))
+    source = f"configs/suites/{path.name}" if path.parent == config_path("suites") else str(path)
+    return Suite(data["name"], data["env_id"], str(data.get("description", "")), tuple(episodes), source)
+
+
+def shipped_suites() -> list[str]:
+    return sorted(p.stem for p in config_path("suites").glob("*.yaml"))
