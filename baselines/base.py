@@ -8,14 +8,17 @@ its laws are written in the base axes of the task space (``task_dim`` = 1 or 2 c
 * ``M~ = spec.task_space_inertia(q)`` of the nominal rigid-base model (1-D: the nominal
   end-effector mass). ``J`` and ``M~`` cost ~40 µs in NumPy, so they are evaluated
   quasi-statically: recomputed only when a joint has moved more than ``REFRESH_RAD`` since the
-  last evaluation (in contact the pose barely changes; ``M~`` varies by < 0.1 % over that).
+  last evaluation (in contact the pose barely changes; over 1 mrad ``M~`` changes by < 0.3 %
+  and ``J`` by < 0.15 % at the contact pose).
 * Set-point ``X_0 = (nominal_wall_x + F*/k_d, contact_y)``: the impedance spring pushed
   ``F*/k_d`` inside the nominal wall, so that a rigid wall at the nominal place sees ``F*``.
 """
 
 from __future__ import annotations
 
+import inspect
 import math
+import numbers
 from typing import Any
 
 import numpy as np
@@ -29,7 +32,7 @@ REFRESH_RAD = 1e-3  # joint motion (rad) after which J and M~ are re-evaluated
 
 def check_number(name: str, value: Any, *, positive: bool = False, nonnegative: bool = False) -> float:
     """``value`` as a float; raise InvalidParameterError unless finite (and > 0 / >= 0)."""
-    ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+    ok = isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isfinite(value)
     if not ok:
         raise InvalidParameterError(name, value, "must be a finite number")
     if positive and value <= 0:
@@ -107,8 +110,6 @@ class ImpedanceBaseline:
         InvalidParameterError: For a parameter out of its domain.
     """
 
-    q_stage_params: tuple[str, ...] = ()  # names of the Q(s) parameters, for robust subclasses
-
     def __init__(self, m_d: float, b_d: float, k_d: float, *, task_dim: int | None = None) -> None:
         self.m_d = check_number("m_d", m_d, positive=True)
         self.b_d = check_number("b_d", b_d, nonnegative=True)
@@ -116,12 +117,14 @@ class ImpedanceBaseline:
         if task_dim is not None and (isinstance(task_dim, bool) or task_dim not in (1, 2)):
             raise InvalidParameterError("task_dim", task_dim, "must be 1, 2 or None")
         self.task_dim = task_dim
-        self.tau1 = self.tau2 = self.q_enable_time_s = None  # set by the robust variants
+        self.tau1: float | None = None  # Q(s) parameters: set by the robust variants (_set_q)
+        self.tau2: float | None = None
+        self.q_enable_time_s: float | None = None
         self._spec: RigSpec | None = None
         self._task: TaskModel | None = None
         self._q_stage: SwitchedLagInverse | None = None
         self._tick = 0
-        self._used_in_loop = self._used_by_predict = False
+        self._used_in_loop = False
 
     def _set_q(self, tau1: float, tau2: float, q_enable_time_s: float) -> None:
         """Validate and store ``Q(s) = (tau1 s + 1)/(tau2 s + 1)`` and its switch-in time."""
@@ -140,10 +143,12 @@ class ImpedanceBaseline:
                 pinned ``task_dim``.
         """
         if spec.task_dim not in (1, 2):
-            raise ControllerMismatchError(f"{type(self).__name__} supports task_dim 1 or 2, rig {spec.name!r} has {spec.task_dim}")
+            raise ControllerMismatchError(
+                f"{type(self).__name__} supports task_dim 1 or 2, rig {spec.name!r} has {spec.task_dim}")
         if self.task_dim is not None and spec.task_dim != self.task_dim:
             raise ControllerMismatchError(
-                f"{type(self).__name__} is parameterized for task_dim={self.task_dim}, rig {spec.name!r} has {spec.task_dim}")
+                f"{type(self).__name__} is parameterized for task_dim={self.task_dim}, "
+                f"rig {spec.name!r} has {spec.task_dim}")
         if len(spec.contact_position) != spec.task_dim:
             raise ControllerMismatchError(f"rig {spec.name!r}: contact_position does not have task_dim components")
         self._spec = spec
@@ -153,7 +158,7 @@ class ImpedanceBaseline:
             ticks = math.ceil(self.q_enable_time_s / spec.control_dt_s - 1e-9)
             self._q_stage = SwitchedLagInverse(self.tau1, self.tau2, spec.control_dt_s, spec.task_dim, ticks)
         self._design(spec.control_dt_s)
-        self._used_in_loop = self._used_by_predict = False
+        self._used_in_loop = False
         self.reset()
 
     def reset(self) -> None:
@@ -180,7 +185,8 @@ class ImpedanceBaseline:
 
         Valid only for an env built without ``controller=`` and with ``agent_frequency_hz``
         equal to the control rate (one action per control tick). ``episode_start`` true resets
-        the filters; ``state`` is passed through.
+        the filters; ``state`` is passed through. The RigSpec does not say whether the env has
+        an inner controller, so that misuse is caught only when it is this same object.
 
         Returns:
             ``(command / spec.max_command_force`` clipped to [-1, 1] as float32, ``state)``.
@@ -197,13 +203,13 @@ class ImpedanceBaseline:
                 f"predict needs agent_frequency_hz = control rate: agent step {spec.agent_dt_s} s, "
                 f"control period {spec.control_dt_s} s")
         if self._used_in_loop:
-            raise ControllerMismatchError("this controller runs inside an env (controller=); predict is for an env without one")
+            raise ControllerMismatchError("this controller runs inside an env (controller=); predict is for an env "
+                                          "without one (bind it to that env's rig_spec first)")
         obs = np.asarray(observation, dtype=np.float64)
         if obs.ndim == 2 and obs.shape[0] != 1 or obs.ndim > 2:
             raise ControllerMismatchError(f"predict takes one env's observation, got shape {obs.shape}")
         if episode_start is not None and bool(np.any(episode_start)):
             self.reset()
-        self._used_by_predict = True
         force = self._command(spec.observation_layout.decode(obs))
         action = np.clip(np.asarray(force) / spec.max_command_force, -1.0, 1.0).astype(np.float32)
         return (action[None, :] if obs.ndim == 2 else action), state
@@ -211,7 +217,8 @@ class ImpedanceBaseline:
     # -- helpers for the laws -------------------------------------------------------------
     def _require_spec(self) -> RigSpec:
         if self._spec is None:
-            raise ControllerNotBoundError(f"{type(self).__name__}: call bind(spec) first (the env does it for controller=)")
+            raise ControllerNotBoundError(
+                f"{type(self).__name__}: call bind(spec) first (the env does it for controller=)")
         return self._spec
 
     def _command(self, m: Measurement) -> tuple[float, ...]:
@@ -233,8 +240,7 @@ class ImpedanceBaseline:
 
     @classmethod
     def parameter_names(cls) -> tuple[str, ...]:
-        import inspect
-
+        """Names of the constructor arguments."""
         return tuple(p for p in inspect.signature(cls.__init__).parameters if p != "self")
 
     def __repr__(self) -> str:

@@ -87,3 +87,12 @@ class LagFilterDesignError(FSMMError, RuntimeError):
 
 class ModelMismatchError(FSMMError, ValueError):
     """A saved model does not fit the env it is evaluated or trained on (spaces, algorithm)."""
+
+
+class RunStateError(FSMMError, RuntimeError):
+    """A training run's folder does not fit the requested run.
+
+    For example a fresh run over a folder that already holds checkpoints (pass
+    ``--resume`` or remove it), or a resume with another algorithm, baseline, seed or
+    config than the run that wrote the checkpoints. The message names the folder.
+    """

@@ -9,6 +9,7 @@ and it acts on the tip along -X (frictionless wall).
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from importlib import resources
 from math import cos, sin
@@ -21,6 +22,9 @@ from fsmm_gym.rig import CONTACT_JOINT_ANGLES_RAD, LAB_ARM
 
 # A state faster than this (m/s or rad/s) is treated as a diverged simulation.
 RUNAWAY_VELOCITY = 50.0
+# The wall spring-damper is integrated explicitly (semi-implicit Euler): a mass m on it is
+# stable only while (w h)^2 + 2 (b/m) h < 4, w^2 = k/m, h the physics timestep.
+EXPLICIT_STABILITY_LIMIT = 4.0
 
 
 @dataclass(frozen=True)
@@ -44,7 +48,7 @@ def load_model(asset: str, timestep_s: float) -> mujoco.MjModel:
     return model
 
 
-class ContactPhysics:
+class ContactPhysics(ABC):
     """Common part of the 1-DOF and 2-DOF models: parameters, stepping, readouts."""
 
     asset: str = ""
@@ -59,6 +63,8 @@ class ContactPhysics:
         self.wall_x = self.nominal_wall_x
         self._k_wall = 0.0
         self._b_wall = 0.0
+        self._wall_integrable = True
+        self.wall_stability_index = 0.0  # (w h)^2 + 2 (b/m) h of the wall at reset
         self.contact_force = 0.0  # N, normal force at the current state
         self.penetration = 0.0  # m, x_tip - x_wall at the current state
         self.diverged = False
@@ -106,6 +112,18 @@ class ContactPhysics:
         self.diverged = False
         self._update_contact()
         mujoco.mj_forward(self.model, self.data)
+        m_wall = self.wall_effective_mass()
+        h = self.model.opt.timestep
+        self.wall_stability_index = (self._k_wall / m_wall) * h * h + 2.0 * (self._b_wall / m_wall) * h
+        self._wall_integrable = self.wall_stability_index < EXPLICIT_STABILITY_LIMIT
+
+    def wall_effective_mass(self) -> float:
+        """Mass the wall sees at the current pose, 1 / (J M^-1 J^T) along X, kg."""
+        jac = np.zeros(self.model.nv)
+        self._tip_x_jacobian(jac)
+        x = np.zeros(self.model.nv)
+        mujoco.mj_solveM(self.model, self.data, x.reshape(1, -1), jac.reshape(1, -1))
+        return float(1.0 / (jac @ x))
 
     # -- stepping -----------------------------------------------------------------
     def step(self, torques: tuple[float, ...], n_substeps: int) -> None:
@@ -134,9 +152,13 @@ class ContactPhysics:
         self.contact_force = f
         return f
 
+    @abstractmethod
+    def _tip_x_jacobian(self, out: np.ndarray) -> None:
+        """Write d(x_tip)/d(qpos) into ``out`` (each model has its closed form)."""
+
+    @abstractmethod
     def _update_contact(self) -> bool:
         """Set qfrc_applied to the wall force at the current state; False if diverged."""
-        raise NotImplementedError  # each model has its own closed-form tip kinematics
 
     # -- readouts -----------------------------------------------------------------
     @property
@@ -177,6 +199,9 @@ class Contact1DPhysics(ContactPhysics):
             raise ValueError("the 1-DOF model needs ee_mass")
         self.model.body_mass[self.model.body("end_effector").id] = p.ee_mass
 
+    def _tip_x_jacobian(self, out: np.ndarray) -> None:
+        out[:] = (1.0, 1.0)
+
     def _update_contact(self) -> bool:
         xb, xe = self._qpos.tolist()
         vb, ve = self._qvel.tolist()
@@ -184,6 +209,8 @@ class Contact1DPhysics(ContactPhysics):
         if not -RUNAWAY_VELOCITY < v < RUNAWAY_VELOCITY:
             return False
         f = self._wall_force(xb + xe + self.nominal_wall_x, v)
+        if f and not self._wall_integrable:
+            return False
         qfrc = self._qfrc
         qfrc[0] = qfrc[1] = -f
         return True
@@ -203,6 +230,11 @@ class RigPhysics(ContactPhysics):
         super().__init__(timestep_s)
         self._l1, self._l2 = LAB_ARM.link_lengths_m
 
+    def _tip_x_jacobian(self, out: np.ndarray) -> None:
+        _, _, q1, q2 = self._qpos.tolist()
+        s12 = self._l2 * sin(q1 + q2)
+        out[:] = (1.0, 0.0, -self._l1 * sin(q1) - s12, -s12)
+
     def _update_contact(self) -> bool:
         # _wall_force inlined: this runs at every physics step
         xb, _, q1, q2 = self._qpos.tolist()
@@ -219,6 +251,8 @@ class RigPhysics(ContactPhysics):
         self.penetration = d
         f = 0.0
         if d > 0.0:
+            if not self._wall_integrable:
+                return False
             f = self._k_wall * d + self._b_wall * v
             if f < 0.0:
                 f = 0.0

@@ -63,6 +63,15 @@ class ParameterSpace:
                 raise ConfigFileError(path, name, "expected a mapping with nominal/distribution/low/high")
             check_keys(entry, _ENTRY_KEYS, path, where=name)
             entries[name] = dict(entry)
+        ranges = {}
+        for name, entry in entries.items():  # the file on its own
+            missing = _ENTRY_KEYS - set(entry)
+            if missing:
+                raise ConfigFileError(path, name, f"missing fields {sorted(missing)}")
+            try:
+                ranges[name] = ParameterRange(name, **entry)
+            except FSMMError as exc:
+                raise ConfigFileError(path, name, str(exc)) from None
         for name, fields in (overrides or {}).items():
             if name not in entries:
                 raise UnknownParameterError(name, list(entries), where="randomization entry")
@@ -71,16 +80,10 @@ class ParameterSpace:
             for key in fields:
                 if key not in _ENTRY_KEYS:
                     raise UnknownParameterError(key, sorted(_ENTRY_KEYS), where=f"field of randomization[{name!r}]")
-            entries[name].update(fields)
-        ranges = {}
-        for name, entry in entries.items():
-            missing = _ENTRY_KEYS - set(entry)
-            if missing:
-                raise ConfigFileError(path, name, f"missing fields {sorted(missing)}")
-            try:
-                ranges[name] = ParameterRange(name, **entry)
+            try:  # the file's entry is valid, so what is wrong now is the override
+                ranges[name] = ParameterRange(name, **{**entries[name], **fields})
             except FSMMError as exc:
-                raise ConfigFileError(path, name, str(exc)) from None
+                raise InvalidParameterError(f"randomization[{name!r}]", dict(fields), str(exc)) from None
         return cls(ranges)
 
     @classmethod

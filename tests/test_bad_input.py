@@ -128,7 +128,7 @@ MALFORMED = [
     (lambda t: t.replace("nominal: 11.97,", "nominal: heavy,"), "base_mass"),
     (lambda t: t.replace("{nominal: 7.0,", "{nominal: 7.0, mode: 3,"), "base_natural_frequency_hz.mode"),
     (lambda t: t.replace("target_force:  ", "target_forse:  "), "target_forse"),
-    (lambda t: t.replace(", high: 0.1}     # -, relative", "}     # -, relative"), "wall_damping_ratio"),
+    (lambda t: t.replace("low: 0.0,    high: 0.1}     # -, relative", "low: 0.0}     # -, relative"), "wall_damping_ratio"),
     (lambda t: t.replace("low: 9.6,", "low: -9.6,"), "base_mass"),
 ]
 

@@ -242,7 +242,7 @@ def test_predict_matches_in_loop_use(env_id):
         obs, *_, info = policy_env.step(action)
         f_policy.append(info["contact_force"])
         f_inner.append(inner.step(zero)[-1]["contact_force"])
-    assert np.max(np.abs(np.array(f_policy) - f_inner)) < 1e-3 * max(f_inner)
+    assert np.max(np.abs(np.array(f_policy) - f_inner)) < 1e-4 * max(f_inner)  # float32 obs: ~1e-6 N
     assert np.mean(f_inner[-100:]) > 20.0
 
 

@@ -17,6 +17,7 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import fsmm_gym
 from fsmm_gym.envs.base import REWARD_TERMS
+from fsmm_gym.rig import LAB_ARM
 
 CONFIG_DIR = Path(__file__).resolve().parents[1] / "configs" / "randomization"
 YAML_FILES = {"FSMMContact-v0": "fsmm_contact_v0.yaml", "FSMMContact1D-v0": "fsmm_contact_1d_v0.yaml"}
@@ -132,12 +133,13 @@ def test_reset_options_pin_parameters(env_id):
     # the physics runs with them: MuJoCo's platform/base mass, and the derived wall damping
     base_body = "platform" if env_id == "FSMMContact-v0" else "base"
     assert env.physics.model.body(base_body).mass[0] == 13.0
-    m_tip = env.rig_spec.nominal_tip_mass
+    m_tip = env._wall_reference_mass()  # 1-D: nominal ee_mass; 2-DOF: 1/(M~^-1)_xx
+    assert m_tip == pytest.approx(10.0 if env_id == "FSMMContact1D-v0" else 3.85, rel=2e-3)
     assert p["wall_damping"] == pytest.approx(2 * 0.05 * math.sqrt(12345.0 * m_tip), rel=1e-12)
     # a pinned derived value wins and its primary is reported consistently
     _, info = env.reset(seed=0, options={"base_stiffness": 30000.0})
     p = info["params"]
-    carried = p["base_mass"] + (sum(fsmm_gym.rig.LAB_ARM.link_masses_kg) if env_id == "FSMMContact-v0" else 0.0)
+    carried = p["base_mass"] + (sum(LAB_ARM.link_masses_kg) if env_id == "FSMMContact-v0" else 0.0)
     assert p["base_stiffness"] == 30000.0
     assert p["base_natural_frequency_hz"] == pytest.approx(math.sqrt(30000.0 / carried) / (2 * math.pi), rel=1e-12)
     # pins last one reset only
@@ -170,7 +172,7 @@ def test_randomize_false_gives_yaml_nominals(env_id):
         assert p["base_stiffness"] == pytest.approx(37500.0, rel=1e-12)
         assert p["base_damping"] == pytest.approx(150.0, rel=1e-12)
     else:  # 7 Hz with platform + both arms on the springs
-        carried = 11.97 + 6.97 + 2.76
+        carried = 11.97 + 6.97 + 2.76  # Table 4.1
         assert p["base_stiffness"] == pytest.approx(carried * (2 * math.pi * 7.0) ** 2, rel=1e-12)
 
 
@@ -255,3 +257,14 @@ def test_out_of_range_actions_are_clipped_and_counted(env_id):
     assert info["action_clipped"] == 0
     _, _, _, _, info = env.step(np.array([1.0001] + [0.0] * (n - 1), dtype=np.float32))
     assert info["action_clipped"] == 1
+
+
+@pytest.mark.parametrize("env_id", fsmm_gym.ENV_IDS)
+def test_randomization_override_changes_the_draws(env_id):
+    env = gym.make(env_id, randomization={"wall_stiffness": {"low": 2e4, "high": 3e4, "distribution": "uniform"},
+                                          "base_mass": {"nominal": 14.0}})
+    for seed in range(5):
+        _, info = env.reset(seed=seed)
+        assert 2e4 <= info["params"]["wall_stiffness"] <= 3e4
+    _, info = gym.make(env_id, randomize=False, randomization={"base_mass": {"nominal": 14.0}}).reset(seed=0)
+    assert info["params"]["base_mass"] == 14.0

@@ -3,7 +3,7 @@
 # reset (uniform or loguniform between low and high). Units are in the names' docs
 # (fsmm_gym/parameters.py). Constructor kwarg `randomization={name: {...}}` overrides entries.
 wall_stiffness:            {nominal: 1.0e5,  distribution: loguniform, low: 1.0e3,  high: 1.0e6}   # N/m
-wall_damping_ratio:        {nominal: 0.02,   distribution: uniform,    low: 0.0,    high: 0.1}     # -, relative to the nominal tip mass
+wall_damping_ratio:        {nominal: 0.02,   distribution: uniform,    low: 0.0,    high: 0.1}     # -, relative to the 3.85 kg the wall sees
 wall_position_offset:      {nominal: 0.0,    distribution: uniform,    low: -1.0e-3, high: 1.0e-3} # m, +X is farther
 base_mass:                 {nominal: 11.97,  distribution: uniform,    low: 9.6,    high: 14.4}    # kg, platform only
 base_natural_frequency_hz: {nominal: 7.0,    distribution: uniform,    low: 5.0,    high: 10.0}    # Hz, arm held rigid

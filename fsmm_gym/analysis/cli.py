@@ -1,4 +1,4 @@
-"""``fsmm analyze``: contact-stability analysis of report chapter 3 and the lab rig.
+"""fsmm analyze: contact-stability analysis of report chapter 3 and the lab rig.
 
 Prints, for each example, the wall-stiffness intervals (N/m) where contact is unstable
 with and without the lag filter Q(s) = (0.01 s + 1)/(0.1 s + 1), and writes the report's
@@ -21,11 +21,11 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         "analyze", help="unstable wall-stiffness ranges with/without Q, and the report's chapter-3 figures",
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("--out", type=Path, default=Path("analysis_figures"),
+    p.add_argument("--out", type=Path, default=Path("analysis_figures"), metavar="DIR",
                    help="folder for the PNG figures (default ./analysis_figures)")
     p.add_argument("--no-figures", action="store_true", help="only print the stiffness ranges")
-    p.add_argument("--k-min", type=float, default=1e-2, help="smallest wall stiffness analysed, N/m (default 1e-2)")
-    p.add_argument("--k-max", type=float, default=1e9, help="largest wall stiffness analysed, N/m (default 1e9)")
+    p.add_argument("--k-min", type=float, default=1e-2, metavar="N_PER_M", help="smallest wall stiffness analysed, N/m (default 1e-2)")
+    p.add_argument("--k-max", type=float, default=1e9, metavar="N_PER_M", help="largest wall stiffness analysed, N/m (default 1e9)")
     p.add_argument("--design", action="store_true",
                    help="also design Q for the lab examples over base mass 18-26 kg, 5-9 Hz, damping ratio 0.01-0.05")
     p.set_defaults(func=run)

@@ -60,7 +60,8 @@ class BaseParameterBox:
     @property
     def nominal(self) -> tuple[float, float, float]:
         """The box centre (m_b kg, f_b Hz, ζ_b)."""
-        return tuple(0.5 * (lo + hi) for lo, hi in (self.mass, self.natural_frequency_hz, self.damping_ratio))  # type: ignore[return-value]
+        (m0, m1), (f0, f1), (z0, z1) = self.mass, self.natural_frequency_hz, self.damping_ratio
+        return 0.5 * (m0 + m1), 0.5 * (f0 + f1), 0.5 * (z0 + z1)
 
     def grid(self, n: int) -> list[tuple[float, float, float]]:
         """n evenly spaced values per axis (one where low == high): (m_b, f_b, ζ_b) triples."""
@@ -84,7 +85,7 @@ class LagFilterDesign:
         performance_error_without_q: The same with Q = 1.
         robust_without_q: Whether Q = 1 is already robust over the base grid.
         base_grid: The (m_b kg, f_b Hz, ζ_b) points checked.
-        candidates_evaluated: How many (τ1, τ2) pairs were checked for robustness.
+        robustness_checks: How many robustness checks (each over the whole base grid) ran.
     """
 
     tau1: float
@@ -94,7 +95,7 @@ class LagFilterDesign:
     performance_error_without_q: float
     robust_without_q: bool
     base_grid: list[tuple[float, float, float]] = field(repr=False)
-    candidates_evaluated: int
+    robustness_checks: int
 
     @property
     def margin_db(self) -> float:
@@ -206,7 +207,8 @@ def design_lag_filter(
     min_margin = check_positive("min_margin", min_margin)
     margin_max = check_positive("margin_max", margin_max)
     if min_margin < 1.0 or margin_max < min_margin:
-        raise InvalidParameterError("min_margin", min_margin, f"must satisfy 1 <= min_margin <= margin_max={margin_max}")
+        raise InvalidParameterError("min_margin", min_margin,
+                                    f"must satisfy 1 <= min_margin <= margin_max={margin_max}")
     grid = base_box.grid(n_base)
     nominal = base_box.nominal if nominal_base is None else _base_point(nominal_base)
     prob = _Problem(m, m_d, K, G_s, grid, nominal, k_max)
@@ -229,9 +231,10 @@ def design_lag_filter(
     err, tau2, ratio = best
     q = _q(tau2, ratio)
     return LagFilterDesign(
-        tau1=ratio * tau2, tau2=tau2, margin=prob.margin(q, margin_max), performance_error=err,
+        tau1=float(ratio * tau2), tau2=float(tau2), margin=prob.margin(q, margin_max),
+        performance_error=float(err),
         performance_error_without_q=prob.error((ONE, ONE)), robust_without_q=prob.robust((ONE, ONE)),
-        base_grid=grid, candidates_evaluated=prob.checks,
+        base_grid=grid, robustness_checks=prob.checks,
     )
 
 

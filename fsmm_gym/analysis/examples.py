@@ -83,7 +83,8 @@ class Example:
     with_q: control.TransferFunction
 
 
-def _fb(m: float, m_d: float, K: control.TransferFunction, G_b: control.TransferFunction, name: str, desc: str) -> Example:
+def _fb(m: float, m_d: float, K: control.TransferFunction, G_b: control.TransferFunction,
+        name: str, desc: str) -> Example:
     return Example(name, desc, force_based_admittance(m, m_d, K, G_b),
                    force_based_admittance(m, m_d, K, G_b, report_filter()))
 

@@ -39,7 +39,8 @@ def fig_3_7(out: Path) -> Path:
 
 def _nyquist(example: ex.Example, out: Path, name: str, title: str, zoom: float) -> Path:
     w = np.geomspace(1e-2, 1e4, 6000)
-    resp = [frequency_response(example.without_q, w, "without Q(s)"), frequency_response(example.with_q, w, "with Q(s)")]
+    resp = [frequency_response(example.without_q, w, "without Q(s)"),
+            frequency_response(example.with_q, w, "with Q(s)")]
     res = [analyze_contact_stability(example.without_q), analyze_contact_stability(example.with_q)]
     return plots.plot_nyquist(resp, out / name, title, results=res, zoom_omega=zoom)
 
@@ -91,10 +92,12 @@ def fig_3_14(out: Path) -> Path:
     """A(jω) and A(jω)Q(jω) for ω in [1, 120] rad/s."""
     w = np.geomspace(1.0, 120.0, 2000)
     K, Q = ex.report_gain(), ex.report_filter()
-    curves = [frequency_response(impedance_ratio(ex.REPORT_M, ex.REPORT_M_D, K, scheme="position-based"), w, "A(jω)"),
-              frequency_response(impedance_ratio(ex.REPORT_M, ex.REPORT_M_D, K, Q, scheme="position-based"), w, "A(jω)Q(jω)")]
+    m, m_d = ex.REPORT_M, ex.REPORT_M_D
+    curves = [frequency_response(impedance_ratio(m, m_d, K, scheme="position-based"), w, "A(jω)"),
+              frequency_response(impedance_ratio(m, m_d, K, Q, scheme="position-based"), w, "A(jω)Q(jω)")]
     return plots.plot_complex_plane(curves, out / "fig3_14_A_AQ.png",
-                                    f"Fig 3.14: A(jω) and AQ(jω), ω ∈ [1, 120] rad/s ({_COMMON}, τ1=0.01, τ2=0.1)")
+                                    f"Fig 3.14: A(jω) and AQ(jω), ω ∈ [1, 120] rad/s ({_COMMON}, τ1=0.01, τ2=0.1)",
+                                    "Re", "Im")
 
 
 def fig_3_15(out: Path) -> Path:

@@ -13,6 +13,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from fsmm_gym.analysis.bounds import UncertaintyBound
@@ -31,7 +32,7 @@ def _save(fig: Figure, path: str | Path, title: str) -> Path:
     return path
 
 
-def _complex_axes(ax, curves: Sequence[FrequencyResponse], xlabel: str, ylabel: str) -> None:  # type: ignore[no-untyped-def]
+def _complex_axes(ax: Axes, curves: Sequence[FrequencyResponse], xlabel: str, ylabel: str) -> None:
     for c in curves:
         ax.plot(c.values.real, c.values.imag, label=c.label)
     ax.axhline(0.0, color="0.6", lw=0.6)
@@ -142,6 +143,7 @@ def plot_stiffness_ranges(results: Sequence[tuple[str, ContactStabilityResult]],
         for lo, hi in res.unstable_ranges:
             ax.plot([lo, hi], [row, row], color="tab:red", lw=6, solid_capstyle="butt")
     ax.set_xscale("log")
+    ax.invert_yaxis()  # first case on top
     ax.set_yticks(range(len(results)), [name for name, _ in results], fontsize=7)
     ax.set_xlabel("wall stiffness k (N/m); red = unstable contact")
     ax.grid(True, axis="x", which="both", alpha=0.3)

@@ -159,7 +159,9 @@ def _edge_stiffnesses(num: Poly, den: Poly) -> list[float]:
     return out
 
 
-def analyze_contact_stability(T: control.TransferFunction, k_min: float = 1e-2, k_max: float = 1e9) -> ContactStabilityResult:
+def analyze_contact_stability(
+    T: control.TransferFunction, k_min: float = 1e-2, k_max: float = 1e9
+) -> ContactStabilityResult:
     """Wall stiffnesses k in [k_min, k_max] for which contact through T(s) is unstable.
 
     Args:
@@ -202,7 +204,9 @@ def analyze_contact_stability(T: control.TransferFunction, k_min: float = 1e-2, 
     )
 
 
-def unstable_stiffness_ranges(T: control.TransferFunction, k_min: float = 1e-2, k_max: float = 1e9) -> list[tuple[float, float]]:
+def unstable_stiffness_ranges(
+    T: control.TransferFunction, k_min: float = 1e-2, k_max: float = 1e9
+) -> list[tuple[float, float]]:
     """The unstable wall-stiffness intervals (N/m) of :func:`analyze_contact_stability`.
 
     An empty list means the contact is stable for every k in [k_min, k_max].

@@ -53,7 +53,9 @@ def base_transfer_function(m_b: float, b_b: float, k_b: float) -> control.Transf
     return make_tf(ONE, [m_b, b_b, k_b])
 
 
-def modal_base_transfer_function(m_b: float, natural_frequency_hz: float, damping_ratio: float) -> control.TransferFunction:
+def modal_base_transfer_function(
+    m_b: float, natural_frequency_hz: float, damping_ratio: float
+) -> control.TransferFunction:
     """G_b(s) of a base given by its mass, natural frequency and damping ratio.
 
     ``k_b = m_b (2π f_b)²`` and ``b_b = 2 ζ sqrt(k_b m_b)``.
@@ -270,7 +272,9 @@ def position_based_admittance(
     return make_tf(*polys)
 
 
-def acceleration_feedback_filter(m: float, m_d: float, K: control.TransferFunction, a: float) -> control.TransferFunction:
+def acceleration_feedback_filter(
+    m: float, m_d: float, K: control.TransferFunction, a: float
+) -> control.TransferFunction:
     """D(s) = −(m/m_d) K(s)/(s + a)², the drift-free base-acceleration filter (eq 3.26).
 
     Args:

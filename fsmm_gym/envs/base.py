@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from abc import ABC, abstractmethod
 from typing import Any
 
 import gymnasium as gym
@@ -32,7 +33,7 @@ def _finite_positive(name: str, value: float) -> float:
     return float(value)
 
 
-class FSMMContactEnv(gym.Env):
+class FSMMContactEnv(gym.Env, ABC):
     """Base class; see ``FSMMContact1DEnv`` / ``FSMMContactRigEnv`` for the documented envs."""
 
     metadata = {"render_modes": []}
@@ -40,23 +41,33 @@ class FSMMContactEnv(gym.Env):
     sensor_spec = SensorSpec()
 
     # -- model hooks (set by the versioned env classes) ----------------------------
+    @abstractmethod
     def _make_physics(self, timestep_s: float) -> ContactPhysics:
-        raise NotImplementedError
+        """The model's physics at the given timestep."""
 
+    @abstractmethod
     def _make_rig_spec(self) -> RigSpec:
-        raise NotImplementedError
+        """What an inner controller may know of the nominal rig."""
 
+    @abstractmethod
     def _observation_layout(self) -> ObservationLayout:
-        raise NotImplementedError
+        """How measurements become observation vectors."""
 
+    @abstractmethod
     def _initial_arm_positions(self, gap_m: float) -> tuple[float, ...]:
-        raise NotImplementedError
+        """Joint positions with the tip ``gap_m`` before the nominal wall."""
 
+    @abstractmethod
     def _carried_mass(self, base_mass: float) -> float:
-        raise NotImplementedError
+        """Mass on the base springs, kg (sets base_stiffness from the base frequency)."""
 
+    @abstractmethod
+    def _wall_reference_mass(self) -> float:
+        """Mass the wall sees at the nominal contact (sets wall_damping from its ratio), kg."""
+
+    @abstractmethod
     def _joint_torques(self, force: list[float], q: tuple[float, ...]) -> tuple[tuple[float, ...], bool]:
-        raise NotImplementedError
+        """Actuator commands for a tip force (N) at measured joints q, and whether they saturate."""
 
     # -- construction ---------------------------------------------------------------
     def __init__(
@@ -143,7 +154,7 @@ class FSMMContactEnv(gym.Env):
         pinned = validate_options(dict(options or {}), self.allowed_options)
         values = self.space.draw(self.np_random, self.randomize, pinned)
         carried = self._carried_mass(values["base_mass"])
-        self.params = resolve_derived(values, pinned, self.rig_spec.nominal_tip_mass, carried)
+        self.params = resolve_derived(values, pinned, self._wall_reference_mass(), carried)
         p = self.params
         self.physics.set_parameters(PhysicsParameters(
             wall_stiffness=p["wall_stiffness"], wall_damping=p["wall_damping"],

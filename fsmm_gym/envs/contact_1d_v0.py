@@ -52,6 +52,9 @@ class FSMMContact1DEnv(FSMMContactEnv):
     def _initial_arm_positions(self, gap_m: float) -> tuple[float, ...]:
         return (-gap_m,)
 
+    def _wall_reference_mass(self) -> float:
+        return self.space.ranges["ee_mass"].nominal  # the wall sees the end-effector alone
+
     def _carried_mass(self, base_mass: float) -> float:
         return base_mass  # the end-effector rides on a force actuator, not on the springs
 

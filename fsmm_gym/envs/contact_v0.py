@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from math import cos, sin
 
+import numpy as np
+
 from fsmm_gym.controller import RigSpec
 from fsmm_gym.envs.base import FSMMContactEnv
 from fsmm_gym.envs.docstring import COMMON_SECTIONS
@@ -22,8 +24,9 @@ class FSMMContactRigEnv(FSMMContactEnv):
     rigid, ``k_b = (m_platform + m_arm1 + m_arm2)(2π f)²``), arms of Table 4.1 on hinges, joint
     armature and torque limits from Table A.2 (``fsmm_gym.rig``), F/T sensor at the tip of arm 2,
     2-axis accelerometer under the platform, 1000-ppr encoders. The wall's surface normal is -X;
-    the contact pose is q = (-45°, 90°), where the tip's task-space inertia is about 8.75 kg
-    along X.
+    the contact pose is q = (-45°, 90°), where the tip's task-space inertia M~ is about 8.75 kg
+    along X (Y held) and the wall sees 1 / (M~^-1)_xx = 3.85 kg (tip free along the wall);
+    ``wall_damping_ratio`` refers to the latter.
 
     ## Action Space
     ``Box(-1, 1, (2,))``: a force (X, Y) at the tip in the base axes, mapped to joint torques
@@ -60,6 +63,11 @@ class FSMMContactRigEnv(FSMMContactEnv):
     def _initial_arm_positions(self, gap_m: float) -> tuple[float, ...]:
         x, y = self.arm.tip_position(*CONTACT_JOINT_ANGLES_RAD)
         return self.arm.inverse_kinematics(x - gap_m, y)
+
+    def _wall_reference_mass(self) -> float:
+        # on the frictionless wall the tip is free along Y: 1 / (J M^-1 J^T)_xx, about 3.85 kg
+        inverse = np.linalg.inv(self.arm.task_space_inertia(*CONTACT_JOINT_ANGLES_RAD))
+        return float(1.0 / inverse[0, 0])
 
     def _carried_mass(self, base_mass: float) -> float:
         return base_mass + LAB_ARM.total_mass_kg

@@ -1,0 +1,199 @@
+"""Files of a training run: the scratch folder under ``runs/`` and the model folder under ``agents/models/``.
+
+Scratch (``runs/<algo>_<base>/seed<S>/``, gitignored)::
+
+    run.json                  what the run is (algo, base, seed, env, config hash)
+    monitor.csv               SB3 Monitor: one row per training episode, with EPISODE_KEYS
+    tb/                       TensorBoard logs
+    checkpoints/              rl_model_<N>_steps.zip (+ _replay_buffer_, _state_ files)
+    evals/best_<N>.zip        each model that was the best evaluation so far
+    eval_history.json         every evaluation (suite aggregates per step)
+    final_model.zip           the model at the end of training
+
+Model folder (``agents/models/<algo>_<base>/seed<S>/``, every file written atomically,
+``meta.json`` last)::
+
+    model.zip                 the selected model (best evaluation, else the final one)
+    config.yaml               the agent config file used, verbatim
+    eval_history.json         as above
+    learning_curve.png        training episodes (Monitor) and evaluations
+    meta.json                 seed, training steps, wall time, selection, versions
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import platform
+import re
+import shutil
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from fsmm_gym.io import atomic_path, atomic_write_json, atomic_write_text
+
+_CKPT = re.compile(r"^rl_model_(\d+)_steps\.zip$")
+
+
+@dataclass(frozen=True)
+class RunPaths:
+    """The scratch folder of one run."""
+
+    root: Path
+
+    @property
+    def run_json(self) -> Path:
+        return self.root / "run.json"
+
+    @property
+    def monitor(self) -> Path:
+        return self.root / "monitor.csv"
+
+    @property
+    def tensorboard(self) -> Path:
+        return self.root / "tb"
+
+    @property
+    def checkpoints(self) -> Path:
+        return self.root / "checkpoints"
+
+    @property
+    def history(self) -> Path:
+        return self.root / "eval_history.json"
+
+    @property
+    def final_model(self) -> Path:
+        return self.root / "final_model.zip"
+
+
+def default_model_dir(algo: str, label: str, seed: int) -> Path:
+    """``agents/models/<algo>_<label>/seed<seed>`` inside the installed ``fsmm_gym.agents`` folder."""
+    return Path(str(resources.files("fsmm_gym.agents"))) / "models" / f"{algo}_{label}" / f"seed{seed}"
+
+
+def checkpoint_steps(folder: Path) -> list[int]:
+    """Steps of the complete checkpoints (model zip present) in ``folder``, ascending."""
+    if not folder.is_dir():
+        return []
+    return sorted(int(m.group(1)) for p in folder.iterdir() if (m := _CKPT.match(p.name)))
+
+
+def checkpoint_files(folder: Path, step: int) -> tuple[Path, Path, Path]:
+    """``(model zip, replay buffer pkl, state json)`` of the checkpoint at ``step``."""
+    return (folder / f"rl_model_{step}_steps.zip", folder / f"rl_model_replay_buffer_{step}_steps.pkl",
+            folder / f"rl_model_state_{step}_steps.json")
+
+
+def read_monitor(path: Path) -> list[dict[str, str]]:
+    """Rows of an SB3 Monitor CSV (the ``#`` metadata line skipped); empty if absent."""
+    if not path.exists():
+        return []
+    with path.open(newline="") as f:
+        lines = [line for line in f if not line.startswith("#")]
+    return list(csv.DictReader(lines))
+
+
+def truncate_monitor(path: Path, n_episodes: int) -> None:
+    """Keep the metadata line, the header and the first ``n_episodes`` rows of a Monitor CSV.
+
+    A resumed run restarts from its checkpoint, so episodes logged after it are dropped.
+    """
+    if not path.exists():
+        return
+    lines = path.read_text().splitlines(keepends=True)
+    head = [line for line in lines[:2] if line.startswith("#")]
+    body = lines[len(head):]
+    atomic_write_text(path, "".join(head + body[:1 + n_episodes]))
+
+
+def versions() -> dict[str, str]:
+    """Versions of Python and of the packages that a saved model depends on."""
+    import gymnasium
+    import mujoco
+    import numpy
+    import stable_baselines3
+    import torch
+
+    import fsmm_gym
+
+    return {"python": platform.python_version(), "fsmm_gym": fsmm_gym.__version__,
+            "stable_baselines3": stable_baselines3.__version__, "torch": torch.__version__,
+            "gymnasium": gymnasium.__version__, "numpy": numpy.__version__, "mujoco": mujoco.__version__}
+
+
+def _rolling(values: list[float], window: int) -> list[float]:
+    out, acc = [], 0.0
+    for i, v in enumerate(values):
+        acc += v
+        if i >= window:
+            acc -= values[i - window]
+        out.append(acc / min(i + 1, window))
+    return out
+
+
+def plot_learning_curve(monitor_path: Path, history: list[dict[str, Any]], out: Path, title: str) -> None:
+    """Learning curve PNG: episode return and force error (Monitor), and evaluations (suite).
+
+    Args:
+        monitor_path: The run's Monitor CSV.
+        history: ``EvalRecord.to_dict()`` of each evaluation.
+        out: PNG file, written atomically.
+        title: Figure title.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = read_monitor(monitor_path)
+    steps, total = [], 0
+    for r in rows:
+        total += int(r["l"])
+        steps.append(total)
+    fig, axes = plt.subplots(3, 1, figsize=(7, 7.5), sharex=True)
+    window = max(1, len(rows) // 20)
+    for ax, key, label in ((axes[0], "r", "episode return"), (axes[1], "force_error_rel", "episode force error (rel.)")):
+        values = [float(r[key]) for r in rows if key in r]
+        if values:
+            ax.plot(steps[:len(values)], values, ".", ms=2, alpha=0.3, color="C0")
+            ax.plot(steps[:len(values)], _rolling(values, window), color="C0", label=f"mean of {window}")
+            ax.legend(loc="best", fontsize=8)
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+    ax = axes[2]
+    if history:
+        x = [h["step"] for h in history]
+        ax.plot(x, [h["stability_rate"] for h in history], "o-", color="C2", label="stability rate")
+        ax.set_ylim(-0.05, 1.05)
+        ax.set_ylabel("suite stability rate", color="C2")
+        ax2 = ax.twinx()
+        ax2.plot(x, [h["iqm_force_error_rel"] for h in history], "s-", color="C3")
+        ax2.set_ylabel("IQM force error (rel.)", color="C3")
+    else:
+        ax.text(0.5, 0.5, "no evaluation", ha="center", va="center", transform=ax.transAxes)
+    ax.set_xlabel("env steps")
+    ax.grid(alpha=0.3)
+    fig.suptitle(title)
+    fig.tight_layout()
+    with atomic_path(out) as tmp:
+        fig.savefig(tmp, format="png", dpi=90)
+    plt.close(fig)
+
+
+def write_model_dir(out: Path, model_file: Path, config_text: str, history: list[dict[str, Any]],
+                    monitor_path: Path, meta: dict[str, Any]) -> None:
+    """Write the model folder ``out`` (see the module docstring); ``meta.json`` last."""
+    out.mkdir(parents=True, exist_ok=True)
+    with atomic_path(out / "model.zip") as tmp:
+        shutil.copyfile(model_file, tmp)
+    atomic_write_text(out / "config.yaml", config_text)
+    atomic_write_json(out / "eval_history.json", history)
+    title = f"{meta['algo'].upper()} on {meta['base']} (seed {meta['seed']}), {meta['training_steps']} steps"
+    plot_learning_curve(monitor_path, history, out / "learning_curve.png", title)
+    atomic_write_json(out / "meta.json", meta)
+
+
+def read_json(path: Path) -> Any:
+    return json.loads(path.read_text())

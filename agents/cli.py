@@ -1,0 +1,56 @@
+"""``fsmm train``: train a residual SAC or PPO agent (stable-baselines3).
+
+Examples::
+
+    fsmm train --algo sac --base robust_force --timesteps 300000 --seed 0 --config configs/agents/sac.yaml
+    fsmm train --algo sac --base robust_force --timesteps 300000 --seed 0 --config configs/agents/sac.yaml --resume
+    fsmm train --algo ppo --base none --timesteps 1000000 --seed 1 --config configs/agents/ppo.yaml
+
+``--base`` names the inner controller the agent's action is added to (``robust_force``:
+configs/baselines/robust_force_fig4_7.yaml, ``robust_position``: robust_position_fig4_9,
+``none``: the agent commands the tip force alone). The residual is bounded by the env
+kwarg ``residual_scale`` (N per axis at the end effector, 20 N unless the config's
+``env_kwargs`` set it). Scratch files go to ``runs/<algo>_<base>/seed<S>/``; the model
+folder (model.zip, config.yaml, meta.json, eval_history.json, learning_curve.png) to
+``--out`` (default ``agents/models/<algo>_<base>/seed<S>/``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from .config import ALGOS, BASES
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser("train", help="train a residual SAC/PPO agent with stable-baselines3",
+                              description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--algo", choices=ALGOS, required=True, help="algorithm")
+    p.add_argument("--base", choices=tuple(BASES), default="robust_force",
+                   help="inner controller under the residual (default robust_force; none = plain RL)")
+    p.add_argument("--timesteps", type=int, default=None, help="total env steps (default: the config's n_timesteps)")
+    p.add_argument("--seed", type=int, default=0, help="training seed, 0 <= S < 100000 (default 0)")
+    p.add_argument("--config", default=None, help="agent config YAML (default configs/agents/<algo>.yaml)")
+    p.add_argument("--out", default=None, help="model folder (default agents/models/<algo>_<base>/seed<S>)")
+    p.add_argument("--runs-dir", default=None, help="scratch folder (default runs/<algo>_<base>/seed<S>)")
+    p.add_argument("--resume", action="store_true", help="continue the run from its newest checkpoint")
+    p.add_argument("--eval-freq", type=int, default=None,
+                   help="env steps between evaluations on the config's suite (default: config; 0 = none)")
+    p.add_argument("--checkpoint-freq", type=int, default=None,
+                   help="env steps between checkpoints (default: config; 0 = none)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--verbose", type=int, default=0, help="SB3 verbosity (default 0)")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from .train import train
+
+    result = train(args.algo, args.base, args.timesteps, args.seed, args.config, out=args.out,
+                   runs_dir=args.runs_dir, resume=args.resume, eval_freq=args.eval_freq,
+                   checkpoint_freq=args.checkpoint_freq, progress=not args.no_progress, verbose=args.verbose)
+    meta = result.meta
+    print(f"trained {meta['training_steps']} steps in {meta['wall_time_s']:.0f} s; model folder {result.model_dir}")
+    print("selection: " + json.dumps(meta["model_selection"]))
+    return 0

@@ -1,0 +1,202 @@
+"""Train a SAC or PPO agent, alone or as a residual on an analytical inner controller.
+
+``train(algo, base, timesteps, seed, config)`` builds the env (``envs.make_env``), the SB3
+model (``configs/agents/<algo>.yaml``), and learns with a progress bar, TensorBoard logs, a
+Monitor CSV, periodic evaluation on the config's suite (best model kept by the
+leaderboard's rule), and atomic checkpoints (model, replay buffer, state). With
+``resume=True`` an interrupted run restarts from its newest complete checkpoint: it loads
+the model (and the replay buffer), drops the Monitor rows and evaluations logged after
+that checkpoint, and learns the remaining ``timesteps - model.num_timesteps`` steps with
+``reset_num_timesteps=False``. The episode that was running at the checkpoint is lost
+(the env is reset) and the env's random stream is reseeded with ``seed + step``.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import Any
+
+from fsmm_gym.errors import InvalidParameterError, ModelMismatchError, RunStateError
+from fsmm_gym.io import atomic_path, atomic_write_json
+
+from .artifacts import (RunPaths, checkpoint_files, checkpoint_steps, default_model_dir, read_json,
+                        truncate_monitor, versions, write_model_dir)
+from .config import AgentConfig, load_agent_config, resolve_base, sb3_class
+
+MAX_TRAINING_SEED = 100_000  # training seeds stay below the held-out suite's (configs/suites/test.yaml)
+
+
+@dataclass(frozen=True)
+class TrainResult:
+    """Where a run wrote its model folder, and its ``meta.json`` content."""
+
+    model_dir: Path
+    run_dir: Path
+    meta: dict[str, Any]
+
+
+def _now() -> str:
+    return datetime.now(timezone.utc).isoformat(timespec="seconds")
+
+
+def _identity(cfg: AgentConfig, label: str, baseline: str | None, seed: int) -> dict[str, Any]:
+    return {"algo": cfg.algo, "base": label, "baseline": baseline, "seed": seed, "env_id": cfg.env_id,
+            "config_sha256": cfg.sha256}
+
+
+def _check_run_dir(paths: RunPaths, identity: dict[str, Any], resume: bool) -> None:
+    if paths.run_json.exists():
+        old = read_json(paths.run_json)
+        if resume and any(old.get(k) != v for k, v in identity.items()):
+            diff = {k: (old.get(k), v) for k, v in identity.items() if old.get(k) != v}
+            raise RunStateError(f"{paths.root}: holds another run than the one to resume "
+                                f"(saved vs asked: {diff}); use another --runs-dir or remove it")
+    if not resume and (checkpoint_steps(paths.checkpoints) or paths.history.exists()):
+        raise RunStateError(f"{paths.root}: holds a previous run; pass --resume to continue it or remove the folder")
+
+
+def _load_checkpoint(cls: type, paths: RunPaths, step: int, env, seed: int):
+    model_file, buffer_file, _ = checkpoint_files(paths.checkpoints, step)
+    try:
+        model = cls.load(model_file, env=env, device="cpu", tensorboard_log=str(paths.tensorboard))
+    except Exception as exc:  # SB3 raises ValueError for other spaces, KeyError/zip errors for foreign files
+        raise ModelMismatchError(f"{model_file}: cannot resume from it ({exc})") from None
+    if hasattr(model, "replay_buffer"):
+        if not buffer_file.exists():
+            raise RunStateError(f"{buffer_file}: replay buffer of the checkpoint is missing")
+        model.load_replay_buffer(buffer_file)
+    model.set_random_seed(seed + step)
+    return model
+
+
+def train(algo: str, base: str = "robust_force", timesteps: int | None = None, seed: int = 0,
+          config: str | Path | None = None, *, out: str | Path | None = None, runs_dir: str | Path | None = None,
+          resume: bool = False, eval_freq: int | None = None, checkpoint_freq: int | None = None,
+          progress: bool = True, callbacks: list | None = None, verbose: int = 0) -> TrainResult:
+    """Train one agent and write its model folder.
+
+    Args:
+        algo: ``"sac"`` or ``"ppo"``.
+        base: ``"robust_force"``, ``"robust_position"``, ``"none"`` (``config.BASES``), or a
+            ``configs/baselines`` name or YAML path.
+        timesteps: Total env steps of the run (default: the config's ``n_timesteps``).
+        seed: Training seed, ``0 <= seed < 100000`` (evaluation suites use larger ones).
+        config: Agent config YAML (default ``configs/agents/<algo>.yaml``).
+        out: Model folder (default ``agents/models/<algo>_<base>/seed<seed>``).
+        runs_dir: Scratch folder (default ``runs/<algo>_<base>/seed<seed>``).
+        resume: Continue the run in ``runs_dir`` from its newest checkpoint (a fresh start
+            if it has none).
+        eval_freq: Override the config's ``eval_freq`` (0: no evaluation).
+        checkpoint_freq: Override the config's ``checkpoint_freq`` (0: none).
+        progress: Show SB3's progress bar.
+        callbacks: Extra SB3 callbacks, run after the built-in ones.
+        verbose: SB3 verbosity.
+
+    Raises:
+        ConfigFileError: A bad config. RunStateError: ``runs_dir`` holds another or a
+        finished-but-not-resumed run. ModelMismatchError: A checkpoint does not fit the env.
+    """
+    import torch
+    from stable_baselines3.common.callbacks import CallbackList
+
+    from fsmm_gym.errors import ConfigFileError
+    from fsmm_gym.evaluation.suites import load_suite
+
+    from .callbacks import AtomicCheckpointCallback, EpisodeInfoCallback, SuiteEvalCallback, best_record, load_history
+    from .envs import make_env
+
+    cfg = load_agent_config(config, algo)
+    cls = sb3_class(algo)
+    label, baseline = resolve_base(base)
+    if not isinstance(seed, int) or not 0 <= seed < MAX_TRAINING_SEED:
+        raise InvalidParameterError("seed", seed, f"must be an integer in [0, {MAX_TRAINING_SEED})")
+    total = int(timesteps if timesteps is not None else cfg.n_timesteps)
+    if total < 1:
+        raise InvalidParameterError("timesteps", timesteps, "must be >= 1")
+    eval_freq = cfg.eval_freq if eval_freq is None else int(eval_freq)
+    ckpt_freq = cfg.checkpoint_freq if checkpoint_freq is None else int(checkpoint_freq)
+    paths = RunPaths(Path(runs_dir) if runs_dir is not None else Path("runs") / f"{algo}_{label}" / f"seed{seed}")
+    out_dir = Path(out) if out is not None else default_model_dir(algo, label, seed)
+    identity = _identity(cfg, label, baseline, seed)
+    _check_run_dir(paths, identity, resume)
+    suite = load_suite(cfg.eval_suite) if eval_freq > 0 else None
+    if suite is not None and suite.env_id != cfg.env_id:
+        raise ConfigFileError(cfg.path, "eval_suite", f"suite {suite.name!r} runs {suite.env_id}, the agent {cfg.env_id}")
+    torch.set_num_threads(cfg.torch_threads)
+
+    steps = checkpoint_steps(paths.checkpoints) if resume else []
+    start = steps[-1] if steps else None
+    state: dict[str, Any] = {"wall_time_s": 0.0, "sessions": [], "resumed_from": [], "monitor_episodes": 0}
+    if start is not None:
+        model_file, _, state_file = checkpoint_files(paths.checkpoints, start)
+        state = read_json(state_file)
+        truncate_monitor(paths.monitor, int(state["monitor_episodes"]))
+        env = make_env(cfg.env_id, baseline, cfg.env_kwargs, paths.monitor, append_monitor=True)
+        model = _load_checkpoint(cls, paths, start, env, seed)
+        state["resumed_from"] = list(state.get("resumed_from", [])) + [str(model_file)]
+        history = load_history(paths.history, up_to_step=start)
+    else:
+        paths.root.mkdir(parents=True, exist_ok=True)
+        atomic_write_json(paths.run_json, {**identity, "config_file": cfg.path, "created_utc": _now()})
+        env = make_env(cfg.env_id, baseline, cfg.env_kwargs, paths.monitor)
+        model = cls(cfg.policy, env, seed=seed, device="cpu", verbose=verbose,
+                    tensorboard_log=str(paths.tensorboard), **cfg.sb3_kwargs())
+        history = []
+    session = {"started_utc": _now(), "from_step": int(model.num_timesteps)}
+    t0 = time.perf_counter()
+    evaluator = SuiteEvalCallback(suite, baseline, cfg.env_kwargs, eval_freq, paths.root, history,
+                                  verbose=verbose) if suite is not None else None
+
+    def checkpoint_state() -> dict[str, Any]:
+        return {"step": int(model.num_timesteps), "wall_time_s": state["wall_time_s"] + time.perf_counter() - t0,
+                "monitor_episodes": int(state["monitor_episodes"]) + len(env.get_episode_lengths()),
+                "sessions": state["sessions"] + [{**session, "to_step": int(model.num_timesteps)}],
+                "resumed_from": state["resumed_from"]}
+
+    cbs: list = [EpisodeInfoCallback()]
+    if evaluator is not None:
+        cbs.append(evaluator)
+    if ckpt_freq > 0:
+        cbs.append(AtomicCheckpointCallback(ckpt_freq, paths.checkpoints, checkpoint_state, cfg.keep_checkpoints,
+                                            verbose=verbose))
+    cbs += list(callbacks or [])
+    remaining = total - int(model.num_timesteps)
+    if remaining > 0:
+        model.learn(remaining, callback=CallbackList(cbs), tb_log_name=f"{algo}_{label}_seed{seed}",
+                    reset_num_timesteps=start is None, progress_bar=progress)
+    with atomic_path(paths.final_model) as tmp:
+        model.save(tmp)
+    if evaluator is not None and (not evaluator.history or evaluator.history[-1].step != model.num_timesteps):
+        evaluator.evaluate_now()
+    learn_wall = time.perf_counter() - t0
+    residual_scale = float(env.unwrapped.residual_scale) if baseline else None
+    eval_wall = evaluator.eval_wall_s if evaluator is not None else 0.0
+    env.close()
+
+    history_dicts = [r.to_dict() for r in evaluator.history] if evaluator is not None else []
+    best = best_record(evaluator.history) if evaluator is not None else None
+    if best is not None and best.model_file is not None:
+        chosen = paths.root / best.model_file
+        selection = {"rule": "best evaluation by rank_entries: stability rate, then IQM relative force error",
+                     "suite": suite.name if suite else None, "step": best.step,
+                     "stability_rate": best.stability_rate, "iqm_force_error_rel": best.iqm_force_error_rel}
+    else:
+        chosen = paths.final_model
+        selection = {"rule": "final model (no evaluation)", "step": int(model.num_timesteps)}
+    session_steps = int(model.num_timesteps) - session["from_step"]
+    meta = {
+        **identity, "env_kwargs": cfg.env_kwargs, "config_file": cfg.path, "timesteps_requested": total,
+        "training_steps": int(model.num_timesteps), "wall_time_s": state["wall_time_s"] + learn_wall,
+        "session_env_steps_per_s": session_steps / max(learn_wall - eval_wall, 1e-9) if session_steps else None,
+        "sessions": state["sessions"] + [{**session, "to_step": int(model.num_timesteps), "wall_s": learn_wall,
+                                          "eval_wall_s": eval_wall}],
+        "resumed_from": state["resumed_from"], "model_selection": selection, "eval_suite": cfg.eval_suite,
+        "eval_freq": eval_freq, "residual_scale_n": residual_scale,
+        "observation_normalization": "none: the env scales observations (fsmm_gym.observation)",
+        "versions": versions(), "finished_utc": _now(), "run_dir": str(paths.root),
+    }
+    write_model_dir(out_dir, chosen, cfg.text, history_dicts, paths.monitor, meta)
+    return TrainResult(model_dir=out_dir, run_dir=paths.root, meta=meta)
