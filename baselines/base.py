@@ -17,12 +17,14 @@ its laws are written in the base axes of the task space (``task_dim`` = 1 or 2 c
 from __future__ import annotations
 
 import inspect
+from abc import ABC, abstractmethod
 import math
 import numbers
 from typing import Any
 
 import numpy as np
 
+from fsmm_gym import analysis
 from fsmm_gym.controller import Measurement, RigSpec
 from fsmm_gym.errors import ControllerMismatchError, ControllerNotBoundError, InvalidParameterError
 from .filters import SwitchedLagInverse
@@ -93,7 +95,7 @@ class TaskModel:
         return [sum(a * w for a, w in zip(row, u)) for row in m]
 
 
-class ImpedanceBaseline:
+class ImpedanceBaseline(ABC):
     """Desired impedance ``m_d s^2 + b_d s + k_d`` (isotropic) and the Controller plumbing.
 
     Subclasses set up their filters in ``_design(dt)``, clear them in ``_reset_filters()`` and
@@ -133,6 +135,22 @@ class ImpedanceBaseline:
         if self.tau1 >= self.tau2:
             raise InvalidParameterError("tau1", tau1, f"must be < tau2={tau2} (Q is a lag filter)")
         self.q_enable_time_s = check_number("q_enable_time_s", q_enable_time_s, nonnegative=True)
+
+    def lag_filter(self):
+        """The lag filter Q(s) as a ``control.TransferFunction``, or None without one."""
+        return analysis.lag_filter(self.tau1, self.tau2) if getattr(self, "tau1", None) is not None else None
+
+    @abstractmethod
+    def admittance(self, m: float, G_b):
+        """The 1-D contact admittance T(s) = X_e/F_e of this law (report chapter 3).
+
+        Args:
+            m: Effective end-effector mass along the wall normal, kg.
+            G_b: Base transfer function X_b/(-F), a ``control.TransferFunction``.
+
+        Returns:
+            ``control.TransferFunction``; with Q in its steady (switched-in) state.
+        """
 
     # -- Controller protocol ------------------------------------------------------------
     def bind(self, spec: RigSpec) -> None:

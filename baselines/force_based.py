@@ -22,6 +22,7 @@ pressing).
 
 from __future__ import annotations
 
+from fsmm_gym import analysis
 from fsmm_gym.controller import Measurement
 
 from .base import ImpedanceBaseline, check_number
@@ -46,6 +47,11 @@ class ForceBasedImpedance(ImpedanceBaseline):
     def _base_term(self, m: Measurement) -> list[float] | None:
         """``K(s) X_b_hat`` per axis (N), or None without base-motion compensation."""
         return None
+
+    def admittance(self, m: float, G_b):
+        """Eq. 3.27 (with Q: eq. 3.36)."""
+        K = analysis.impedance_gain(self.b_d, self.k_d)
+        return analysis.force_based_admittance(m, self.m_d, K, G_b, Q=self.lag_filter())
 
     def _law(self, m: Measurement, x: tuple[float, ...], v: list[float], x0: list[float]) -> list[float]:
         fe, b_d, k_d = m.force, self.b_d, self.k_d
@@ -124,3 +130,9 @@ class AccelerationFeedbackImpedance(ForceBasedImpedance):
 
     def _base_term(self, m: Measurement) -> list[float] | None:
         return self._base_filter.step(m.base_acceleration)
+
+    def admittance(self, m: float, G_b):
+        """Eqs. 3.24 and 3.26: the force-based admittance with D(s) s^2 X_b fed back."""
+        K = analysis.impedance_gain(self.b_d, self.k_d)
+        D = analysis.acceleration_feedback_filter(m, self.m_d, K, self.a)
+        return analysis.accel_feedback_admittance(m, self.m_d, K, G_b, D)

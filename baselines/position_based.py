@@ -27,6 +27,7 @@ in contact does not kick); ``Q^-1`` follows ``filters.SwitchedLagInverse`` (bump
 
 from __future__ import annotations
 
+from fsmm_gym import analysis
 from fsmm_gym.controller import Measurement
 
 from .base import ImpedanceBaseline, check_number
@@ -56,6 +57,12 @@ class PositionBasedImpedance(ImpedanceBaseline):
         self._servo_filter: FilterBank | None = None
         self._inertia_filter: FilterBank | None = None
         self._started = False
+
+    def admittance(self, m: float, G_b):
+        """Eq. 3.46 with the PD servo (with Q: eq. 3.59)."""
+        K = analysis.impedance_gain(self.b_d, self.k_d)
+        return analysis.position_based_admittance(m, self.m_d, K, analysis.pd_servo(self.b_s, self.k_s), G_b,
+                                                  Q=self.lag_filter())
 
     def _design(self, dt_s: float) -> None:
         den, n = (self.m_d, self.b_d, self.k_d), self._spec.task_dim
