@@ -155,7 +155,8 @@ def plot_learning_curve(monitor_path: Path, history: list[dict[str, Any]], out: 
         steps.append(total)
     fig, axes = plt.subplots(3, 1, figsize=(7, 7.5), sharex=True)
     window = max(1, len(rows) // 20)
-    for ax, key, label in ((axes[0], "r", "episode return"), (axes[1], "force_error_rel", "episode force error (rel.)")):
+    panels = ((axes[0], "r", "episode return"), (axes[1], "force_error_rel", "episode force error (rel.)"))
+    for ax, key, label in panels:
         values = [float(r[key]) for r in rows if key in r]
         if values:
             ax.plot(steps[:len(values)], values, ".", ms=2, alpha=0.3, color="C0")
@@ -172,6 +173,11 @@ def plot_learning_curve(monitor_path: Path, history: list[dict[str, Any]], out: 
         ax2 = ax.twinx()
         ax2.plot(x, [h["iqm_force_error_rel"] for h in history], "s-", color="C3")
         ax2.set_ylabel("IQM force error (rel.)", color="C3")
+        best = [h for h in history if h.get("model_file")]
+        if best:  # each new best gets a model file, so the last one is the selected model
+            ax.plot([best[-1]["step"]], [best[-1]["stability_rate"]], "*", ms=14, color="k", label="selected")
+            ax.legend(loc="lower right", fontsize=8)
+        ax.set_title("evaluations (best: highest stability rate, then lowest IQM)", fontsize=9)
     else:
         ax.text(0.5, 0.5, "no evaluation", ha="center", va="center", transform=ax.transAxes)
     ax.set_xlabel("env steps")

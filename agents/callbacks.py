@@ -166,13 +166,16 @@ class SuiteEvalCallback(BaseCallback):
 
 
 class AtomicCheckpointCallback(CheckpointCallback):
-    """SB3's CheckpointCallback with atomic files, a state file, and pruning.
+    """SB3's CheckpointCallback with consistent, atomic checkpoints, a state file, and pruning.
 
-    Every ``save_freq`` env steps (multiples of it, counted from step 0) it writes, each
-    atomically, ``rl_model_replay_buffer_<N>_steps.pkl`` (off-policy algorithms),
-    ``rl_model_state_<N>_steps.json`` (``state_fn()``: what a resume needs besides the
-    model) and, last, ``rl_model_<N>_steps.zip``: a checkpoint is complete once its zip
-    exists. Only the newest ``keep`` checkpoints are kept.
+    A checkpoint is written at the first rollout start at or after each multiple of
+    ``save_freq`` env steps (counted from step 0), and at the end of training. At a
+    rollout start every counted step is stored in the replay buffer and trained on (SAC:
+    at most ``train_freq`` steps past the multiple; PPO: on a rollout boundary), so a
+    resume loses nothing. It writes, each atomically, ``rl_model_replay_buffer_<N>_steps.pkl``
+    (off-policy algorithms), ``rl_model_state_<N>_steps.json`` (``state_fn()``: what a
+    resume needs besides the model) and, last, ``rl_model_<N>_steps.zip``: a checkpoint is
+    complete once its zip exists. Only the newest ``keep`` checkpoints are kept.
     """
 
     def __init__(self, save_freq: int, save_path: str | Path, state_fn: Callable[[], dict[str, Any]],
@@ -181,15 +184,23 @@ class AtomicCheckpointCallback(CheckpointCallback):
         self.state_fn = state_fn
         self.keep = int(keep)
         self._next = 0
+        self._saved = -1
 
     def _on_training_start(self) -> None:
         self._next = (self.num_timesteps // self.save_freq + 1) * self.save_freq
+        self._saved = self.num_timesteps
 
     def _on_step(self) -> bool:
+        return True
+
+    def _on_rollout_start(self) -> None:
         if self.num_timesteps >= self._next:
             self._next = (self.num_timesteps // self.save_freq + 1) * self.save_freq
             self.save_now()
-        return True
+
+    def _on_training_end(self) -> None:
+        if self.num_timesteps > self._saved:
+            self.save_now()
 
     def save_now(self) -> Path:
         """Write a checkpoint of the current step; return the model zip's path."""
@@ -200,6 +211,7 @@ class AtomicCheckpointCallback(CheckpointCallback):
         model_path = Path(self._checkpoint_path(extension="zip"))
         with atomic_path(model_path) as tmp:
             self.model.save(tmp)
+        self._saved = self.num_timesteps
         if self.verbose >= 2:
             print(f"checkpoint {model_path}")
         self._prune()

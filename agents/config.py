@@ -94,6 +94,12 @@ class AgentConfig:
     hyperparams: dict[str, Any] = field(default_factory=dict)
 
     @property
+    def source(self) -> str:
+        """The file as recorded in meta.json: ``configs/agents/<file>`` for a shipped one."""
+        p = Path(self.path)
+        return f"configs/agents/{p.name}" if p.parent == config_path("agents") else self.path
+
+    @property
     def sha256(self) -> str:
         """Hash of the file's text (what a resumed run must match)."""
         return hashlib.sha256(self.text.encode()).hexdigest()

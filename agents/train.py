@@ -22,8 +22,16 @@ from typing import Any
 from fsmm_gym.errors import InvalidParameterError, ModelMismatchError, RunStateError
 from fsmm_gym.io import atomic_path, atomic_write_json
 
-from .artifacts import (RunPaths, checkpoint_files, checkpoint_steps, default_model_dir, read_json,
-                        truncate_monitor, versions, write_model_dir)
+from .artifacts import (
+    RunPaths,
+    checkpoint_files,
+    checkpoint_steps,
+    default_model_dir,
+    read_json,
+    truncate_monitor,
+    versions,
+    write_model_dir,
+)
 from .config import AgentConfig, load_agent_config, resolve_base, sb3_class
 
 MAX_TRAINING_SEED = 100_000  # training seeds stay below the held-out suite's (configs/suites/test.yaml)
@@ -124,7 +132,8 @@ def train(algo: str, base: str = "robust_force", timesteps: int | None = None, s
     _check_run_dir(paths, identity, resume)
     suite = load_suite(cfg.eval_suite) if eval_freq > 0 else None
     if suite is not None and suite.env_id != cfg.env_id:
-        raise ConfigFileError(cfg.path, "eval_suite", f"suite {suite.name!r} runs {suite.env_id}, the agent {cfg.env_id}")
+        raise ConfigFileError(cfg.path, "eval_suite",
+                              f"suite {suite.name!r} runs {suite.env_id}, the agent {cfg.env_id}")
     torch.set_num_threads(cfg.torch_threads)
 
     steps = checkpoint_steps(paths.checkpoints) if resume else []
@@ -138,9 +147,12 @@ def train(algo: str, base: str = "robust_force", timesteps: int | None = None, s
         model = _load_checkpoint(cls, paths, start, env, seed)
         state["resumed_from"] = list(state.get("resumed_from", [])) + [str(model_file)]
         history = load_history(paths.history, up_to_step=start)
+        print(f"resuming from {model_file} ({start} of {total} steps)")
     else:
+        if resume:
+            print(f"no checkpoint in {paths.checkpoints}: starting a fresh run")
         paths.root.mkdir(parents=True, exist_ok=True)
-        atomic_write_json(paths.run_json, {**identity, "config_file": cfg.path, "created_utc": _now()})
+        atomic_write_json(paths.run_json, {**identity, "config_file": cfg.source, "created_utc": _now()})
         env = make_env(cfg.env_id, baseline, cfg.env_kwargs, paths.monitor)
         model = cls(cfg.policy, env, seed=seed, device="cpu", verbose=verbose,
                     tensorboard_log=str(paths.tensorboard), **cfg.sb3_kwargs())
@@ -188,7 +200,7 @@ def train(algo: str, base: str = "robust_force", timesteps: int | None = None, s
         selection = {"rule": "final model (no evaluation)", "step": int(model.num_timesteps)}
     session_steps = int(model.num_timesteps) - session["from_step"]
     meta = {
-        **identity, "env_kwargs": cfg.env_kwargs, "config_file": cfg.path, "timesteps_requested": total,
+        **identity, "env_kwargs": cfg.env_kwargs, "config_file": cfg.source, "timesteps_requested": total,
         "training_steps": int(model.num_timesteps), "wall_time_s": state["wall_time_s"] + learn_wall,
         "session_env_steps_per_s": session_steps / max(learn_wall - eval_wall, 1e-9) if session_steps else None,
         "sessions": state["sessions"] + [{**session, "to_step": int(model.num_timesteps), "wall_s": learn_wall,

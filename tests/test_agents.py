@@ -126,8 +126,9 @@ def test_commanded_tip_force_is_controller_command_plus_scaled_residual(monkeypa
     seen = _spy_forces(monkeypatch, env)
     for a in ([0.4, -0.2], [1.7, -3.0]):  # the second is clipped to [1, -1]: the residual is bounded
         start = len(seen)
-        env.step(np.array(a, dtype=np.float32))
-        a_clip = np.clip(np.array(a, dtype=np.float64), -1, 1)
+        action = np.array(a, dtype=np.float32)
+        env.step(action)
+        a_clip = np.clip(action.astype(np.float64), -1, 1)
         ticks = seen[start:]
         assert len(ticks) == env.unwrapped.ticks_per_step
         for force, cmd in zip(ticks, stub.returned[start:]):
@@ -174,26 +175,29 @@ def _evaluate_saved(model_dir: Path, algo: str, baseline: str | None) -> None:
 ])
 def test_tiny_training_writes_a_model_folder_that_evaluates(tmp_path, algo, base, eval_freq, baseline):
     cfg = tiny_config(tmp_path, algo)
-    result = train(algo, base, timesteps=300, seed=3, config=cfg, out=tmp_path / "model", runs_dir=tmp_path / "run",
-                   eval_freq=eval_freq, checkpoint_freq=150, progress=False)
+    # 320: a multiple of SAC's train_freq (8) and of PPO's n_steps (128 -> 384), so the run stops where asked
+    result = train(algo, base, timesteps=320, seed=3, config=cfg, out=tmp_path / "model", runs_dir=tmp_path / "run",
+                   eval_freq=eval_freq, checkpoint_freq=160, progress=False)
+    steps = {"sac": 320, "ppo": 384}[algo]  # SB3 finishes the rollout (PPO) or train_freq chunk (SAC) it is in
     out = tmp_path / "model"
     assert {p.name for p in out.iterdir()} == {"model.zip", "config.yaml", "meta.json", "eval_history.json",
                                                "learning_curve.png"}
     meta = json.loads((out / "meta.json").read_text())
-    assert meta["seed"] == 3 and meta["training_steps"] == 300 and meta["baseline"] == baseline
+    assert meta["seed"] == 3 and meta["training_steps"] == steps and meta["baseline"] == baseline
     assert meta["versions"]["stable_baselines3"] and meta["wall_time_s"] > 0
     assert (out / "config.yaml").read_text() == cfg.read_text()
     assert (out / "model.zip").stat().st_size < 200_000
     if eval_freq:
         history = json.loads((out / "eval_history.json").read_text())
-        assert [h["step"] for h in history] == [300] and meta["model_selection"]["step"] == 300
+        assert [h["step"] for h in history] == [300, 320] and meta["model_selection"]["step"] in (300, 320)
         assert 0.0 <= history[0]["stability_rate"] <= 1.0
     else:
         assert meta["model_selection"]["rule"].startswith("final")
     rows = read_monitor(result.run_dir / "monitor.csv")
     assert len(rows) == 1 and set(INFO_KEYWORDS) <= set(rows[0])
     assert any((result.run_dir / "tb").rglob("events.out.tfevents.*"))
-    assert checkpoint_steps(result.run_dir / "checkpoints") == [150, 300]
+    # at rollout starts past each multiple of 160, and at the end
+    assert checkpoint_steps(result.run_dir / "checkpoints") == {"sac": [160, 320], "ppo": [256, 384]}[algo]
     _evaluate_saved(out, algo, baseline)
 
 
@@ -233,11 +237,11 @@ def test_killed_run_resumes_from_its_last_checkpoint(tmp_path):
                    checkpoint_freq=100, progress=False, callbacks=[probe])
     assert probe.start_steps == step and probe.buffer_size == step  # model and replay buffer of the checkpoint
     meta = result.meta
-    assert meta["training_steps"] == 700 and meta["timesteps_requested"] == 700
+    assert 700 <= meta["training_steps"] < 708 and meta["timesteps_requested"] == 700  # train_freq 8
     assert meta["resumed_from"] == [str(checkpoint_files(run / "checkpoints", step)[0])]
     assert meta["sessions"][-1]["from_step"] == step and len(meta["sessions"]) == 2
     assert sum(int(r["l"]) for r in read_monitor(run / "monitor.csv")) <= 700
-    assert SAC.load(out / "model.zip").num_timesteps == 700
+    assert SAC.load(out / "model.zip").num_timesteps == meta["training_steps"]
 
 
 def test_model_for_another_env_raises_model_mismatch_naming_the_file(tmp_path):

@@ -1,10 +1,10 @@
 # PPO residual agent (fsmm train --algo ppo). On 2 CPU cores PPO is env-bound more than SAC:
-# a single env, small nets and 10 epochs per rollout give ~400 env steps/s on 1 thread.
+# a single env, small nets and 10 epochs per rollout give ~450 env steps/s on 1 thread.
 algo: ppo                       # must equal --algo
 env_id: FSMMContact-v0          # the 2-DOF rig; the eval suite runs the same env
 env_kwargs:                     # passed to gym.make; a leaderboard entry of this model needs the same
   residual_scale: 20.0          # N per axis at the tip: |residual| <= 20 N, about half the largest target (40 N)
-n_timesteps: 1000000            # on-policy needs more samples; ~45 min at 400 steps/s
+n_timesteps: 1000000            # on-policy needs more samples; ~35 min at 450 steps/s
 eval_suite: quick               # 10 fixed-seed episodes (~5 s); test/standard stay held out
 eval_freq: 20480                # every 10 rollouts
 checkpoint_freq: 20480          # at most ~1 min of work lost on an interruption
