@@ -51,7 +51,7 @@ def force_error_distributions(results: list[EntryResult], records: dict[str, lis
     order = ranked(results)
     data = [[x["metrics"]["force_error_rel"] for x in records[r.entry.name]] for r in order]
     fig, ax = plt.subplots(figsize=(8, 0.45 * len(order) + 1.5))
-    ax.boxplot(data, vert=False, whis=(5, 95), showfliers=True, flierprops={"markersize": 2})
+    ax.boxplot(data, orientation="horizontal", whis=(5, 95), showfliers=True, flierprops={"markersize": 2})
     ax.set_yticks(range(1, len(order) + 1), [r.entry.name for r in order], fontsize=8)
     ax.invert_yaxis()
     ax.set_xlabel("relative force error after the step (RMS / target)")
