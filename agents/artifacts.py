@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import csv
 import json
-import os
 import platform
 import re
 import shutil
@@ -200,8 +199,6 @@ def write_model_dir(out: Path, model_file: Path, config_text: str, history: list
     title = f"{meta['algo'].upper()} on {meta['base']} (seed {meta['seed']}), {meta['training_steps']} steps"
     plot_learning_curve(monitor_path, history, out / "learning_curve.png", title)
     atomic_write_json(out / "meta.json", meta)
-    for name in ("model.zip", "config.yaml", "eval_history.json", "learning_curve.png", "meta.json"):
-        os.chmod(out / name, 0o644)  # atomic_path's temporary files are private (0600)
 
 
 def read_json(path: Path) -> Any:

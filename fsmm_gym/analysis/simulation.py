@@ -269,3 +269,313 @@ def dominant_mode(ctrl: object, p: OneDofContact, m_nominal: float | None = None
     if not band:
         raise InvalidParameterError("omega_band", omega_band, "holds no oscillatory closed-loop pole")
     return complex(max(band, key=lambda z: z.real))
+
+
+# -- the same loop sampled as the env runs it -------------------------------------------------
+def sampled_closed_loop(ctrl: object, p: OneDofContact, dt: float = 1e-3, physics_dt: float = 5e-4,
+                        m_nominal: float | None = None) -> tuple[control.StateSpace, np.ndarray]:
+    """The loop as the 1-D env runs it: plant held (ZOH) over each control period ``dt``.
+
+    What differs from :func:`closed_loop` is only the sampling, modelled as the env does it:
+
+    * the command F_k, computed from the samples at t_k = k dt, is held over [t_k, t_k+1);
+    * encoder and F/T are sampled at t_k; the encoder velocity is the backward difference
+      (x_m[k] − x_m[k−1])/dt; the accelerometer reads the base acceleration at the start of
+      the last physics substep, t_k − ``physics_dt`` (MuJoCo's ``qacc`` after ``mj_step``);
+    * every filter of the law is the Tustin (bilinear) image of its continuous block, as in
+      ``fsmm_gym.baselines.filters`` (Tustin is a substitution s → (2/dt)(z−1)/(z+1), so a
+      cascade of Tustin filters is the Tustin image of the product).
+
+    The plant between samples is integrated exactly (the env's semi-implicit Euler at
+    ``physics_dt`` is not modelled).
+
+    Returns:
+        ``(sys, x0)``: a discrete ``control.StateSpace`` (time step ``dt``) from F*_k to
+        ``CLOSED_LOOP_OUTPUTS`` at t_k (``a_b`` as the accelerometer reads it), and the
+        state at rest with the reference filter in steady state for F* = 1 N (scale it by
+        the first target).
+    """
+    from scipy.linalg import expm
+    from scipy.signal import cont2discrete
+
+    m_nom = p.m if m_nominal is None else float(m_nominal)
+    G = plant(p)
+    n = G.nstates
+
+    def zoh(tau: float) -> tuple[np.ndarray, np.ndarray]:
+        if tau <= 0:
+            return np.eye(n), np.zeros((n, 1))
+        M = np.zeros((n + 1, n + 1))
+        M[:n, :n], M[:n, n:] = G.A * tau, G.B * tau
+        E = expm(M)
+        return E[:n, :n], E[:n, n:]
+
+    Phi, Gam = zoh(dt)
+    Phi_a, Gam_a = zoh(dt - physics_dt)
+    row = {name: i for i, name in enumerate(PLANT_OUTPUTS)}
+    c_fe, c_xm, c_ab = G.C[row["F_e"]], G.C[row["x_m"]], G.C[row["a_b"]]
+    d_ab = float(G.D[row["a_b"], 0])
+    # discretized law blocks
+    blocks = []
+    for b in law_blocks(ctrl, m_nom):
+        if b.nstates == 0:
+            blocks.append((np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), float(b.D[0, 0])))
+        else:
+            Ad, Bd, Cd, Dd, _ = cont2discrete((b.A, b.B, b.C, b.D), dt, method="bilinear")
+            blocks.append((Ad, Bd, Cd, float(Dd[0, 0])))
+    nc = sum(b[0].shape[0] for b in blocks)
+    # augmented state s = [x_k (n), x_{k-1} (n), F_{k-1} (1), z_k (nc)]
+    ns = 2 * n + 1 + nc
+    ix, ixp, iF, iz = slice(0, n), slice(n, 2 * n), 2 * n, slice(2 * n + 1, ns)
+    M = np.zeros((4, ns))  # measurements y_k = [F_e, x_m, v_m, a_b] = M s_k
+    M[0, ix] = c_fe
+    M[1, ix] = c_xm
+    M[2, ix], M[2, ixp] = c_xm / dt, -c_xm / dt
+    M[3, ixp] = c_ab @ Phi_a
+    M[3, iF] = float(c_ab @ Gam_a[:, 0]) + d_ab
+    Az, Bz = np.zeros((nc, nc)), np.zeros((nc, 5))
+    Cz, Dz = np.zeros((1, nc)), np.zeros((1, 5))
+    i = 0
+    for j, (Ad, Bd, Cd, Dd) in enumerate(blocks):
+        k = Ad.shape[0]
+        Az[i:i + k, i:i + k], Bz[i:i + k, j] = Ad, Bd[:, 0]
+        Cz[0, i:i + k] = Cd[0]
+        Dz[0, j] = Dd
+        i += k
+    # F_k = L s_k + l_r F*_k
+    L = Dz[:, :4] @ M
+    L[0, iz] += Cz[0]
+    l_r = Dz[0, 4]
+    A = np.zeros((ns, ns))
+    B = np.zeros((ns, 1))
+    A[ix, :] = Gam @ L
+    A[ix, ix] += Phi
+    B[ix, 0] = Gam[:, 0] * l_r
+    A[ixp, ix] = np.eye(n)
+    A[iF, :] = L[0]
+    B[iF, 0] = l_r
+    A[iz, :] = Bz[:, :4] @ M
+    A[iz, iz] += Az
+    B[iz, 0] = Bz[:, 4]
+    # outputs at t_k
+    C = np.zeros((5, ns))
+    D = np.zeros((5, 1))
+    C[0, ix] = G.C[row["F_c"]]
+    C[1] = M[3]
+    C[2, ix] = c_xm
+    C[3, ix] = G.C[row["x_b"]]
+    C[4], D[4, 0] = L[0], l_r
+    sys = control.ss(A, B, C, D, dt, inputs=["F_star"], outputs=list(CLOSED_LOOP_OUTPUTS), name="sampled_loop")
+    x0 = np.zeros(ns)
+    i = 2 * n + 1
+    for name, (Ad, Bd, _, _) in zip(LAW_INPUTS, blocks):
+        k = Ad.shape[0]
+        if name == "F_star" and k:
+            x0[i:i + k] = np.linalg.solve(np.eye(k) - Ad, Bd[:, 0])
+        i += k
+    return sys, x0
+
+
+def sampled_step_response(ctrl: object, p: OneDofContact, n_ticks: int, preload: float, target: float,
+                          step_time_s: float = 1.0, dt: float = 1e-3, physics_dt: float = 5e-4,
+                          m_nominal: float | None = None) -> dict[str, np.ndarray]:
+    """:func:`step_response` of :func:`sampled_closed_loop`, at t_k = k dt, k = 0 … n_ticks."""
+    sys, x0 = sampled_closed_loop(ctrl, p, dt, physics_dt, m_nominal)
+    t = dt * np.arange(n_ticks + 1)
+    u = target_profile(t + 1e-9 * dt, preload, target, step_time_s)
+    r = control.forced_response(sys, T=t, U=u, X0=x0 * u[0])
+    y = np.atleast_2d(r.outputs)
+    out = {"time": t}
+    for i, name in enumerate(CLOSED_LOOP_OUTPUTS):
+        out[name] = y[i]
+    return out
+
+
+def growth_rate(ctrl: object, p: OneDofContact, dt: float | None = None, physics_dt: float = 5e-4,
+                m_nominal: float | None = None) -> tuple[float, float]:
+    """(σ, ω) of the least stable closed-loop mode, 1/s and rad/s.
+
+    ``dt=None``: the continuous loop (:func:`closed_loop`); otherwise the sampled loop, with
+    σ = ln|λ|/dt and ω = |arg λ|/dt of its eigenvalue λ of largest modulus.
+    """
+    if dt is None:
+        poles = np.linalg.eigvals(closed_loop(ctrl, p, m_nominal).A)
+        z = max(poles, key=lambda x: x.real)
+        return float(z.real), float(abs(z.imag))
+    lam = np.linalg.eigvals(sampled_closed_loop(ctrl, p, dt, physics_dt, m_nominal)[0].A)
+    z = max(lam, key=abs)
+    return float(np.log(abs(z)) / dt), float(abs(np.angle(z)) / dt)
+
+
+# -- growth rate of the contact in the simulator ----------------------------------------------
+class RampedReference:
+    """A Controller wrapper: the inner law sees the target force ramped in, then a kick.
+
+    An episode that starts on the wall with zero force and a stepped set-point kicks the
+    contact hard (the position-based servo steps by k_s F*/k_d, 64 N for the Fig 4.8 gains),
+    so that a barely stable mode can bounce the tip off the wall and never settle. With the
+    target scaled by a half-cosine ramp over ``ramp_s`` the loop reaches its equilibrium
+    quietly; at ``kick_time_s`` a force pulse of ``kick_n`` N (along X) for ``kick_s`` seconds
+    is added to the command: a small perturbation about the contact equilibrium whose
+    response shows the growth rate of the least stable mode.
+
+    Only the public Controller protocol (bind/reset/command) and ``Measurement`` are used.
+    """
+
+    def __init__(self, inner: object, ramp_s: float = 0.8, kick_time_s: float = 1.0, kick_n: float = 2.0,
+                 kick_s: float = 0.005) -> None:
+        self.inner, self.ramp_s, self.kick_time_s = inner, float(ramp_s), float(kick_time_s)
+        self.kick_n, self.kick_s = float(kick_n), float(kick_s)
+        self._dt, self._tick = 1e-3, 0
+
+    def bind(self, spec: object) -> None:
+        self.inner.bind(spec)
+        self._dt = spec.control_dt_s
+
+    def reset(self) -> None:
+        self.inner.reset()
+        self._tick = 0
+
+    def command(self, measurement: object) -> tuple[float, ...]:
+        from fsmm_gym.controller import Measurement
+
+        t = self._tick * self._dt
+        self._tick += 1
+        scale = 1.0 if t >= self.ramp_s else 0.5 * (1.0 - math.cos(math.pi * t / self.ramp_s))
+        m = measurement
+        f = list(self.inner.command(Measurement(m.joint_positions, m.joint_velocities, m.force,
+                                                m.base_acceleration, m.target_force * scale)))
+        if self.kick_time_s <= t < self.kick_time_s + self.kick_s:
+            f[0] += self.kick_n
+        return tuple(f)
+
+
+@dataclass(frozen=True)
+class SimulatedGrowth:
+    """Growth of the perturbation in a simulated episode (:func:`simulated_growth_rate`).
+
+    Attributes:
+        sigma: Fitted growth rate of the oscillation envelope, 1/s (> 0: unstable); ``inf``
+            when contact was lost so soon after the kick that no fit was possible.
+        omega: Dominant oscillation frequency in the fit window, rad/s.
+        fit_window_s: (t1, t2) of the fit.
+        contact_lost_s: Time of the first contact loss after the kick, s, or None.
+        diverged: The physics diverged.
+        time, contact_force, base_acceleration: The traces (1 kHz ticks; accel (n, dim)).
+    """
+
+    sigma: float
+    omega: float
+    fit_window_s: tuple[float, float]
+    contact_lost_s: float | None
+    diverged: bool
+    time: np.ndarray
+    contact_force: np.ndarray
+    base_acceleration: np.ndarray
+
+    @property
+    def unstable(self) -> bool:
+        return self.diverged or self.sigma > 0.0
+
+
+def envelope_growth(t: np.ndarray, y: np.ndarray, t1: float, t2: float) -> tuple[float, float]:
+    """(σ, ω): slope of log|peaks| of ``y`` high-passed at 2 Hz over [t1, t2], and its frequency.
+
+    The peaks of |y| are the envelope of a dominant oscillation sampled many times per period
+    (a 50 rad/s mode gets 60 samples per half period at 1 kHz); a least-squares line through
+    their logarithms gives the growth rate. Returns (nan, nan) with fewer than 4 peaks.
+    """
+    from scipy.signal import butter, find_peaks, sosfiltfilt
+
+    fs = 1.0 / float(t[1] - t[0])
+    y = sosfiltfilt(butter(2, 2.0, btype="highpass", fs=fs, output="sos"), np.asarray(y, dtype=float))
+    pk, _ = find_peaks(np.abs(y))
+    pk = pk[(t[pk] >= t1) & (t[pk] <= t2)]
+    if pk.size:
+        pk = pk[np.abs(y[pk]) > 1e-12 * np.abs(y[pk]).max()]  # below round-off: not a signal
+    if pk.size < 4:
+        return math.nan, math.nan
+    sigma = float(np.polyfit(t[pk], np.log(np.abs(y[pk])), 1)[0])
+    omega = float(math.pi / np.mean(np.diff(t[pk])))  # peaks of |y| come every half period
+    return sigma, omega
+
+
+def simulated_growth_rate(ctrl: object, wall_stiffness: float, *, env_id: str = "FSMMContact1D-v0",
+                          duration_s: float = 5.0, options: dict | None = None, env_kwargs: dict | None = None,
+                          ramp_s: float = 0.8, kick_time_s: float = 1.0, kick_n: float = 2.0,
+                          settle_s: float = 0.5, signal: str = "base_acceleration") -> SimulatedGrowth:
+    """Growth rate of a small perturbation about the contact equilibrium, simulated.
+
+    The env runs noise-free and not randomized with ``ctrl`` wrapped in
+    :class:`RampedReference` (target ramped in, then a kick at ``kick_time_s``), wall damping
+    0 and the wall at its nominal place unless ``options`` say otherwise, and the target held
+    at the preload (``force_step_time_s`` beyond the episode). The envelope of the base
+    acceleration along X (``signal="contact_force"``: of the contact force) is fitted from
+    ``kick_time_s + settle_s`` until the end or until 50 ms before the first loss of contact:
+    the loop is linear only while the tip stays on the wall.
+    """
+    import gymnasium as gym
+
+    import fsmm_gym  # noqa: F401  (registers the envs)
+
+    wrapped = RampedReference(ctrl, ramp_s, kick_time_s, kick_n)
+    kw = dict(controller=wrapped, sensor_noise=False, randomize=False, record_trace=True, initial_gap_m=0.0,
+              agent_frequency_hz=10.0, force_step_time_s=1e6)
+    kw.update(env_kwargs or {})
+    agent_hz = kw["agent_frequency_hz"]
+    env = gym.make(env_id, max_episode_steps=int(round(duration_s * agent_hz)), **kw)
+    opts = dict(wall_stiffness=float(wall_stiffness), wall_damping=0.0, wall_position_offset=0.0)
+    opts.update(options or {})
+    env.reset(options=opts)
+    forces: list[float] = []
+    accel: list[tuple[float, ...]] = []
+    diverged = False
+    n_act = env.action_space.shape
+    while True:
+        _, _, term, trunc, info = env.step(np.zeros(n_act))
+        forces += info["trace"]["contact_force"]
+        accel += info["trace"]["base_acceleration"]
+        if term:
+            diverged = bool(info.get("diverged", True))
+        if term or trunc:
+            break
+    env.close()
+    ctrl_dt = 1.0 / kw.get("control_frequency_hz", 1000.0)
+    t = ctrl_dt * np.arange(1, len(forces) + 1)
+    F = np.asarray(forces)
+    A = np.asarray(accel, dtype=float).reshape(len(forces), -1)
+    t1 = kick_time_s + settle_s
+    t2 = t[-1] - 0.2
+    lost = np.flatnonzero((F <= 0.0) & (t > kick_time_s))
+    lost_s = float(t[lost[0]]) if lost.size else None
+    if lost_s is not None:
+        t2 = min(t2, lost_s - 0.05)
+    if diverged:
+        t2 = min(t2, t[-1] - 0.05)
+    if t2 - t1 < 0.3:  # too short for the settle: fit what there is after the kick
+        t1 = kick_time_s + 0.05
+    y = A[:, 0] if signal == "base_acceleration" else F
+    sigma, omega = envelope_growth(t, y, t1, t2) if t2 - t1 >= 0.1 else (math.nan, math.nan)
+    if math.isnan(sigma) and (lost_s is not None or diverged):
+        sigma = math.inf  # contact lost (or diverged) right after the kick: it grew
+    return SimulatedGrowth(sigma, omega, (t1, t2), lost_s, diverged, t, F, A)
+
+
+def bisect_edge(is_unstable, k_stable: float, k_unstable: float, rtol: float = 0.005, max_iter: int = 40) -> float:
+    """Geometric bisection for the stiffness where ``is_unstable(k)`` flips, to ``rtol``.
+
+    Args:
+        is_unstable: Callable k -> bool.
+        k_stable: A stiffness where it is False.
+        k_unstable: One where it is True (either side of ``k_stable``).
+    """
+    a, b = float(k_stable), float(k_unstable)
+    for _ in range(max_iter):
+        if abs(math.log(b / a)) <= rtol:
+            break
+        mid = math.sqrt(a * b)
+        if is_unstable(mid):
+            b = mid
+        else:
+            a = mid
+    return math.sqrt(a * b)
