@@ -392,19 +392,22 @@ def sampled_step_response(ctrl: object, p: OneDofContact, n_ticks: int, preload:
 
 
 def growth_rate(ctrl: object, p: OneDofContact, dt: float | None = None, physics_dt: float = 5e-4,
-                m_nominal: float | None = None) -> tuple[float, float]:
-    """(σ, ω) of the least stable closed-loop mode, 1/s and rad/s.
+                m_nominal: float | None = None, omega_min: float = 0.0) -> tuple[float, float]:
+    """(σ, ω) of the least stable closed-loop mode with frequency >= ``omega_min``, 1/s and rad/s.
 
-    ``dt=None``: the continuous loop (:func:`closed_loop`); otherwise the sampled loop, with
-    σ = ln|λ|/dt and ω = |arg λ|/dt of its eigenvalue λ of largest modulus.
+    ``dt=None``: the continuous loop (:func:`closed_loop`); otherwise the sampled loop
+    (:func:`sampled_closed_loop`), whose eigenvalues λ map to s = ln(λ)/dt. ``omega_min=0``
+    gives the stability margin (σ > 0: unstable); ``omega_min > 0`` the oscillatory mode an
+    envelope fit sees (:func:`envelope_growth` high-passes at 2 Hz).
     """
     if dt is None:
-        poles = np.linalg.eigvals(closed_loop(ctrl, p, m_nominal).A)
-        z = max(poles, key=lambda x: x.real)
-        return float(z.real), float(abs(z.imag))
-    lam = np.linalg.eigvals(sampled_closed_loop(ctrl, p, dt, physics_dt, m_nominal)[0].A)
-    z = max(lam, key=abs)
-    return float(np.log(abs(z)) / dt), float(abs(np.angle(z)) / dt)
+        s = np.linalg.eigvals(closed_loop(ctrl, p, m_nominal).A)
+    else:
+        lam = np.linalg.eigvals(sampled_closed_loop(ctrl, p, dt, physics_dt, m_nominal)[0].A).astype(complex)
+        s = np.log(lam[lam != 0]) / dt
+    s = s[np.abs(s.imag) >= omega_min]
+    z = max(s, key=lambda x: x.real)
+    return float(z.real), float(abs(z.imag))
 
 
 # -- growth rate of the contact in the simulator ----------------------------------------------

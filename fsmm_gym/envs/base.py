@@ -16,9 +16,10 @@ from fsmm_gym.observation import PRIVILEGED_SIZE, ObservationLayout, privileged_
 from fsmm_gym.parameters import DERIVED_FROM, resolve_derived, validate_options
 from fsmm_gym.physics import ContactPhysics, PhysicsParameters
 from fsmm_gym.randomization import ParameterSpace
-from fsmm_gym.rig import STANDARD_GRAVITY, SensorSpec
+from fsmm_gym.rig import SensorSpec
 from fsmm_gym.sensors import SensorSuite
 
+VIBRATION_REFERENCE_M_S2 = 1.0  # base acceleration that costs as much as a 100% force error
 REWARD_TERMS = ("reward_force_tracking", "reward_vibration", "reward_residual_effort", "reward_contact_loss")
 
 
@@ -85,7 +86,7 @@ class FSMMContactEnv(gym.Env, ABC):
         residual_scale: float = 20.0,
         max_command_force: float = 100.0,
         force_weight: float = 1.0,
-        vibration_weight: float = 0.1,
+        vibration_weight: float = 1.0,
         effort_weight: float = 0.01,
         contact_loss_weight: float = 1.0,
         contact_grace_s: float = 0.5,
@@ -198,7 +199,7 @@ class FSMMContactEnv(gym.Env, ABC):
         push = (a * self._action_scale).tolist()
         ph, ctrl = self.physics, self.controller
         noise = self._noise_block(self.ticks_per_step)
-        g2 = STANDARD_GRAVITY**2
+        a_ref2 = VIBRATION_REFERENCE_M_S2**2
         force_cost = vib_cost = lost = 0.0
         saturated = ticks = 0
         trace = ({"contact_force": [], "base_acceleration": [], "target_force": [], "actuator_saturated": []}
@@ -222,7 +223,7 @@ class FSMMContactEnv(gym.Env, ABC):
             err = (force - target) / target
             force_cost += min(err * err, 1.0)
             acc = ph.base_acceleration()
-            vib_cost += min(sum([x * x for x in acc]) / g2, 1.0)
+            vib_cost += min(sum([x * x for x in acc]) / a_ref2, 1.0)
             if force <= 0.0 and self._tick > grace_tick:
                 lost += 1.0
             if trace is not None:

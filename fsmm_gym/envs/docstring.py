@@ -7,7 +7,8 @@ COMMON_SECTIONS = """
 
     * ``reward_force_tracking = -force_weight · mean(min(((F - F*) / F*)², 1))``, with F the
       true normal contact force and F* the target force (N);
-    * ``reward_vibration = -vibration_weight · mean(min(|a_base|² / g², 1))``;
+    * ``reward_vibration = -vibration_weight · mean(min(|a_base|² / (1 m/s²)², 1))``: a base
+      vibrating at 1 m/s² costs as much as a 100% force error (a stable contact stays near 0.05 m/s²);
     * ``reward_residual_effort = -effort_weight · mean(action²)`` (the normalized action);
     * ``reward_contact_loss = -contact_loss_weight · (fraction of ticks out of contact
       after contact_grace_s)``.
@@ -46,7 +47,7 @@ COMMON_SECTIONS = """
     ``randomization`` (overrides of config entries, e.g. ``{"wall_stiffness": {"low": 1e4}}``),
     ``sensor_noise`` (True), ``privileged_observation`` (False), ``controller`` (None; an
     inner controller of ``fsmm_gym.controller.Controller``), ``residual_scale`` (20 N),
-    ``max_command_force`` (100 N), ``force_weight`` (1), ``vibration_weight`` (0.1),
+    ``max_command_force`` (100 N), ``force_weight`` (1), ``vibration_weight`` (1),
     ``effort_weight`` (0.01), ``contact_loss_weight`` (1), ``contact_grace_s`` (0.5),
     ``initial_gap_m`` (0.001), ``record_trace`` (False).
 """
