@@ -4,7 +4,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.fsmm-installed
 
-.PHONY: install leaderboard test bench clean
+.PHONY: install leaderboard leaderboard-test test bench agents clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -18,6 +18,12 @@ install: $(STAMP)
 
 leaderboard: install
 	$(VENV)/bin/fsmm leaderboard --suite standard --out results
+
+leaderboard-test: install
+	$(VENV)/bin/fsmm leaderboard --suite test --out results/test
+
+agents: install
+	scripts/train_agents.sh
 
 test: install
 	$(PY) -m pytest -q

@@ -582,3 +582,341 @@ def bisect_edge(is_unstable, k_stable: float, k_unstable: float, rtol: float = 0
         else:
             a = mid
     return math.sqrt(a * b)
+
+
+# -- the 2-DOF rig, linearized about its contact pose -----------------------------------------
+def _siso_ss(num, den) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    s = control.ss(control.tf(num, den))
+    return np.asarray(s.A), np.asarray(s.B), np.asarray(s.C), np.asarray(s.D)
+
+
+def _per_axis(blk, d: int):
+    a, b, c, dd = blk
+    eye = np.eye(d)
+    return np.kron(eye, a), np.kron(eye, b), np.kron(eye, c), np.kron(eye, dd)
+
+
+def task_space_law(ctrl: object, inertia: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The baseline law in the task space as a continuous state space (A, B, C, D).
+
+    Inputs ``[f_e (d), x_m (d), v_m (d), a_b (d), F* (1)]`` (d = 1 or 2 task axes, deviations
+    from the contact pose; ``F*`` moves the set-point by ``F*/k_d`` along X), output the tip
+    force f (d), with the isotropic impedance and ``M~ = inertia`` (d × d) of the baselines:
+
+    * force-based: ``f = Q⁻¹[M~/m_d (f_e − b_d v_m − k_d (x_m − X_0) − K/(s+a)² a_b)] − f_e``;
+    * position-based: ``f = G_s G_d w + M~ s² G_d w − f_e + k_s (X_0 − x_m) − b_s v_m``,
+      ``w = Q⁻¹ f_e``.
+    """
+    M = np.atleast_2d(np.asarray(inertia, dtype=float))
+    d = M.shape[0]
+    m_d, b_d, k_d = float(ctrl.m_d), float(ctrl.b_d), float(ctrl.k_d)
+    nq, dq = _q_inv(ctrl)
+    q = _per_axis(_siso_ss(nq, dq), d)
+    n_in = 4 * d + 1
+    I = np.eye(d)
+    S = {name: np.zeros((d, n_in)) for name in ("f", "x", "v", "a")}
+    for i, name in enumerate(("f", "x", "v", "a")):
+        S[name][:, i * d:(i + 1) * d] = I
+    r = np.zeros((d, n_in))
+    r[0, -1] = 1.0  # e_x F*
+    if hasattr(ctrl, "b_s"):  # position-based
+        b_s, k_s = float(ctrl.b_s), float(ctrl.k_s)
+        g1 = _per_axis(_siso_ss([b_s, k_s], [m_d, b_d, k_d]), d)
+        g2 = _per_axis(_siso_ss([1.0, 0.0, 0.0], [m_d, b_d, k_d]), d)
+        aq, bq, cq, dq_ = q
+        # w = cq xq + dq Sf u ; p1 = c1 x1 + d1 w ; p2 = c2 x2 + d2 w
+        nqs, n1, n2 = aq.shape[0], g1[0].shape[0], g2[0].shape[0]
+        A = np.zeros((nqs + n1 + n2,) * 2)
+        B = np.zeros((nqs + n1 + n2, n_in))
+        iq, i1, i2 = slice(0, nqs), slice(nqs, nqs + n1), slice(nqs + n1, nqs + n1 + n2)
+        A[iq, iq], B[iq] = aq, bq @ S["f"]
+        w_x = np.zeros((d, nqs + n1 + n2))
+        w_x[:, iq] = cq
+        w_u = dq_ @ S["f"]
+        A[i1, i1] = g1[0]
+        A[i1] += g1[1] @ w_x
+        B[i1] = g1[1] @ w_u
+        A[i2, i2] = g2[0]
+        A[i2] += g2[1] @ w_x
+        B[i2] = g2[1] @ w_u
+        p1_x, p2_x = g1[3] @ w_x, g2[3] @ w_x
+        p1_x[:, i1] += g1[2]
+        p2_x[:, i2] += g2[2]
+        C = p1_x + M @ p2_x
+        D = (g1[3] + M @ g2[3]) @ w_u - S["f"] + k_s * (r / k_d - S["x"]) - b_s * S["v"]
+        return A, B, C, D
+    # force-based
+    a = getattr(ctrl, "a", None)
+    if a is not None:
+        h = _per_axis(_siso_ss([b_d, k_d], [1.0, 2.0 * a, a * a]), d)
+    else:
+        h = (np.zeros((0, 0)), np.zeros((0, d)), np.zeros((d, 0)), np.zeros((d, d)))
+    aq, bq, cq, dq_ = q
+    nh, nqs = h[0].shape[0], aq.shape[0]
+    ih, iq = slice(0, nh), slice(nh, nh + nqs)
+    A = np.zeros((nh + nqs,) * 2)
+    B = np.zeros((nh + nqs, n_in))
+    A[ih, ih], B[ih] = h[0], h[1] @ S["a"]
+    # e = Sf u − k_d Sx u − b_d Sv u + r u − ch xh ;  g = cq xq + dq (M/m_d) e ; f = g − Sf u
+    e_u = S["f"] - k_d * S["x"] - b_d * S["v"] + r
+    e_x = np.zeros((d, nh + nqs))
+    e_x[:, ih] = -h[2]
+    Mm = M / m_d
+    A[iq, iq] = aq
+    A[iq] += bq @ Mm @ e_x
+    B[iq] = bq @ Mm @ e_u
+    C = dq_ @ Mm @ e_x
+    C[:, iq] += cq
+    D = dq_ @ Mm @ e_u - S["f"]
+    return A, B, C, D
+
+
+def close_loop(P: tuple, K: tuple, n_meas: int) -> tuple[np.ndarray, ...]:
+    """Continuous closure: plant (A, B, C, D) whose first ``n_meas`` outputs feed the law K.
+
+    K = (Ac, Bc, Cc, Dc) with inputs ``[y (n_meas), r (1)]``. Returns (A, B, C, D) from r to
+    all plant outputs plus the command u, with states [plant; law].
+    """
+    A, B, C, D = P
+    Ac, Bc, Cc, Dc = K
+    Cy, Dy = C[:n_meas], D[:n_meas]
+    Dcy, Dcr, Bcy, Bcr = Dc[:, :n_meas], Dc[:, n_meas:], Bc[:, :n_meas], Bc[:, n_meas:]
+    G = np.linalg.inv(np.eye(B.shape[1]) - Dcy @ Dy)
+    Ux, Uc, Ur = G @ Dcy @ Cy, G @ Cc, G @ Dcr  # u = Ux x + Uc xc + Ur r
+    n, nc = A.shape[0], Ac.shape[0]
+    Acl = np.zeros((n + nc, n + nc))
+    Acl[:n, :n], Acl[:n, n:] = A + B @ Ux, B @ Uc
+    Acl[n:, :n] = Bcy @ (Cy + Dy @ Ux)
+    Acl[n:, n:] = Ac + Bcy @ Dy @ Uc
+    Bcl = np.vstack([B @ Ur, Bcy @ Dy @ Ur + Bcr])
+    Ccl = np.vstack([np.hstack([C + D @ Ux, D @ Uc]), np.hstack([Ux, Uc])])
+    Dcl = np.vstack([D @ Ur, Ur])
+    return Acl, Bcl, Ccl, Dcl
+
+
+def close_loop_sampled(P: tuple, K: tuple, n_meas: int, dt: float, physics_dt: float,
+                       velocity_of: dict[int, int], late_rows: tuple[int, ...]) -> tuple[np.ndarray, ...]:
+    """Sampled closure as the envs run it (see :func:`sampled_closed_loop`), any dimension.
+
+    The command is held over ``dt``; measured rows are sampled at t_k except rows in
+    ``velocity_of`` (row -> position row: backward difference over ``dt``) and ``late_rows``
+    (read at t_k − ``physics_dt``: the accelerometer); K is Tustin-discretized as a whole.
+    Returns (Φ, Γ, C, D) from r_k with state [x_k, x_{k−1}, u_{k−1}, z_k] and outputs
+    [plant outputs at t_k; u_k].
+    """
+    from scipy.linalg import expm
+    from scipy.signal import cont2discrete
+
+    A, B, C, D = P
+    n, nu = A.shape[0], B.shape[1]
+
+    def zoh(tau: float):
+        if tau <= 0:
+            return np.eye(n), np.zeros((n, nu))
+        Mx = np.zeros((n + nu, n + nu))
+        Mx[:n, :n], Mx[:n, n:] = A * tau, B * tau
+        E = expm(Mx)
+        return E[:n, :n], E[:n, n:]
+
+    Phi, Gam = zoh(dt)
+    Phi_a, Gam_a = zoh(dt - physics_dt)
+    Ac, Bc, Cc, Dc = K
+    nc = Ac.shape[0]
+    if nc:
+        Ad, Bd, Cd, Dd, _ = cont2discrete((Ac, Bc, Cc, Dc), dt, method="bilinear")
+    else:
+        Ad, Bd, Cd, Dd = Ac, Bc, Cc, Dc
+    ns = 2 * n + nu + nc
+    ix, ixp, iu, iz = slice(0, n), slice(n, 2 * n), slice(2 * n, 2 * n + nu), slice(2 * n + nu, ns)
+    My = np.zeros((n_meas, ns))
+    for i in range(n_meas):
+        if i in velocity_of:
+            j = velocity_of[i]
+            My[i, ix], My[i, ixp] = C[j] / dt, -C[j] / dt
+        elif i in late_rows:
+            My[i, ixp] = C[i] @ Phi_a
+            My[i, iu] = C[i] @ Gam_a + D[i]
+        else:
+            My[i, ix] = C[i]  # (no feedthrough of u for these rows)
+    L = Dd[:, :n_meas] @ My
+    L[:, iz] += Cd
+    lr = Dd[:, n_meas:]
+    Acl = np.zeros((ns, ns))
+    Bcl = np.zeros((ns, 1))
+    Acl[ix] = Gam @ L
+    Acl[ix, ix] += Phi
+    Bcl[ix] = Gam @ lr
+    Acl[ixp, ix] = np.eye(n)
+    Acl[iu] = L
+    Bcl[iu] = lr
+    Acl[iz] = Bd[:, :n_meas] @ My
+    Acl[iz, iz] += Ad
+    Bcl[iz] = Bd[:, n_meas:]
+    Cout = np.zeros((C.shape[0], ns))
+    Cout[:, ix] = C
+    Cout[:n_meas] = My  # measured rows as the law sees them
+    Ccl = np.vstack([Cout, L])
+    Dcl = np.vstack([np.zeros((C.shape[0], 1)), lr])
+    return Acl, Bcl, Ccl, Dcl
+
+
+@dataclass(frozen=True)
+class RigContact:
+    """The 2-DOF rig of Table 4.1 at its contact pose, against a wall (SI units).
+
+    Attributes:
+        k_w, b_w: Wall stiffness (N/m) and damping (N·s/m).
+        base_mass: Platform mass, kg.
+        base_stiffness, base_damping: Per horizontal axis (N/m, N·s/m).
+        joint_angles: The pose, rad (the env's contact pose by default).
+    """
+
+    k_w: float = 1e5
+    b_w: float = 0.0
+    base_mass: float = 11.97
+    base_stiffness: float = 41977.40143871326
+    base_damping: float = 38.17663392642317
+    joint_angles: tuple[float, float] | None = None
+
+    def pose(self) -> tuple[float, float]:
+        from fsmm_gym.rig import CONTACT_JOINT_ANGLES_RAD
+
+        return self.joint_angles or CONTACT_JOINT_ANGLES_RAD
+
+
+def rig_mass_matrix(q: tuple[float, float], base_mass: float) -> np.ndarray:
+    """Inertia of (x_b, y_b, q1, q2) for the arm of Table 4.1 on a translating platform, kg / kg·m².
+
+    With p_i(q) the centre of mass of link i relative to the base, the kinetic energy
+    ½ Σ m_i |ẋ_b + J_pi q̇|² + ½ Σ I_i ω_i² (+ the platform's ½ m_p |ẋ_b|²) gives
+    ``[[M_tot I, Σ m_i J_pi], [Σ m_i J_piᵀ, M_arm(q)]]``; M_arm (with the reflected rotor
+    inertia) is ``PlanarArm.mass_matrix``.
+    """
+    from fsmm_gym.kinematics import PlanarArm
+
+    arm = PlanarArm()
+    q1, q2 = q
+    s1, c1, s12, c12 = math.sin(q1), math.cos(q1), math.sin(q1 + q2), math.cos(q1 + q2)
+    jp1 = arm.c1 * np.array([[-s1, 0.0], [c1, 0.0]])
+    jp2 = np.array([[-arm.l1 * s1 - arm.c2 * s12, -arm.c2 * s12], [arm.l1 * c1 + arm.c2 * c12, arm.c2 * c12]])
+    M = np.zeros((4, 4))
+    M[:2, :2] = (base_mass + arm.m1 + arm.m2) * np.eye(2)
+    M[:2, 2:] = arm.m1 * jp1 + arm.m2 * jp2
+    M[2:, :2] = M[:2, 2:].T
+    M[2:, 2:] = arm.mass_matrix(q1, q2)
+    return M
+
+
+RIG_OUTPUTS = ("f_ex", "f_ey", "x_mx", "x_my", "v_mx", "v_my", "a_bx", "a_by", "F_c", "x_b", "y_b")
+
+
+def rig_plant(p: RigContact) -> tuple[np.ndarray, ...]:
+    """Linearized rig in contact: states (q, q̇), q = (x_b, y_b, q1, q2); input the tip force u.
+
+    ``M q̈ + D q̇ + K q = [0; Jᵀ u] + J_wᵀ F_w`` with ``F_w = −k_w X_tip − b_w Ẋ_tip`` along X,
+    ``X_tip = x_b + J_x q_arm`` (frictionless wall: no force along Y). About an equilibrium
+    the terms (∂Jᵀ/∂q)(u₀ + F_w₀) cancel (u₀ = −F_w₀), and the law's ``M~(q)`` multiplies a
+    signal that is zero at equilibrium, so the linearization holds no preload terms.
+    Outputs ``RIG_OUTPUTS``: the F/T force (base axes), tip position and velocity relative to
+    the base (the encoder readings mapped by J), base acceleration, contact force, base X, Y.
+    """
+    from fsmm_gym.kinematics import PlanarArm
+
+    q = p.pose()
+    arm = PlanarArm()
+    J = arm.jacobian(*q)
+    M = rig_mass_matrix(q, p.base_mass)
+    Minv = np.linalg.inv(M)
+    jw = np.array([1.0, 0.0, J[0, 0], J[0, 1]])  # d X_tip / d q
+    K = np.diag([p.base_stiffness, p.base_stiffness, 0.0, 0.0]) + p.k_w * np.outer(jw, jw)
+    Dm = np.diag([p.base_damping, p.base_damping, 0.0, 0.0]) + p.b_w * np.outer(jw, jw)
+    Bq = np.zeros((4, 2))
+    Bq[2:, :] = J.T
+    A = np.zeros((8, 8))
+    A[:4, 4:] = np.eye(4)
+    A[4:, :4] = -Minv @ K
+    A[4:, 4:] = -Minv @ Dm
+    B = np.vstack([np.zeros((4, 2)), Minv @ Bq])
+    Jx = np.zeros((2, 4))
+    Jx[:, 2:] = J
+    z4 = np.zeros(4)
+    fx = np.concatenate([-p.k_w * jw, -p.b_w * jw])
+    rows = [fx, np.zeros(8), np.concatenate([Jx[0], z4]), np.concatenate([Jx[1], z4]),
+            np.concatenate([z4, Jx[0]]), np.concatenate([z4, Jx[1]]), A[4], A[5], -fx,
+            np.eye(8)[0], np.eye(8)[1]]
+    C = np.array(rows)
+    D = np.zeros((len(rows), 2))
+    D[6], D[7] = B[4], B[5]
+    return A, B, C, D
+
+
+def rig_closed_loop(ctrl: object, p: RigContact, dt: float | None = None, physics_dt: float = 5e-4,
+                    inertia: np.ndarray | None = None) -> tuple[np.ndarray, ...]:
+    """The rig's linear closed loop from F* to ``RIG_OUTPUTS`` + (u_x, u_y).
+
+    ``dt=None``: continuous; otherwise sampled as the env runs it (:func:`close_loop_sampled`).
+    ``inertia`` is the controller's M~ (default: the nominal ``task_space_inertia`` at the pose).
+    """
+    from fsmm_gym.kinematics import PlanarArm
+
+    if inertia is None:
+        inertia = PlanarArm().task_space_inertia(*p.pose())
+    P, K = rig_plant(p), task_space_law(ctrl, inertia)
+    if dt is None:
+        return close_loop(P, K, 8)
+    return close_loop_sampled(P, K, 8, dt, physics_dt, {4: 2, 5: 3}, (6, 7))
+
+
+def rig_growth_rate(ctrl: object, p: RigContact, dt: float | None = None, physics_dt: float = 5e-4,
+                    omega_min: float = 0.0) -> tuple[float, float]:
+    """(σ, ω) of the rig's least stable linear mode (see :func:`growth_rate`)."""
+    A = rig_closed_loop(ctrl, p, dt, physics_dt)[0]
+    if dt is None:
+        s = np.linalg.eigvals(A)
+    else:
+        lam = np.linalg.eigvals(A).astype(complex)
+        s = np.log(lam[lam != 0]) / dt
+    s = s[np.abs(s.imag) >= omega_min]
+    z = max(s, key=lambda x: x.real)
+    return float(z.real), float(abs(z.imag))
+
+
+def rig_admittance(ctrl: object, p: RigContact, inertia: np.ndarray | None = None) -> control.TransferFunction:
+    """X_tip/F_w of the controlled rig without the wall (k_w = 0), the 2-DOF analogue of T(s).
+
+    Breaking the loop at the wall, ``1 + k_w T(s) = 0`` gives the contact poles exactly as in
+    the 1-D theory, so ``analyze_contact_stability`` applies unchanged.
+    """
+    from fsmm_gym.kinematics import PlanarArm
+
+    free = RigContact(k_w=0.0 + 1e-300, b_w=0.0, base_mass=p.base_mass, base_stiffness=p.base_stiffness,
+                      base_damping=p.base_damping, joint_angles=p.joint_angles)
+    A, B, C, D = rig_plant(free)
+    q = free.pose()
+    J = PlanarArm().jacobian(*q)
+    jw = np.array([1.0, 0.0, J[0, 0], J[0, 1]])
+    M = rig_mass_matrix(q, p.base_mass)
+    # input F_w along X at the tip: generalized force jw F_w; as an extra plant input
+    Bw = np.concatenate([np.zeros(4), np.linalg.solve(M, jw)])[:, None]
+    if inertia is None:
+        inertia = PlanarArm().task_space_inertia(*q)
+    Ac, Bc, Cc, Dc = task_space_law(ctrl, inertia)
+    # measured f_e is the wall force itself (an input now): y = C x + D u + E w
+    E = np.zeros((C.shape[0], 1))
+    E[0, 0] = 1.0
+    E[6:8] = Bw[4:6]
+    C = C.copy()
+    C[0] = 0.0  # the wall term of f_ex is replaced by the input w
+    n_meas = 8
+    Cy, Dy, Ey = C[:n_meas], D[:n_meas], E[:n_meas]
+    Dcy, Bcy = Dc[:, :n_meas], Bc[:, :n_meas]
+    G = np.linalg.inv(np.eye(2) - Dcy @ Dy)
+    Ux, Uc, Uw = G @ Dcy @ Cy, G @ Cc, G @ Dcy @ Ey
+    n, nc = A.shape[0], Ac.shape[0]
+    Acl = np.zeros((n + nc, n + nc))
+    Acl[:n, :n], Acl[:n, n:] = A + B @ Ux, B @ Uc
+    Acl[n:, :n] = Bcy @ (Cy + Dy @ Ux)
+    Acl[n:, n:] = Ac + Bcy @ Dy @ Uc
+    Bcl = np.vstack([B @ Uw + Bw, Bcy @ (Dy @ Uw + Ey)])
+    c_tip = np.concatenate([jw, np.zeros(4 + nc)])[None, :]
+    return control.tf(control.ss(Acl, Bcl, c_tip, np.zeros((1, 1))))
