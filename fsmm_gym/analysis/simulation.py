@@ -49,6 +49,52 @@ import numpy as np
 from fsmm_gym.errors import InvalidParameterError
 
 LAW_INPUTS = ("F_e", "x_m", "v_m", "a_b", "F_star")
+
+# Force-based 1-D parameter sets whose continuous theory has a *finite* unstable range in the
+# 1-D env (m = 10 kg, G_b = 1/(15 s² + 150 s + 37500)). At high frequency the force-based
+# admittance tends to −1/(m_d ω²)·e^{jφ} with φ ≈ (b_d/ω)[m/(m_d m_b) + 1/m_d − 1/m_b], so
+# the Nyquist plot returns below the negative real axis (and the range closes) only when
+# m_d < m + m_b = 25 kg; the shipped 1-D sets (m_d = 50 and 25 kg) have semi-infinite
+# ranges. "fig3_8" is the report's own example (m_d = 1, b_d = 1.4, k_d = 1: 1 rad/s,
+# ζ = 0.7, m/m_d = 10); "md20" keeps the rig's 1 Hz, ζ = 0.7 with m_d = 20 kg.
+FINITE_RANGE_EXAMPLES = {
+    "force_md20_1d": {"m_d": 20.0, "b_d": 2 * 0.7 * 2 * math.pi * 20.0, "k_d": 20.0 * (2 * math.pi) ** 2},
+    "force_fig3_8_1d": {"m_d": 1.0, "b_d": 1.4, "k_d": 1.0},
+}
+
+
+def example_controller(name: str) -> object:
+    """A force-based 1-D baseline of ``FINITE_RANGE_EXAMPLES`` (``task_dim=1``)."""
+    from fsmm_gym.baselines import ForceBasedImpedance
+
+    if name not in FINITE_RANGE_EXAMPLES:
+        raise InvalidParameterError("name", name, f"must be one of {sorted(FINITE_RANGE_EXAMPLES)}")
+    return ForceBasedImpedance(**FINITE_RANGE_EXAMPLES[name], task_dim=1)
+
+
+def stiffness_edges(is_unstable, k_min: float = 1e2, k_max: float = 1e7, n_grid: int = 61,
+                    rtol: float = 1e-3) -> list[float]:
+    """Stiffnesses in [k_min, k_max] where ``is_unstable(k)`` flips: log grid, then bisection."""
+    ks = np.geomspace(k_min, k_max, n_grid)
+    flags = [bool(is_unstable(k)) for k in ks]
+    out = []
+    for i in range(n_grid - 1):
+        if flags[i] != flags[i + 1]:
+            a, b = (ks[i], ks[i + 1]) if not flags[i] else (ks[i + 1], ks[i])
+            out.append(bisect_edge(is_unstable, a, b, rtol))
+    return out
+
+
+def edges_to_ranges(edges: list[float], unstable_at_min: bool, k_min: float, k_max: float) -> list[tuple[float, float]]:
+    """Unstable intervals from sorted flip points and the state at ``k_min``."""
+    pts = [k_min, *edges, k_max]
+    state = unstable_at_min
+    out = []
+    for a, b in zip(pts[:-1], pts[1:]):
+        if state:
+            out.append((a, b))
+        state = not state
+    return out
 PLANT_OUTPUTS = ("F_e", "x_m", "v_m", "a_b", "F_c", "X_e", "x_b")
 CLOSED_LOOP_OUTPUTS = ("F_c", "a_b", "x_m", "x_b", "F")
 
@@ -273,7 +319,7 @@ def dominant_mode(ctrl: object, p: OneDofContact, m_nominal: float | None = None
 
 # -- the same loop sampled as the env runs it -------------------------------------------------
 def sampled_closed_loop(ctrl: object, p: OneDofContact, dt: float = 1e-3, physics_dt: float = 5e-4,
-                        m_nominal: float | None = None) -> tuple[control.StateSpace, np.ndarray]:
+                        m_nominal: float | None = None, integrator: str = "exact") -> tuple[control.StateSpace, np.ndarray]:
     """The loop as the 1-D env runs it: plant held (ZOH) over each control period ``dt``.
 
     What differs from :func:`closed_loop` is only the sampling, modelled as the env does it:
@@ -286,8 +332,9 @@ def sampled_closed_loop(ctrl: object, p: OneDofContact, dt: float = 1e-3, physic
       ``fsmm_gym.baselines.filters`` (Tustin is a substitution s → (2/dt)(z−1)/(z+1), so a
       cascade of Tustin filters is the Tustin image of the product).
 
-    The plant between samples is integrated exactly (the env's semi-implicit Euler at
-    ``physics_dt`` is not modelled).
+    ``integrator="exact"``: the plant is integrated exactly between samples (sampled-data
+    theory). ``"euler"``: as the env's semi-implicit Euler substeps (see
+    :func:`close_loop_sampled`).
 
     Returns:
         ``(sys, x0)``: a discrete ``control.StateSpace`` (time step ``dt``) from F*_k to
@@ -295,85 +342,30 @@ def sampled_closed_loop(ctrl: object, p: OneDofContact, dt: float = 1e-3, physic
         state at rest with the reference filter in steady state for F* = 1 N (scale it by
         the first target).
     """
-    from scipy.linalg import expm
-    from scipy.signal import cont2discrete
-
     m_nom = p.m if m_nominal is None else float(m_nominal)
     G = plant(p)
-    n = G.nstates
-
-    def zoh(tau: float) -> tuple[np.ndarray, np.ndarray]:
-        if tau <= 0:
-            return np.eye(n), np.zeros((n, 1))
-        M = np.zeros((n + 1, n + 1))
-        M[:n, :n], M[:n, n:] = G.A * tau, G.B * tau
-        E = expm(M)
-        return E[:n, :n], E[:n, n:]
-
-    Phi, Gam = zoh(dt)
-    Phi_a, Gam_a = zoh(dt - physics_dt)
-    row = {name: i for i, name in enumerate(PLANT_OUTPUTS)}
-    c_fe, c_xm, c_ab = G.C[row["F_e"]], G.C[row["x_m"]], G.C[row["a_b"]]
-    d_ab = float(G.D[row["a_b"], 0])
-    # discretized law blocks
-    blocks = []
-    for b in law_blocks(ctrl, m_nom):
-        if b.nstates == 0:
-            blocks.append((np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), float(b.D[0, 0])))
-        else:
-            Ad, Bd, Cd, Dd, _ = cont2discrete((b.A, b.B, b.C, b.D), dt, method="bilinear")
-            blocks.append((Ad, Bd, Cd, float(Dd[0, 0])))
-    nc = sum(b[0].shape[0] for b in blocks)
-    # augmented state s = [x_k (n), x_{k-1} (n), F_{k-1} (1), z_k (nc)]
-    ns = 2 * n + 1 + nc
-    ix, ixp, iF, iz = slice(0, n), slice(n, 2 * n), 2 * n, slice(2 * n + 1, ns)
-    M = np.zeros((4, ns))  # measurements y_k = [F_e, x_m, v_m, a_b] = M s_k
-    M[0, ix] = c_fe
-    M[1, ix] = c_xm
-    M[2, ix], M[2, ixp] = c_xm / dt, -c_xm / dt
-    M[3, ixp] = c_ab @ Phi_a
-    M[3, iF] = float(c_ab @ Gam_a[:, 0]) + d_ab
-    Az, Bz = np.zeros((nc, nc)), np.zeros((nc, 5))
-    Cz, Dz = np.zeros((1, nc)), np.zeros((1, 5))
-    i = 0
-    for j, (Ad, Bd, Cd, Dd) in enumerate(blocks):
-        k = Ad.shape[0]
-        Az[i:i + k, i:i + k], Bz[i:i + k, j] = Ad, Bd[:, 0]
-        Cz[0, i:i + k] = Cd[0]
-        Dz[0, j] = Dd
-        i += k
-    # F_k = L s_k + l_r F*_k
-    L = Dz[:, :4] @ M
-    L[0, iz] += Cz[0]
-    l_r = Dz[0, 4]
-    A = np.zeros((ns, ns))
-    B = np.zeros((ns, 1))
-    A[ix, :] = Gam @ L
-    A[ix, ix] += Phi
-    B[ix, 0] = Gam[:, 0] * l_r
-    A[ixp, ix] = np.eye(n)
-    A[iF, :] = L[0]
-    B[iF, 0] = l_r
-    A[iz, :] = Bz[:, :4] @ M
-    A[iz, iz] += Az
-    B[iz, 0] = Bz[:, 4]
-    # outputs at t_k
-    C = np.zeros((5, ns))
-    D = np.zeros((5, 1))
-    C[0, ix] = G.C[row["F_c"]]
-    C[1] = M[3]
-    C[2, ix] = c_xm
-    C[3, ix] = G.C[row["x_b"]]
-    C[4], D[4, 0] = L[0], l_r
+    meas = [PLANT_OUTPUTS.index(n_) for n_ in LAW_INPUTS[:-1]]
+    extra = [PLANT_OUTPUTS.index(n_) for n_ in CLOSED_LOOP_OUTPUTS[:-1]]
+    P = (G.A, G.B, G.C[meas + extra], G.D[meas + extra])
+    K = task_space_law(ctrl, np.array([[m_nom]]))
+    A, B, C, D = close_loop_sampled(P, K, 4, dt, physics_dt, {2: 1}, (3,), integrator, ([0, 2], [1, 3]))
+    rows = [4, 3, 6, 7, 8]  # F_c, a_b as the accelerometer reads it, x_m, x_b, F
+    C, D = C[rows], D[rows]
     sys = control.ss(A, B, C, D, dt, inputs=["F_star"], outputs=list(CLOSED_LOOP_OUTPUTS), name="sampled_loop")
-    x0 = np.zeros(ns)
-    i = 2 * n + 1
-    for name, (Ad, Bd, _, _) in zip(LAW_INPUTS, blocks):
-        k = Ad.shape[0]
-        if name == "F_star" and k:
-            x0[i:i + k] = np.linalg.solve(np.eye(k) - Ad, Bd[:, 0])
-        i += k
-    return sys, x0
+    return sys, steady_law_state(A, B, K[0].shape[0], dt)
+
+
+def steady_law_state(A: np.ndarray, B: np.ndarray, n_law: int, dt: float | None) -> np.ndarray:
+    """Closed-loop state at rest with the law's states in steady state for r = 1 (bumpless start).
+
+    The law states are the last ``n_law``; the plant and the rest start at zero, and the law
+    sees only r (all measurements are zero at rest on the wall with zero force).
+    """
+    x0 = np.zeros(A.shape[0])
+    if n_law:
+        Az, Bz = A[-n_law:, -n_law:], B[-n_law:, 0]
+        x0[-n_law:] = np.linalg.solve(np.eye(n_law) - Az, Bz) if dt else -np.linalg.solve(Az, Bz)
+    return x0
 
 
 def sampled_step_response(ctrl: object, p: OneDofContact, n_ticks: int, preload: float, target: float,
@@ -392,7 +384,7 @@ def sampled_step_response(ctrl: object, p: OneDofContact, n_ticks: int, preload:
 
 
 def growth_rate(ctrl: object, p: OneDofContact, dt: float | None = None, physics_dt: float = 5e-4,
-                m_nominal: float | None = None, omega_min: float = 0.0) -> tuple[float, float]:
+                m_nominal: float | None = None, omega_min: float = 0.0, integrator: str = "exact") -> tuple[float, float]:
     """(σ, ω) of the least stable closed-loop mode with frequency >= ``omega_min``, 1/s and rad/s.
 
     ``dt=None``: the continuous loop (:func:`closed_loop`); otherwise the sampled loop
@@ -403,7 +395,7 @@ def growth_rate(ctrl: object, p: OneDofContact, dt: float | None = None, physics
     if dt is None:
         s = np.linalg.eigvals(closed_loop(ctrl, p, m_nominal).A)
     else:
-        lam = np.linalg.eigvals(sampled_closed_loop(ctrl, p, dt, physics_dt, m_nominal)[0].A).astype(complex)
+        lam = np.linalg.eigvals(sampled_closed_loop(ctrl, p, dt, physics_dt, m_nominal, integrator)[0].A).astype(complex)
         s = np.log(lam[lam != 0]) / dt
     s = s[np.abs(s.imag) >= omega_min]
     z = max(s, key=lambda x: x.real)
@@ -464,6 +456,7 @@ class SimulatedGrowth:
         fit_window_s: (t1, t2) of the fit.
         contact_lost_s: Time of the first contact loss after the kick, s, or None.
         diverged: The physics diverged.
+        saturation_fraction: Fraction of control ticks with an actuator at its limit.
         time, contact_force, base_acceleration: The traces (1 kHz ticks; accel (n, dim)).
     """
 
@@ -472,6 +465,7 @@ class SimulatedGrowth:
     fit_window_s: tuple[float, float]
     contact_lost_s: float | None
     diverged: bool
+    saturation_fraction: float
     time: np.ndarray
     contact_force: np.ndarray
     base_acceleration: np.ndarray
@@ -532,12 +526,14 @@ def simulated_growth_rate(ctrl: object, wall_stiffness: float, *, env_id: str = 
     env.reset(options=opts)
     forces: list[float] = []
     accel: list[tuple[float, ...]] = []
+    saturated: list[bool] = []
     diverged = False
     n_act = env.action_space.shape
     while True:
         _, _, term, trunc, info = env.step(np.zeros(n_act))
         forces += info["trace"]["contact_force"]
         accel += info["trace"]["base_acceleration"]
+        saturated += info["trace"]["actuator_saturated"]
         if term:
             diverged = bool(info.get("diverged", True))
         if term or trunc:
@@ -561,7 +557,8 @@ def simulated_growth_rate(ctrl: object, wall_stiffness: float, *, env_id: str = 
     sigma, omega = envelope_growth(t, y, t1, t2) if t2 - t1 >= 0.1 else (math.nan, math.nan)
     if math.isnan(sigma) and (lost_s is not None or diverged):
         sigma = math.inf  # contact lost (or diverged) right after the kick: it grew
-    return SimulatedGrowth(sigma, omega, (t1, t2), lost_s, diverged, t, F, A)
+    sat = float(np.mean(saturated)) if saturated else 0.0
+    return SimulatedGrowth(sigma, omega, (t1, t2), lost_s, diverged, sat, t, F, A)
 
 
 def bisect_edge(is_unstable, k_stable: float, k_unstable: float, rtol: float = 0.005, max_iter: int = 40) -> float:
@@ -695,31 +692,58 @@ def close_loop(P: tuple, K: tuple, n_meas: int) -> tuple[np.ndarray, ...]:
 
 
 def close_loop_sampled(P: tuple, K: tuple, n_meas: int, dt: float, physics_dt: float,
-                       velocity_of: dict[int, int], late_rows: tuple[int, ...]) -> tuple[np.ndarray, ...]:
+                       velocity_of: dict[int, int], late_rows: tuple[int, ...],
+                       integrator: str = "exact", pos_vel: tuple | None = None) -> tuple[np.ndarray, ...]:
     """Sampled closure as the envs run it (see :func:`sampled_closed_loop`), any dimension.
 
     The command is held over ``dt``; measured rows are sampled at t_k except rows in
     ``velocity_of`` (row -> position row: backward difference over ``dt``) and ``late_rows``
     (read at t_k − ``physics_dt``: the accelerometer); K is Tustin-discretized as a whole.
+
+    ``integrator="exact"`` integrates the plant exactly between samples (the sampled-data
+    theory: only the controller is discrete). ``"euler"`` integrates it as MuJoCo's Euler
+    integrator does, in ``dt/physics_dt`` substeps of semi-implicit Euler
+    (v⁺ = v + h a(x, v, u), x⁺ = x + h v⁺; joint damping taken explicitly), which needs
+    ``pos_vel = (position indices, velocity indices)`` of the plant state with ẋ_pos = x_vel.
+
     Returns (Φ, Γ, C, D) from r_k with state [x_k, x_{k−1}, u_{k−1}, z_k] and outputs
-    [plant outputs at t_k; u_k].
+    [plant outputs at t_k (measured rows as the law reads them); u_k].
     """
     from scipy.linalg import expm
     from scipy.signal import cont2discrete
 
     A, B, C, D = P
     n, nu = A.shape[0], B.shape[1]
+    n_sub = int(round(dt / physics_dt)) if physics_dt > 0 else 1
 
-    def zoh(tau: float):
+    if integrator == "euler":
+        ip, iv = (np.asarray(i) for i in pos_vel)
+        h = dt / n_sub
+        E, Fu = np.eye(n), np.zeros((n, nu))
+        # v⁺ = v + h (A_v x + B_v u);  x_p⁺ = x_p + h v⁺
+        E[iv] += h * A[iv]
+        Fu[iv] = h * B[iv]
+        E[ip] += h * E[iv]
+        Fu[ip] = h * Fu[iv]
+
+    def propagate(k: int):
+        if integrator == "euler":
+            Ph, Gm = np.eye(n), np.zeros((n, nu))
+            for _ in range(k):
+                Ph, Gm = E @ Ph, E @ Gm + Fu
+            return Ph, Gm
+        tau = k * dt / n_sub
         if tau <= 0:
             return np.eye(n), np.zeros((n, nu))
         Mx = np.zeros((n + nu, n + nu))
         Mx[:n, :n], Mx[:n, n:] = A * tau, B * tau
-        E = expm(Mx)
-        return E[:n, :n], E[:n, n:]
+        Ex = expm(Mx)
+        return Ex[:n, :n], Ex[:n, n:]
 
-    Phi, Gam = zoh(dt)
-    Phi_a, Gam_a = zoh(dt - physics_dt)
+    if integrator not in ("exact", "euler"):
+        raise InvalidParameterError("integrator", integrator, "must be 'exact' or 'euler'")
+    Phi, Gam = propagate(n_sub)
+    Phi_a, Gam_a = propagate(n_sub - 1) if physics_dt > 0 else (Phi, Gam)
     Ac, Bc, Cc, Dc = K
     nc = Ac.shape[0]
     if nc:
@@ -769,6 +793,10 @@ class RigContact:
         base_mass: Platform mass, kg.
         base_stiffness, base_damping: Per horizontal axis (N/m, N·s/m).
         joint_angles: The pose, rad (the env's contact pose by default).
+        base_stiffness_y: What-if knob, N/m: the base's Y stiffness (None: as X; 1e12 locks
+            the base along Y, removing its Y mode).
+        tip_y_stiffness: What-if knob, N/m: a spring holding the tip along Y, as a no-slip
+            contact would (the F/T then reads its force). 0: the frictionless wall of the env.
     """
 
     k_w: float = 1e5
@@ -777,6 +805,8 @@ class RigContact:
     base_stiffness: float = 41977.40143871326
     base_damping: float = 38.17663392642317
     joint_angles: tuple[float, float] | None = None
+    base_stiffness_y: float | None = None  # what-if: None = base_stiffness (1e12: base locked in Y)
+    tip_y_stiffness: float = 0.0  # what-if: a spring holding the tip along the wall (no-slip contact)
 
     def pose(self) -> tuple[float, float]:
         from fsmm_gym.rig import CONTACT_JOINT_ANGLES_RAD
@@ -828,7 +858,10 @@ def rig_plant(p: RigContact) -> tuple[np.ndarray, ...]:
     M = rig_mass_matrix(q, p.base_mass)
     Minv = np.linalg.inv(M)
     jw = np.array([1.0, 0.0, J[0, 0], J[0, 1]])  # d X_tip / d q
-    K = np.diag([p.base_stiffness, p.base_stiffness, 0.0, 0.0]) + p.k_w * np.outer(jw, jw)
+    jy = np.array([0.0, 1.0, J[1, 0], J[1, 1]])  # d Y_tip / d q
+    k_by = p.base_stiffness if p.base_stiffness_y is None else p.base_stiffness_y
+    K = (np.diag([p.base_stiffness, k_by, 0.0, 0.0]) + p.k_w * np.outer(jw, jw)
+         + p.tip_y_stiffness * np.outer(jy, jy))
     Dm = np.diag([p.base_damping, p.base_damping, 0.0, 0.0]) + p.b_w * np.outer(jw, jw)
     Bq = np.zeros((4, 2))
     Bq[2:, :] = J.T
@@ -841,7 +874,8 @@ def rig_plant(p: RigContact) -> tuple[np.ndarray, ...]:
     Jx[:, 2:] = J
     z4 = np.zeros(4)
     fx = np.concatenate([-p.k_w * jw, -p.b_w * jw])
-    rows = [fx, np.zeros(8), np.concatenate([Jx[0], z4]), np.concatenate([Jx[1], z4]),
+    fy = np.concatenate([-p.tip_y_stiffness * jy, z4])
+    rows = [fx, fy, np.concatenate([Jx[0], z4]), np.concatenate([Jx[1], z4]),
             np.concatenate([z4, Jx[0]]), np.concatenate([z4, Jx[1]]), A[4], A[5], -fx,
             np.eye(8)[0], np.eye(8)[1]]
     C = np.array(rows)
@@ -851,7 +885,7 @@ def rig_plant(p: RigContact) -> tuple[np.ndarray, ...]:
 
 
 def rig_closed_loop(ctrl: object, p: RigContact, dt: float | None = None, physics_dt: float = 5e-4,
-                    inertia: np.ndarray | None = None) -> tuple[np.ndarray, ...]:
+                    inertia: np.ndarray | None = None, integrator: str = "exact") -> tuple[np.ndarray, ...]:
     """The rig's linear closed loop from F* to ``RIG_OUTPUTS`` + (u_x, u_y).
 
     ``dt=None``: continuous; otherwise sampled as the env runs it (:func:`close_loop_sampled`).
@@ -864,13 +898,13 @@ def rig_closed_loop(ctrl: object, p: RigContact, dt: float | None = None, physic
     P, K = rig_plant(p), task_space_law(ctrl, inertia)
     if dt is None:
         return close_loop(P, K, 8)
-    return close_loop_sampled(P, K, 8, dt, physics_dt, {4: 2, 5: 3}, (6, 7))
+    return close_loop_sampled(P, K, 8, dt, physics_dt, {4: 2, 5: 3}, (6, 7), integrator, (range(4), range(4, 8)))
 
 
 def rig_growth_rate(ctrl: object, p: RigContact, dt: float | None = None, physics_dt: float = 5e-4,
-                    omega_min: float = 0.0) -> tuple[float, float]:
+                    omega_min: float = 0.0, integrator: str = "exact", inertia: np.ndarray | None = None) -> tuple[float, float]:
     """(σ, ω) of the rig's least stable linear mode (see :func:`growth_rate`)."""
-    A = rig_closed_loop(ctrl, p, dt, physics_dt)[0]
+    A = rig_closed_loop(ctrl, p, dt, physics_dt, inertia, integrator)[0]
     if dt is None:
         s = np.linalg.eigvals(A)
     else:
@@ -890,7 +924,8 @@ def rig_admittance(ctrl: object, p: RigContact, inertia: np.ndarray | None = Non
     from fsmm_gym.kinematics import PlanarArm
 
     free = RigContact(k_w=0.0 + 1e-300, b_w=0.0, base_mass=p.base_mass, base_stiffness=p.base_stiffness,
-                      base_damping=p.base_damping, joint_angles=p.joint_angles)
+                      base_damping=p.base_damping, joint_angles=p.joint_angles,
+                      base_stiffness_y=p.base_stiffness_y, tip_y_stiffness=p.tip_y_stiffness)
     A, B, C, D = rig_plant(free)
     q = free.pose()
     J = PlanarArm().jacobian(*q)
