@@ -85,14 +85,16 @@ def rms(x: np.ndarray) -> float:
 def test_closed_loop_poles_are_the_contact_poles_of_the_admittance(name, k_w):
     """Derived from the blocks (plant + law + wall), the loop's poles include every root of
     den T + k_w num T of ``controller.admittance`` (the realization may hold extra, cancelled
-    copies of a filter's pole), and the closed form gives the same DC gain."""
+    copies of a filter's pole), and the hand-derived closed form has the same F_c/F*."""
     c = controller(name)
     poles = np.linalg.eigvals(S.closed_loop(c, plant(k_w)).A)
     for z in analysis.contact_poles(c.admittance(M, G_B), k_w):
         assert np.min(np.abs(poles - z)) <= 1e-6 * max(1.0, abs(z))
     cl = S.closed_loop(c, plant(k_w))
     dc = float(np.squeeze(cl.dcgain())[0])
-    assert dc == pytest.approx(float(S.closed_form_force_tf(c, plant(k_w)).dcgain()), rel=1e-9)
+    closed_form = S.closed_form_force_tf(c, plant(k_w))
+    for w in (1.0, 10.0, 50.0, 300.0):
+        assert complex(np.asarray(cl(1j * w)).ravel()[0]) == pytest.approx(complex(closed_form(1j * w)), rel=1e-7)
     # steady force: F* k_w / (k_w + k_d + k_w k_d / k_b) for every law here (relative measurement)
     assert dc == pytest.approx(k_w / (k_w + c.k_d + k_w * c.k_d / K_B), rel=1e-9)
 

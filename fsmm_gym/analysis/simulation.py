@@ -1,8 +1,19 @@
-"""Linear closed loop of the 1-DOF contact (report Fig 3.2) with its reference input.
+"""Linear closed loops of the contact, to hold the simulator against the theory.
 
-This is an independent derivation of what the 1-D env simulates while the tip stays on the
-wall, written from the report's equations rather than from the simulator, so that the two
-can be compared (``tests/test_theory_vs_sim.py``, ``bench/theory_vs_sim.py``).
+Written from the report's equations rather than from the simulator, so that the two can be
+compared (``tests/test_theory_vs_sim.py``, ``bench/theory_vs_sim.py``):
+
+* :func:`closed_loop`, :func:`step_response`: the 1-DOF contact (report Fig 3.2) with its
+  reference input, continuous time (derivation below).
+* :func:`sampled_closed_loop`, :func:`growth_rate`: the same loop sampled as the env runs it
+  (1 kHz hold, Tustin filters, backward-difference velocity; optionally the env's
+  semi-implicit Euler physics), to quantify what the sampling changes.
+* :func:`rig_closed_loop`, :func:`rig_admittance`, :func:`rig_growth_rate`: the 2-DOF rig of
+  Table 4.1 linearized about its contact pose (base X, Y and both joints), continuous or
+  sampled; :func:`rig_admittance` is its X_tip/F_wall, the 2-DOF analogue of T(s).
+* :func:`simulated_growth_rate`: the growth rate of a small kick about the contact
+  equilibrium in the simulator itself, the instability detector of the sweeps;
+  :func:`stiffness_edges` / :func:`bisect_edge` find where a test flips.
 
 Plant (Fig 3.2; ``x_b`` base, ``x_m`` the end-effector relative to the base as the encoder
 measures it, ``X_e = x_b + x_m`` the tip in the world, measured from the wall surface, +X
@@ -29,7 +40,7 @@ which is what the baselines implement; literally ``K(s)(x_m − X_0)`` would add
 ``b_d ΔX_0 δ(t)`` at each step of the target.
 
 Eliminating F gives, with ``F = C_f F_e − C_x x_m + C_0 F* + C_a s² x_b`` and
-``Δ = 1 + (C_x − C_a s²) G_b``, the closed form
+``Δ = 1 + (C_x + C_a s²) G_b``, the closed form
 
     X_e [m s² Δ + C_x + k_w (C_f + Δ)] = C_0 F*,        F_c = −F_e = (k_w + b_w s) X_e,
 
@@ -255,7 +266,7 @@ def closed_form_force_tf(ctrl: object, p: OneDofContact, m_nominal: float | None
     G_b = control.tf([1.0], [p.m_b, p.b_b, p.k_b])
     # F = C_f F_e − C_x x_m + C_0 F* + C_a s² x_b, with −C_x x_m = g_x x_m + g_v s x_m
     C_f, C_x, C_0, C_a = g["F_e"], -(g["x_m"] + g["v_m"] * s), g["F_star"], g["a_b"]
-    delta = 1 + (C_x - C_a * s * s) * G_b
+    delta = 1 + (C_x + C_a * s * s) * G_b
     wall = control.tf([p.b_w, p.k_w], [1.0])
     return wall * C_0 / (p.m * s * s * delta + C_x + wall * (C_f + delta))
 
@@ -300,21 +311,11 @@ def step_response(ctrl: object, p: OneDofContact, t: np.ndarray, preload: float,
     u = target_profile(t, preload, target, step_time_s)
     x0 = initial_state(ctrl, p, float(u[0]), m_nominal)
     r = control.forced_response(sys, T=np.asarray(t, dtype=float), U=u, X0=x0)
-    y = np.atleast_2d(r.outputs)
-    out = {"time": np.asarray(r.time)}
+    y = np.atleast_2d(np.array(r.outputs, dtype=float))
+    out = {"time": np.array(r.time, dtype=float)}
     for i, name in enumerate(CLOSED_LOOP_OUTPUTS):
         out[name] = y[i]
     return out
-
-
-def dominant_mode(ctrl: object, p: OneDofContact, m_nominal: float | None = None,
-                  omega_band: tuple[float, float] = (5.0, 2000.0)) -> complex:
-    """The closed-loop pole with the largest real part among those with ω in ``omega_band`` (rad/s)."""
-    poles = control.poles(closed_loop(ctrl, p, m_nominal))
-    band = [z for z in poles if omega_band[0] <= abs(z.imag) <= omega_band[1]]
-    if not band:
-        raise InvalidParameterError("omega_band", omega_band, "holds no oscillatory closed-loop pole")
-    return complex(max(band, key=lambda z: z.real))
 
 
 # -- the same loop sampled as the env runs it -------------------------------------------------
@@ -376,7 +377,7 @@ def sampled_step_response(ctrl: object, p: OneDofContact, n_ticks: int, preload:
     t = dt * np.arange(n_ticks + 1)
     u = target_profile(t + 1e-9 * dt, preload, target, step_time_s)
     r = control.forced_response(sys, T=t, U=u, X0=x0 * u[0])
-    y = np.atleast_2d(r.outputs)
+    y = np.atleast_2d(np.array(r.outputs, dtype=float))
     out = {"time": t}
     for i, name in enumerate(CLOSED_LOOP_OUTPUTS):
         out[name] = y[i]
@@ -417,7 +418,7 @@ class RampedReference:
     Only the public Controller protocol (bind/reset/command) and ``Measurement`` are used.
     """
 
-    def __init__(self, inner: object, ramp_s: float = 0.8, kick_time_s: float = 1.0, kick_n: float = 2.0,
+    def __init__(self, inner: object, ramp_s: float = 0.8, kick_time_s: float = 1.0, kick_n: float = 0.5,
                  kick_s: float = 0.005) -> None:
         self.inner, self.ramp_s, self.kick_time_s = inner, float(ramp_s), float(kick_time_s)
         self.kick_n, self.kick_s = float(kick_n), float(kick_s)
@@ -499,7 +500,7 @@ def envelope_growth(t: np.ndarray, y: np.ndarray, t1: float, t2: float) -> tuple
 
 def simulated_growth_rate(ctrl: object, wall_stiffness: float, *, env_id: str = "FSMMContact1D-v0",
                           duration_s: float = 5.0, options: dict | None = None, env_kwargs: dict | None = None,
-                          ramp_s: float = 0.8, kick_time_s: float = 1.0, kick_n: float = 2.0,
+                          ramp_s: float = 0.8, kick_time_s: float = 1.0, kick_n: float = 0.5,
                           settle_s: float = 0.5, signal: str = "base_acceleration") -> SimulatedGrowth:
     """Growth rate of a small perturbation about the contact equilibrium, simulated.
 
@@ -923,7 +924,7 @@ def rig_admittance(ctrl: object, p: RigContact, inertia: np.ndarray | None = Non
     """
     from fsmm_gym.kinematics import PlanarArm
 
-    free = RigContact(k_w=0.0 + 1e-300, b_w=0.0, base_mass=p.base_mass, base_stiffness=p.base_stiffness,
+    free = RigContact(k_w=0.0, b_w=0.0, base_mass=p.base_mass, base_stiffness=p.base_stiffness,
                       base_damping=p.base_damping, joint_angles=p.joint_angles,
                       base_stiffness_y=p.base_stiffness_y, tip_y_stiffness=p.tip_y_stiffness)
     A, B, C, D = rig_plant(free)
