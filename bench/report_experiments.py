@@ -8,7 +8,7 @@ the approach excites the contact, so an unstable mode shows within the first sec
 the report's Figs 4.5-4.6. Figs 4.8-4.9 follow the report's procedure (section 4.1.3: the tip
 "initially touching the wall" at about 17 N before the step): the tip starts on the wall
 (``initial_gap_m=0``) and the target force is ramped from 0 to the preload over 0.8 s
-(``fsmm_gym.analysis.simulation.RampedReference``, no kick). Each figure plots the base
+(``fsmm_gym.validation.RampedReference``, no kick). Each figure plots the base
 acceleration (X) and the contact force against time:
 
 * Fig 4.5: ``force_fig4_5`` (no Q) on a wall inside its simulated unstable range, target
@@ -25,7 +25,7 @@ non-robust law, which this script also determines: (1) with sensor noise on, by 
 3-s episodes (both starts, step 10 → 25 N at 1 s) scored with ``fsmm_gym.evaluation.metrics``
 (the benchmark's ``stable``), and
 (2) noise off, by the growth rate of a kick about the contact equilibrium
-(``fsmm_gym.analysis.simulation.simulated_growth_rate``) with bisection of the edges.
+(``fsmm_gym.validation.simulated_growth_rate``) with bisection of the edges.
 
 Usage: ``python bench/report_experiments.py [--out results/experiments/] [--workers 2]``
 """
@@ -73,9 +73,9 @@ def episode(name: str, k_w: float, duration_s: float = 3.0, step_time_s: float =
     import gymnasium as gym
 
     import fsmm_gym  # noqa: F401
-    from fsmm_gym.analysis.simulation import RampedReference
     from fsmm_gym.evaluation.metrics import episode_metrics
     from fsmm_gym.evaluation.trace import EpisodeTrace
+    from fsmm_gym.validation import RampedReference
 
     ctrl = RampedReference(make(name), ramp_s=0.8, kick_n=0.0) if settled_start else make(name)
     env = gym.make(ENV, controller=ctrl, sensor_noise=noise, randomize=False, record_trace=True,
@@ -112,7 +112,7 @@ def sweep_job(args: tuple[str, float, bool]) -> tuple[str, float, bool, bool, tu
 
 def growth_job(args: tuple[str, float]) -> tuple[str, float, float]:
     name, k = args
-    from fsmm_gym.analysis import simulation as S
+    from fsmm_gym import validation as S
 
     g = S.simulated_growth_rate(make(name, steady=True), k, env_id=ENV)
     return name, k, (math.inf if g.diverged else g.sigma)
@@ -120,7 +120,7 @@ def growth_job(args: tuple[str, float]) -> tuple[str, float, float]:
 
 def noise_free_edges(pool, name: str, rtol: float = 0.02) -> list[tuple[float, float]]:
     """Unstable ranges of ``name`` from the growth rate, grid 4/decade in [1e3, 1e7] + bisection."""
-    from fsmm_gym.analysis.simulation import edges_to_ranges
+    from fsmm_gym.validation import edges_to_ranges
 
     ks = np.geomspace(1e3, 1e7, 17).tolist()
     sig = {k: s for _, k, s in pool.map(growth_job, [(name, k) for k in ks])}
@@ -296,7 +296,7 @@ def main(argv: list[str] | None = None) -> int:
                      + (f" {list(m.instability_reasons)}" if m.instability_reasons else ""))
     damped = episode("position_fig4_8", kp, duration_s=8.0, step_time_s=1.0, preload=17.0, target=30.0,
                      wall_damping=None)
-    from fsmm_gym.analysis.simulation import envelope_growth
+    from fsmm_gym.validation import envelope_growth
 
     sig_d = envelope_growth(damped["t"], damped["F"], 2.5, 7.5)[0]
     sig_0 = envelope_growth(r48["t"], r48["F"], 2.5, 6.0)[0]

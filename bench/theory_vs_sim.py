@@ -3,7 +3,7 @@
 (a) 1-D step responses: the simulated contact force of ``FSMMContact1D-v0`` (noise off, not
     randomized, wall damping 0, start on the wall with zero force, target 10 N then 25 N at
     1 s) against ``forced_response`` of the continuous linear closed loop
-    (``fsmm_gym.analysis.simulation``), at 1, 2 and 10 kHz control rates, and against the
+    (``fsmm_gym.validation``), at 1, 2 and 10 kHz control rates, and against the
     same loop sampled as the env runs it.
 (b) 1-D unstable wall-stiffness ranges in [1e2, 1e7] N/m: continuous theory
     (``unstable_stiffness_ranges(controller.admittance(m, G_b))``), the sampled linear loop
@@ -51,7 +51,7 @@ WALL_SEEN_KG = 3.85  # 1/(M~^-1)_xx at the contact pose
 # -- controllers and simulation jobs (top level: they run in worker processes) ---------------
 def make_controller(name: str, steady: bool = True):
     """A baseline by name; ``steady``: a switched-in Q from t = 0 (the law after the switch)."""
-    from fsmm_gym.analysis import simulation as S
+    from fsmm_gym import validation as S
     from fsmm_gym.baselines import load_baseline
 
     c = S.example_controller(name) if name in S.FINITE_RANGE_EXAMPLES else load_baseline(name)
@@ -62,7 +62,7 @@ def make_controller(name: str, steady: bool = True):
 
 def sim_job(args: tuple[str, str, float]) -> dict:
     env_id, name, k = args
-    from fsmm_gym.analysis import simulation as S
+    from fsmm_gym import validation as S
 
     g = S.simulated_growth_rate(make_controller(name), k, env_id=env_id)
     sigma = math.inf if g.diverged else g.sigma
@@ -75,7 +75,7 @@ def step_job(args: tuple[str, float, float, float]) -> dict:
     import gymnasium as gym
 
     import fsmm_gym  # noqa: F401
-    from fsmm_gym.analysis import simulation as S
+    from fsmm_gym import validation as S
 
     env = gym.make(ENV_1D, controller=make_controller(name, steady=False), sensor_noise=False, randomize=False,
                    record_trace=True, initial_gap_m=0.0, control_frequency_hz=hz, physics_timestep_s=pdt,
@@ -205,7 +205,7 @@ class SimSweep:
             brackets = new
         edges = [math.sqrt(a * b) for a, b in brackets]
         first = pts[ks[0]]
-        from fsmm_gym.analysis.simulation import edges_to_ranges
+        from fsmm_gym.validation import edges_to_ranges
 
         return {"edges": edges, "ranges": edges_to_ranges(edges, unstable(first), k_min, k_max), "points": pts}
 
@@ -266,7 +266,7 @@ def step_section(pool, out: Path) -> tuple[str, list[dict]]:
 # -- (b) 1-D ranges ---------------------------------------------------------------------------
 def theory_1d(name: str) -> dict:
     from fsmm_gym import analysis
-    from fsmm_gym.analysis import simulation as S
+    from fsmm_gym import validation as S
 
     c = make_controller(name)
     G_b = analysis.base_transfer_function(M_B, B_B, K_B)
@@ -319,7 +319,7 @@ def ranges_section(pool, sweep: SimSweep, out: Path) -> tuple[str, dict]:
 # -- (c) the 2-DOF rig ------------------------------------------------------------------------
 def theory_2dof(name: str) -> dict:
     from fsmm_gym import analysis
-    from fsmm_gym.analysis import simulation as S
+    from fsmm_gym import validation as S
     from fsmm_gym.evaluation.prediction import nominal_one_dof_model
 
     c = make_controller(name)
@@ -405,7 +405,7 @@ def lead_observation(out: Path) -> tuple[str, dict]:
     import gymnasium as gym
 
     import fsmm_gym  # noqa: F401
-    from fsmm_gym.analysis import simulation as S
+    from fsmm_gym import validation as S
 
     res, rows = {}, []
     for k in (1e4, 3e4, 1e5, 1e6):

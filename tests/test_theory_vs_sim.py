@@ -6,7 +6,7 @@ damping pinned to 0, wall at its nominal place.
 
 (a) Step responses: the simulated contact force (start on the wall with zero force, target
     10 N then 25 N from t = 1 s) against ``forced_response`` of the linear closed loop derived
-    independently in ``fsmm_gym.analysis.simulation`` (continuous time).
+    independently in ``fsmm_gym.validation`` (continuous time).
 (b) Unstable wall-stiffness ranges: the sign of the simulated growth rate of a small
     perturbation about the contact equilibrium (``simulated_growth_rate``) at 5 % either side
     of each predicted edge.
@@ -33,7 +33,7 @@ import pytest
 
 import fsmm_gym  # noqa: F401  (registers the envs)
 from fsmm_gym import analysis
-from fsmm_gym.analysis import simulation as S
+from fsmm_gym import validation as S
 from fsmm_gym.baselines import load_baseline
 from fsmm_gym.evaluation.prediction import nominal_one_dof_model
 
