@@ -42,6 +42,25 @@ def osc(amplitude: np.ndarray, freq_hz: float) -> np.ndarray:
 
 
 # -- stable --------------------------------------------------------------------------------
+def test_slow_s_shaped_drift_is_stable():
+    """A smooth 2.5 N re-adjustment of the force late in the episode (what a residual policy
+    does on a soft wall) is settling, not oscillation."""
+    drift = 2.5 / (1.0 + np.exp(-(T - 2.5) / 0.12))
+    m = episode_metrics(make(np.where(T < 1.0, PRE, 22.0 + drift)))
+    assert m.stable, m.instability_reasons
+
+
+def test_small_random_ripple_with_changing_amplitude_is_stable():
+    """Force ripple at the F/T-noise level (0.1-0.2 N RMS) whose amplitude differs by more than
+    1.5x between the halves of the final window is not a growing oscillation."""
+    rng = np.random.default_rng(3)
+    ripple = np.convolve(rng.standard_normal(T.size), np.ones(40) / 40, mode="same")
+    ripple *= np.where(T < 2.5, 0.1, 0.2) / ripple[T > 2.0].std()
+    m = episode_metrics(make(np.where(T < 1.0, PRE, TGT + ripple)))
+    assert m.oscillation_ratio > M.OSC_GROWTH_FACTOR
+    assert m.stable, m.instability_reasons
+
+
 def test_clean_first_order_settle_is_stable_and_settles_on_time():
     m = episode_metrics(make(first_order(0.1)))
     assert m.stable and m.instability_reasons == ()
@@ -84,7 +103,7 @@ def test_sustained_oscillation_below_threshold_is_stable():
     assert m.stable
 
 
-@pytest.mark.parametrize("amplitude_at_3s", [2.7, 0.5])  # above / below the sustained threshold
+@pytest.mark.parametrize("amplitude_at_3s", [2.7, 1.0])  # above / below the sustained threshold
 def test_growing_oscillation_is_unstable(amplitude_at_3s):
     m = episode_metrics(make(osc(amplitude_at_3s * np.exp((S - 2.0) / 0.5), 6.0)))
     assert not m.stable and "force_oscillation" in m.instability_reasons

@@ -12,12 +12,17 @@ Stability (``EpisodeMetrics.stable``). The *final window* is the last
 
 1. ``diverged``: the physics diverged or a recorded signal is non-finite.
 2. ``force_oscillation``: with ``r_A``, ``r_B`` the RMS over A and B of the contact
-   force minus its least-squares line over the final window (linear detrend, so a slow
-   monotonic settle is not an oscillation), and ``F*`` the mean target over the window:
+   force minus its least-squares cubic over the final window (so a slow settle or drift,
+   monotonic or S-shaped, is not an oscillation; oscillations of 2 Hz and faster keep over
+   84% of their RMS, at 1.5 Hz over 43% — the base modes are 5-10 Hz and contact modes
+   faster), and ``F*`` the mean target over the window:
    ``r_B > OSC_LARGE_REL * F*`` (a large oscillation 1.5 s after the step, decaying or
    not), or ``r_B > max(OSC_RMS_REL * F*, OSC_RMS_MIN_N)`` and
    ``r_B >= OSC_DECAY_RATIO * r_A`` (sustained: not decaying), or
-   ``r_B > OSC_GROWTH_MIN_N`` and ``r_B > OSC_GROWTH_FACTOR * r_A`` (growing).
+   ``r_B > max(OSC_GROWTH_MIN_REL * F*, OSC_GROWTH_MIN_N)`` and
+   ``r_B > OSC_GROWTH_FACTOR * r_A`` (growing). The growth floor sits above the force
+   ripple that F/T noise (1/32 N counts) and a policy acting on it leave in a stable
+   contact, which varies by more than 1.5x between two halves of a window.
 3. ``base_vibration_growth``: the RMS over B of the base-acceleration norm (each axis
    minus its mean over the window) exceeds ``BASE_GROWTH_MIN_M_S2`` and
    ``BASE_GROWTH_FACTOR`` times the RMS over A.
@@ -28,7 +33,7 @@ Stability (``EpisodeMetrics.stable``). The *final window* is the last
    of at least ``CONTACT_LOSS_MIN_S`` (this includes never touching the wall).
 
 Robustness (checked numerically): a first-order or critically damped settle with any
-time constant leaves ``r_B`` below 1.5% of the step size after the linear detrend (under
+time constant leaves ``r_B`` below 1.5% of the step size after the detrend (under
 ``OSC_RMS_REL``, as the step is smaller than the target), and meets the growth clause
 only for steps above about 60 N (the suites step by at most 35 N). Sustained sinusoids
 of 1.5 Hz and faster whose RMS exceeds the sustained threshold are caught at any phase;
@@ -44,11 +49,11 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy.signal import detrend
 
 from fsmm_gym.errors import TraceError
 from fsmm_gym.evaluation.trace import EpisodeTrace, runs
 
+METRICS_VERSION = 2  # bump when a definition changes: cached episode results are then recomputed
 FINAL_WINDOW_S = 1.0  # s, length of the final window used by `stable`
 FORCE_ERROR_DELAY_S = 0.5  # s after the step at which the force-error window starts
 SETTLE_BAND_REL = 0.05  # -, settling band half-width relative to the target ...
@@ -60,7 +65,9 @@ OSC_RMS_MIN_N = 0.3  # N, ... or this, whichever is larger
 OSC_DECAY_RATIO = 0.7  # -, r_B / r_A below this = decaying (envelope time constant < 1.4 s)
 OSC_LARGE_REL = 0.10  # -, oscillation RMS over B relative to the target that is unstable anyway
 OSC_GROWTH_FACTOR = 1.5  # -, r_B / r_A above this = growing ...
-OSC_GROWTH_MIN_N = 0.1  # N, ... if r_B is above this
+OSC_GROWTH_MIN_REL = 0.01  # -, ... if r_B is above this fraction of the target ...
+OSC_GROWTH_MIN_N = 0.25  # N, ... and above this
+OSC_DETREND_ORDER = 3  # -, degree of the polynomial removed from the final-window force
 BASE_GROWTH_FACTOR = 1.25  # -, base-acceleration RMS ratio B / A above this = growing ...
 BASE_GROWTH_MIN_M_S2 = 0.1  # m/s², ... if the RMS over B is above this
 FORCE_ERROR_REL_WORST = 1.0  # -, cap of the relative force error (= applying no force); diverged value
@@ -162,7 +169,8 @@ def _stability(trace: EpisodeTrace, losses: np.ndarray) -> tuple[tuple[str, ...]
     force = trace.contact_force[win]
     half = force.size // 2
     target = float(np.mean(trace.target_force[win]))
-    resid = detrend(force, type="linear")
+    x = np.linspace(-1.0, 1.0, force.size)
+    resid = force - np.polynomial.polynomial.polyval(x, np.polynomial.polynomial.polyfit(x, force, OSC_DETREND_ORDER))
     r_a, r_b = _rms(resid[:half]), _rms(resid[half:])
     osc_ratio = (r_b + _TINY) / (r_a + _TINY)
     acc = trace.base_acceleration[win]
@@ -172,7 +180,7 @@ def _stability(trace: EpisodeTrace, losses: np.ndarray) -> tuple[tuple[str, ...]
 
     reasons = []
     sustained = r_b > max(OSC_RMS_REL * target, OSC_RMS_MIN_N) and osc_ratio >= OSC_DECAY_RATIO
-    growing = r_b > OSC_GROWTH_MIN_N and osc_ratio > OSC_GROWTH_FACTOR
+    growing = r_b > max(OSC_GROWTH_MIN_REL * target, OSC_GROWTH_MIN_N) and osc_ratio > OSC_GROWTH_FACTOR
     if r_b > OSC_LARGE_REL * target or sustained or growing:
         reasons.append("force_oscillation")
     if a_b > BASE_GROWTH_MIN_M_S2 and acc_ratio > BASE_GROWTH_FACTOR:

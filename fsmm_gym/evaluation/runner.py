@@ -23,7 +23,7 @@ import numpy as np
 from tqdm import tqdm
 
 from fsmm_gym.evaluation.entries import Entry, model_path
-from fsmm_gym.evaluation.metrics import episode_metrics
+from fsmm_gym.evaluation.metrics import METRICS_VERSION, episode_metrics
 from fsmm_gym.evaluation.suites import EpisodeSpec, Suite, stable_hash
 from fsmm_gym.evaluation.trace import EpisodeTrace
 from fsmm_gym.io import atomic_write_json
@@ -38,10 +38,10 @@ class Task:
 
 
 def entry_fingerprint(entry: Entry) -> str:
-    """Hash of the entry's config and of the bytes of its model files."""
+    """Hash of the entry's config, the bytes of its model files and the metrics' version."""
     digests = [hashlib.sha256(model_path(m).read_bytes()).hexdigest() if model_path(m).exists() else "missing"
                for m in entry.models]
-    return stable_hash([entry.config(), digests])
+    return stable_hash([entry.config(), digests, METRICS_VERSION])
 
 
 def rollout(env, policy, episode: EpisodeSpec) -> tuple[dict[str, float], EpisodeTrace]:
