@@ -272,5 +272,6 @@ class ImpedanceBaseline(ABC):
     def _reset_filters(self) -> None:
         """Clear the subclass's filter states."""
 
+    @abstractmethod
     def _law(self, m: Measurement, x: tuple[float, ...], v: list[float], x0: list[float]) -> list[float]:
-        raise NotImplementedError
+        """The tip force (N, per axis) from a measurement, tip position x, rate v and reference x0."""
