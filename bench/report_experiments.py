@@ -142,7 +142,7 @@ def fmt_ranges(rr) -> str:
 def grid_ranges(flags: dict[float, bool]) -> list[tuple[float, float]]:
     """Maximal runs of unstable grid points, as (first, last) stiffness."""
     ks = sorted(flags)
-    out, start = [], None
+    out, start, prev = [], None, None
     for k in ks:
         if not flags[k] and start is None:
             start = k
