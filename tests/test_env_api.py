@@ -268,3 +268,16 @@ def test_randomization_override_changes_the_draws(env_id):
         assert 2e4 <= info["params"]["wall_stiffness"] <= 3e4
     _, info = gym.make(env_id, randomize=False, randomization={"base_mass": {"nominal": 14.0}}).reset(seed=0)
     assert info["params"]["base_mass"] == 14.0
+
+
+@pytest.mark.parametrize("baseline", ["robust_force_fig4_7", "robust_position_fig4_9", None])
+def test_env_checkers_on_the_residual_env_id(baseline):
+    """FSMMContactResidual-v0 (registered by fsmm_gym.agents.zoo for rl-zoo3) passes both checkers."""
+    import fsmm_gym.agents.zoo  # noqa: F401  (registers the id)
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        gym_check_env(gym.make("FSMMContactResidual-v0", baseline=baseline).unwrapped)
+        sb3_check_env(gym.make("FSMMContactResidual-v0", baseline=baseline).unwrapped, warn=True)
+    other = [str(w.message) for w in caught if "infinity" not in str(w.message)]
+    assert not other, other
