@@ -2,6 +2,11 @@
 # Retrain the shipped agents: 3 seeds each of residual SAC and PPO on the robust force-based and
 # robust position-based baselines, and plain SAC. Budgets: SAC 40k steps, PPO 100k steps.
 # Usage: scripts/train_agents.sh [RUN ...]   with RUN = algo:base:seed (default: all 15 runs)
+# Also shipped: residual SAC selected on the validation suite (entry
+# residual_sac_robust_force_validated), made with, for S in 0 1 2:
+#   fsmm train --algo sac --base robust_force --timesteps 40000 --seed S \
+#     --config configs/agents/sac_validated.yaml --out agents/models/sac_robust_force_validated/seedS \
+#     --runs-dir runs/validated/seedS
 set -euo pipefail
 cd "$(dirname "$0")/.."
 FSMM=${FSMM:-.venv/bin/fsmm}

@@ -28,12 +28,14 @@ def tiny_suite(tmp_path_factory) -> Path:
 
 
 def test_shipped_suites_have_fixed_seeds_and_the_documented_sizes():
-    quick, standard, test = (load_suite(n) for n in ("quick", "standard", "test"))
+    quick, standard, test, validation = (load_suite(n) for n in ("quick", "standard", "test", "validation"))
     assert len(standard.episodes) == 213 and len(quick.episodes) == 10
     sweep = [e.options["wall_stiffness"] for e in standard.episodes if e.part == "stiffness_sweep"]
     assert sweep[0] == pytest.approx(1e3) and sweep[-1] == pytest.approx(1e6) and len(sweep) == 13
     seeds = {name: {e.seed for e in s.episodes} for name, s in (("q", quick), ("s", standard), ("t", test))}
-    assert not seeds["t"] & (seeds["q"] | seeds["s"])  # the held-out suite shares no seed
+    seeds["v"] = {e.seed for e in validation.episodes}
+    assert not seeds["t"] & (seeds["q"] | seeds["s"] | seeds["v"])  # the held-out suite shares no seed
+    assert not seeds["v"] & seeds["s"]  # model selection never sees a leaderboard episode
     assert min(seeds["t"]) >= 100_000  # training seeds are below 100000
 
 
