@@ -82,14 +82,8 @@ def step_job(args: tuple[str, float, float, float]) -> dict:
                    agent_frequency_hz=10.0, max_episode_steps=30)
     env.reset(options=dict(wall_stiffness=k_w, wall_damping=0.0, wall_position_offset=0.0, preload_force=PRELOAD,
                            target_force=TARGET))
-    forces = []
-    while True:
-        _, _, term, trunc, info = env.step(np.zeros(1))
-        forces += info["trace"]["contact_force"]
-        if term or trunc:
-            break
+    F, _ = S.zero_action_force_trace(env)
     env.close()
-    F = np.asarray(forces)
     t = np.arange(1, len(F) + 1) / hz
     p = S.OneDofContact(m=M, m_b=M_B, b_b=B_B, k_b=K_B, k_w=k_w)
     lin = S.step_response(make_controller(name, steady=False), p, t, PRELOAD, TARGET, STEP_S)["F_c"]

@@ -63,15 +63,10 @@ def simulate_step(ctrl, k_w: float, control_hz: float = 1000.0, physics_dt: floa
     _, info = env.reset(options=dict(wall_stiffness=k_w, wall_damping=0.0, wall_position_offset=0.0,
                                      preload_force=PRELOAD, target_force=TARGET))
     assert info["params"]["base_stiffness"] == pytest.approx(K_B) and info["params"]["base_damping"] == pytest.approx(B_B)
-    forces = []
-    while True:
-        _, _, term, trunc, info = env.step(np.zeros(1))
-        forces += info["trace"]["contact_force"]
-        if term or trunc:
-            break
+    forces, terminated = S.zero_action_force_trace(env)
     env.close()
-    assert not term, "the physics diverged"
-    return np.arange(1, len(forces) + 1) / control_hz, np.asarray(forces)
+    assert not terminated, "the physics diverged"
+    return np.arange(1, len(forces) + 1) / control_hz, forces
 
 
 def rms(x: np.ndarray) -> float:

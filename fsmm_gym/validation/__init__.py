@@ -59,6 +59,7 @@ from fsmm_gym.validation.simulated import (
     envelope_growth,
     simulated_growth_rate,
     stiffness_edges,
+    zero_action_force_trace,
 )
 from fsmm_gym.validation.task_space import close_loop, close_loop_sampled, task_space_law
 
@@ -99,4 +100,5 @@ __all__ = [
     "stiffness_edges",
     "target_profile",
     "task_space_law",
+    "zero_action_force_trace",
 ]

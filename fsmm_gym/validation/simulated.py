@@ -87,6 +87,22 @@ class SimulatedGrowth:
         return self.diverged or self.sigma > 0.0
 
 
+def zero_action_force_trace(env) -> tuple[np.ndarray, bool]:
+    """Step an env made with ``record_trace=True`` (already reset) with zero actions to the end.
+
+    Returns:
+        The per-control-tick true contact force (N) and whether the episode terminated
+        (diverged) rather than truncated.
+    """
+    forces: list[float] = []
+    action = np.zeros(env.action_space.shape, dtype=env.action_space.dtype)
+    while True:
+        _, _, terminated, truncated, info = env.step(action)
+        forces += info["trace"]["contact_force"]
+        if terminated or truncated:
+            return np.asarray(forces), bool(terminated)
+
+
 def envelope_growth(t: np.ndarray, y: np.ndarray, t1: float, t2: float) -> tuple[float, float]:
     """(σ, ω): slope of log|peaks| of ``y`` high-passed at 2 Hz over [t1, t2], and its frequency.
 
