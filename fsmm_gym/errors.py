@@ -7,8 +7,21 @@ caught before any simulation runs.
 from __future__ import annotations
 
 
+def _rebuild(cls: type[BaseException], args: tuple) -> BaseException:
+    """Unpickle an error without calling its ``__init__`` (whose arguments differ from ``args``)."""
+    return cls.__new__(cls, *args)
+
+
 class FSMMError(Exception):
-    """Base class of every error raised on purpose by fsmm_gym."""
+    """Base class of every error raised on purpose by fsmm_gym.
+
+    Errors pickle by their message (``args``) and attributes, not by ``__init__``'s
+    arguments, so that subclasses taking several arguments cross process boundaries
+    (``ProcessPoolExecutor`` workers) intact.
+    """
+
+    def __reduce__(self) -> tuple:
+        return _rebuild, (type(self), self.args), self.__dict__
 
 
 class InvalidParameterError(FSMMError, ValueError):
