@@ -3,15 +3,15 @@
 Each finished episode is written atomically to
 ``<out>/episodes/<suite>/<entry>-<fingerprint>/<member>/<episode key>.json``; a later run
 with the same suite and entries reads those files instead of recomputing them, so an
-interrupted run resumes and a finished one can be extended. Episodes are independent
+interrupted run resumes and a finished one can be extended. The fingerprint covers every
+input of the entry's episodes and each file is checked before it is used
+(``fsmm_gym.evaluation.cache``). Episodes are independent
 (each resets the env with its own seed; policies act deterministically), so the numbers
 do not depend on the number of worker processes.
 """
 
 from __future__ import annotations
 
-import hashlib
-import json
 import os
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
@@ -22,11 +22,11 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
-from fsmm_gym.evaluation.entries import Entry, model_path
-from fsmm_gym.evaluation.metrics import METRICS_VERSION, episode_metrics
-from fsmm_gym.evaluation.suites import EpisodeSpec, Suite, stable_hash
+from fsmm_gym.evaluation.cache import entry_fingerprint, read_record, write_record
+from fsmm_gym.evaluation.entries import Entry
+from fsmm_gym.evaluation.metrics import episode_metrics
+from fsmm_gym.evaluation.suites import EpisodeSpec, Suite
 from fsmm_gym.evaluation.trace import EpisodeTrace
-from fsmm_gym.io import atomic_write_json
 
 
 @dataclass(frozen=True)
@@ -35,13 +35,6 @@ class Task:
     member: str
     env_id: str
     episode: EpisodeSpec
-
-
-def entry_fingerprint(entry: Entry) -> str:
-    """Hash of the entry's config, the bytes of its model files and the metrics' version."""
-    digests = [hashlib.sha256(model_path(m).read_bytes()).hexdigest() if model_path(m).exists() else "missing"
-               for m in entry.models]
-    return stable_hash([entry.config(), digests, METRICS_VERSION])
 
 
 def rollout(env, policy, episode: EpisodeSpec) -> tuple[dict[str, float], EpisodeTrace]:
@@ -75,10 +68,9 @@ def run_episode(task: Task) -> tuple[dict[str, Any], EpisodeTrace]:
     return record, trace
 
 
-def _run_and_store(task: Task, path: str) -> dict[str, Any]:
+def _run_and_store(task: Task, path: str, fingerprint: str) -> dict[str, Any]:
     record, _ = run_episode(task)
-    atomic_write_json(path, record)
-    return record
+    return write_record(path, record, fingerprint)
 
 
 def _init_worker() -> None:
@@ -92,16 +84,20 @@ def evaluate(entries: list[Entry], suite: Suite, out_dir: str | Path, workers: i
     """All episode records of ``entries`` on ``suite``, computing only the missing ones."""
     out = Path(out_dir) / "episodes" / suite.name
     tasks: list[tuple[Task, Path]] = []
+    fingerprints = {entry.name: entry_fingerprint(entry) for entry in entries}
     for entry in entries:
-        folder = out / f"{entry.name}-{entry_fingerprint(entry)}"
+        folder = out / f"{entry.name}-{fingerprints[entry.name]}"
         for member in entry.members:
             for ep in suite.episodes:
                 tasks.append((Task(entry, member, suite.env_id, ep), folder / member / f"{ep.key}.json"))
     records: dict[Path, dict[str, Any]] = {}
     todo = []
     for task, path in tasks:
-        if path.exists():
-            records[path] = json.loads(path.read_text())
+        expected = {"fingerprint": fingerprints[task.entry.name], "entry": task.entry.name, "member": task.member,
+                    "suite": task.episode.suite, "key": task.episode.key}
+        cached = read_record(path, expected)
+        if cached is not None:
+            records[path] = cached
         else:
             todo.append((task, path))
     bar = tqdm(total=len(tasks), initial=len(records), desc=f"{suite.name} episodes", disable=not progress,
@@ -109,12 +105,13 @@ def evaluate(entries: list[Entry], suite: Suite, out_dir: str | Path, workers: i
     if workers <= 1 or len(todo) <= 1:
         _init_worker()
         for task, path in todo:
-            records[path] = _run_and_store(task, str(path))
+            records[path] = _run_and_store(task, str(path), fingerprints[task.entry.name])
             bar.update()
     else:
         with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"),
                                  initializer=_init_worker) as pool:
-            futures = {pool.submit(_run_and_store, task, str(path)): path for task, path in todo}
+            futures = {pool.submit(_run_and_store, task, str(path), fingerprints[task.entry.name]): path
+                       for task, path in todo}
             for fut in as_completed(futures):
                 records[futures[fut]] = fut.result()
                 bar.update()
