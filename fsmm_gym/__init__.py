@@ -4,8 +4,15 @@ Importing the package registers the environments with Gymnasium:
 
 * ``FSMMContact-v0``: the 2-DOF lab rig of the report (Table 4.1) against a wall;
 * ``FSMMContact1D-v0``: the 1-DOF contact model of the report (Fig 3.2).
+
+It also routes MuJoCo's warnings (for example "Nan, Inf or huge value in QACC") to the
+``fsmm_gym.mujoco`` logger instead of MuJoCo's default, which appends them to
+``MUJOCO_LOG.TXT`` in the working directory.
 """
 
+import logging
+
+import mujoco
 from gymnasium.envs.registration import register
 
 __version__ = "0.1.0"
@@ -18,3 +25,12 @@ register(id="FSMMContact1D-v0", entry_point="fsmm_gym.envs.contact_1d_v0:FSMMCon
          max_episode_steps=EPISODE_STEPS)
 
 ENV_IDS = ("FSMMContact-v0", "FSMMContact1D-v0")
+
+MUJOCO_LOGGER = logging.getLogger("fsmm_gym.mujoco")
+
+
+def _log_mujoco_warning(message: str) -> None:
+    MUJOCO_LOGGER.warning("MuJoCo warning: %s", message)
+
+
+mujoco.set_mju_user_warning(_log_mujoco_warning)

@@ -136,11 +136,17 @@ def csv_text(rows: list[dict[str, Any]]) -> str:
 
 
 def episode_rows(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """One row per episode record: identity, ``param_*`` (sorted), metrics (``EpisodeMetrics`` order).
+
+    The column order is fixed, so it does not depend on whether a record was just
+    computed or read back from the cache (whose JSON has sorted keys).
+    """
     rows = []
     for r in records:
         row = {k: r[k] for k in ("entry", "member", "suite", "part", "index", "seed")}
         row.update({f"param_{k}": v for k, v in sorted(r["params"].items())})
-        row.update({k: (";".join(v) if isinstance(v, list) else v) for k, v in r["metrics"].items()})
+        metrics = EpisodeMetrics.from_dict(r["metrics"]).to_dict()
+        row.update({k: (";".join(v) if isinstance(v, list) else v) for k, v in metrics.items()})
         rows.append(row)
     return rows
 
