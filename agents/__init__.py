@@ -8,7 +8,8 @@
 * files of a run and of a model folder: ``fsmm_gym.agents.artifacts``;
 * rl-zoo3: ``configs/agents/rl_zoo3_<algo>.yaml`` and ``fsmm_gym.agents.zoo``.
 
-Trained models live in ``agents/models/<algo>_<base>/seed<S>/`` (``model.zip`` and its
-``meta.json``); leaderboard entries of kind ``sb3`` point at them. Importing this package
-imports nothing heavy (the CLI loads it for ``fsmm --help``).
+Shipped models live in ``agents/models/<algo>_<base>/seed<S>/`` (``model.zip`` and its
+``meta.json``), new ones in ``runs/models/`` unless ``--out`` says otherwise; leaderboard
+entries of kind ``sb3`` point at them. Importing this package imports nothing heavy (the
+CLI loads it for ``fsmm --help``).
 """

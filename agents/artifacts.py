@@ -1,4 +1,4 @@
-"""Files of a training run: the scratch folder under ``runs/`` and the model folder under ``agents/models/``.
+"""Files of a training run: the scratch folder and the model folder, both under ``runs/`` by default.
 
 Scratch (``runs/<algo>_<base>/seed<S>/``, gitignored)::
 
@@ -10,8 +10,9 @@ Scratch (``runs/<algo>_<base>/seed<S>/``, gitignored)::
     eval_history.json         every evaluation (suite aggregates per step)
     final_model.zip           the model at the end of training
 
-Model folder (``agents/models/<algo>_<base>/seed<S>/``, every file written atomically,
-``meta.json`` last)::
+Model folder (``runs/models/<algo>_<base>/seed<S>/`` unless ``--out`` says otherwise; the
+shipped ones are in ``agents/models/``, overwritten only with ``--force``; every file
+written atomically, ``meta.json`` last)::
 
     model.zip                 the selected model (best evaluation, else the final one)
     config.yaml               the agent config file used, verbatim
@@ -68,9 +69,19 @@ class RunPaths:
         return self.root / "final_model.zip"
 
 
+def shipped_models_dir() -> Path:
+    """The installed ``fsmm_gym.agents`` package's ``models/`` folder, where the shipped models live."""
+    return Path(str(resources.files("fsmm_gym.agents"))) / "models"
+
+
 def default_model_dir(algo: str, label: str, seed: int) -> Path:
-    """``agents/models/<algo>_<label>/seed<seed>`` inside the installed ``fsmm_gym.agents`` folder."""
-    return Path(str(resources.files("fsmm_gym.agents"))) / "models" / f"{algo}_{label}" / f"seed{seed}"
+    """``runs/models/<algo>_<label>/seed<seed>`` under the working directory (never inside the package)."""
+    return Path("runs") / "models" / f"{algo}_{label}" / f"seed{seed}"
+
+
+def is_shipped_model(folder: Path) -> bool:
+    """Whether ``folder`` holds a model (``model.zip``) under ``shipped_models_dir()``."""
+    return (folder / "model.zip").exists() and folder.resolve().is_relative_to(shipped_models_dir().resolve())
 
 
 def checkpoint_steps(folder: Path) -> list[int]:

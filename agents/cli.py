@@ -12,7 +12,8 @@ configs/baselines/robust_force_fig4_7.yaml, ``robust_position``: robust_position
 kwarg ``residual_scale`` (N per axis at the end effector, 20 N unless the config's
 ``env_kwargs`` set it). Scratch files go to ``runs/<algo>_<base>/seed<S>/``; the model
 folder (model.zip, config.yaml, meta.json, eval_history.json, learning_curve.png) to
-``--out`` (default ``agents/models/<algo>_<base>/seed<S>/``).
+``--out`` (default ``runs/models/<algo>_<base>/seed<S>/``). A shipped model (under the
+package's ``agents/models/``) is overwritten only with ``--force``.
 """
 
 from __future__ import annotations
@@ -32,7 +33,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--timesteps", type=int, default=None, help="total env steps (default: the config's n_timesteps)")
     p.add_argument("--seed", type=int, default=0, help="training seed, 0 <= S < 100000 (default 0)")
     p.add_argument("--config", default=None, help="agent config YAML (default configs/agents/<algo>.yaml)")
-    p.add_argument("--out", default=None, help="model folder (default agents/models/<algo>_<base>/seed<S>)")
+    p.add_argument("--out", default=None, help="model folder (default runs/models/<algo>_<base>/seed<S>)")
+    p.add_argument("--force", action="store_true", help="allow --out to overwrite a shipped model (agents/models)")
     p.add_argument("--runs-dir", default=None, help="scratch folder (default runs/<algo>_<base>/seed<S>)")
     p.add_argument("--resume", action="store_true", help="continue the run from its newest checkpoint")
     p.add_argument("--eval-freq", type=int, default=None,
@@ -48,7 +50,7 @@ def run(args: argparse.Namespace) -> int:
     from .train import train
 
     result = train(args.algo, args.base, args.timesteps, args.seed, args.config, out=args.out,
-                   runs_dir=args.runs_dir, resume=args.resume, eval_freq=args.eval_freq,
+                   runs_dir=args.runs_dir, resume=args.resume, force=args.force, eval_freq=args.eval_freq,
                    checkpoint_freq=args.checkpoint_freq, progress=not args.no_progress, verbose=args.verbose)
     meta = result.meta
     print(f"trained {meta['training_steps']} steps in {meta['wall_time_s']:.0f} s; model folder {result.model_dir}")

@@ -27,6 +27,7 @@ from .artifacts import (
     checkpoint_files,
     checkpoint_steps,
     default_model_dir,
+    is_shipped_model,
     read_json,
     truncate_monitor,
     versions,
@@ -82,7 +83,7 @@ def _load_checkpoint(cls: type, paths: RunPaths, step: int, env, seed: int):
 
 def train(algo: str, base: str = "robust_force", timesteps: int | None = None, seed: int = 0,
           config: str | Path | None = None, *, out: str | Path | None = None, runs_dir: str | Path | None = None,
-          resume: bool = False, eval_freq: int | None = None, checkpoint_freq: int | None = None,
+          resume: bool = False, force: bool = False, eval_freq: int | None = None, checkpoint_freq: int | None = None,
           progress: bool = True, callbacks: list | None = None, verbose: int = 0) -> TrainResult:
     """Train one agent and write its model folder.
 
@@ -93,10 +94,12 @@ def train(algo: str, base: str = "robust_force", timesteps: int | None = None, s
         timesteps: Total env steps of the run (default: the config's ``n_timesteps``).
         seed: Training seed, ``0 <= seed < 100000`` (evaluation suites use larger ones).
         config: Agent config YAML (default ``configs/agents/<algo>.yaml``).
-        out: Model folder (default ``agents/models/<algo>_<base>/seed<seed>``).
+        out: Model folder (default ``runs/models/<algo>_<base>/seed<seed>``).
         runs_dir: Scratch folder (default ``runs/<algo>_<base>/seed<seed>``).
         resume: Continue the run in ``runs_dir`` from its newest checkpoint (a fresh start
             if it has none).
+        force: Allow ``out`` to be a shipped model's folder (under the package's
+            ``agents/models``), which the run then overwrites.
         eval_freq: Override the config's ``eval_freq`` (0: no evaluation).
         checkpoint_freq: Override the config's ``checkpoint_freq`` (0: none).
         progress: Show SB3's progress bar.
@@ -105,7 +108,8 @@ def train(algo: str, base: str = "robust_force", timesteps: int | None = None, s
 
     Raises:
         ConfigFileError: A bad config. RunStateError: ``runs_dir`` holds another or a
-        finished-but-not-resumed run. ModelMismatchError: A checkpoint does not fit the env.
+        finished-but-not-resumed run, or ``out`` is a shipped model and ``force`` is False.
+        ModelMismatchError: A checkpoint does not fit the env.
     """
     import torch
     from stable_baselines3.common.callbacks import CallbackList
@@ -128,6 +132,8 @@ def train(algo: str, base: str = "robust_force", timesteps: int | None = None, s
     ckpt_freq = cfg.checkpoint_freq if checkpoint_freq is None else int(checkpoint_freq)
     paths = RunPaths(Path(runs_dir) if runs_dir is not None else Path("runs") / f"{algo}_{label}" / f"seed{seed}")
     out_dir = Path(out) if out is not None else default_model_dir(algo, label, seed)
+    if not force and is_shipped_model(out_dir):
+        raise RunStateError(f"{out_dir}: holds a shipped model; pass --force to overwrite it or choose another --out")
     identity = _identity(cfg, label, baseline, seed)
     _check_run_dir(paths, identity, resume)
     suite = load_suite(cfg.eval_suite) if eval_freq > 0 else None

@@ -2,7 +2,9 @@
 
 Each subcommand lives in its own module exposing ``add_parser(subparsers)``, which
 registers the parser and sets ``func`` (a callable taking the parsed args and returning
-an exit code).
+an exit code). A named error (``fsmm_gym.errors``, bad input) prints one line and exits
+2; a file that cannot be written or read (``OSError``: read-only folder, full disk)
+prints one line naming it and exits 1.
 """
 
 from __future__ import annotations
@@ -11,7 +13,7 @@ import argparse
 import importlib
 import sys
 
-from fsmm_gym.errors import FSMMError
+from fsmm_gym.errors import FSMMError, OutputWriteError
 
 # subcommand modules, in the order --help lists them
 SUBCOMMANDS = (
@@ -36,11 +38,21 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _os_error_text(exc: OSError) -> str:
+    """One line for an ``OSError``: ``OutputWriteError``'s own message, else the file and the reason."""
+    if isinstance(exc, OutputWriteError) or exc.filename is None:
+        return str(exc)
+    return f"{exc.filename}: {exc.strerror}"
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)
+    except OSError as exc:  # a read-only or full disk: the atomic writes left no half-written file
+        print(f"fsmm {args.command}: error: {_os_error_text(exc)}", file=sys.stderr)
+        return 1
     except FSMMError as exc:
         print(f"fsmm {args.command}: error: {exc}", file=sys.stderr)
         return 2

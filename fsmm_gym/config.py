@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -9,6 +10,8 @@ from typing import Any
 import yaml
 
 from fsmm_gym.errors import ConfigFileError
+
+_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_-]*")
 
 
 def config_path(*parts: str) -> Path:
@@ -36,3 +39,18 @@ def check_keys(data: dict[str, Any], allowed: set[str], path: str, where: str = 
         if key not in allowed:
             field = f"{where}.{key}" if where else str(key)
             raise ConfigFileError(path, field, f"unknown key; allowed: {', '.join(sorted(allowed))}")
+
+
+def check_name(value: Any, path: str, field: str) -> str:
+    """Return ``value`` if it is a plain name (letters, digits, ``_``, ``-``; no separators or dots).
+
+    Names of suites and entries become folder names under an output folder, so a name
+    such as ``../../x`` must not leave it.
+
+    Raises:
+        ConfigFileError: Naming ``path`` and ``field``, for anything else.
+    """
+    if not isinstance(value, str) or not _NAME.fullmatch(value):
+        raise ConfigFileError(path, field, f"{value!r} is not a plain name: use letters, digits, '_' and '-', "
+                                           "starting with a letter or digit")
+    return value

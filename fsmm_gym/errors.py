@@ -9,7 +9,9 @@ from __future__ import annotations
 
 def _rebuild(cls: type[BaseException], args: tuple) -> BaseException:
     """Unpickle an error without calling its ``__init__`` (whose arguments differ from ``args``)."""
-    return cls.__new__(cls, *args)
+    error = cls.__new__(cls, *args)
+    error.args = args  # OSError.__new__ leaves them to an overridden __init__
+    return error
 
 
 class FSMMError(Exception):
@@ -72,6 +74,19 @@ class ConfigFileError(FSMMError, ValueError):
         self.field = field
         where = f"{path}" + (f", field {field!r}" if field else "")
         super().__init__(f"{where}: {reason}")
+
+
+class OutputWriteError(FSMMError, OSError):
+    """An output file cannot be written (read-only folder, full disk); the message names it.
+
+    Raised by the atomic writes of ``fsmm_gym.io``, which leave the old file (or none) in
+    place and no temporary file behind.
+    """
+
+    def __init__(self, path: str, reason: str) -> None:
+        self.path = path
+        self.reason = reason
+        super().__init__(f"cannot write {path}: {reason}")
 
 
 class TraceError(FSMMError, ValueError):

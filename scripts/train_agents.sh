@@ -6,7 +6,7 @@
 # residual_sac_robust_force_validated), made with, for S in 0 1 2:
 #   fsmm train --algo sac --base robust_force --timesteps 40000 --seed S \
 #     --config configs/agents/sac_validated.yaml --out agents/models/sac_robust_force_validated/seedS \
-#     --runs-dir runs/validated/seedS
+#     --runs-dir runs/validated/seedS --force
 set -euo pipefail
 cd "$(dirname "$0")/.."
 FSMM=${FSMM:-.venv/bin/fsmm}
@@ -24,5 +24,6 @@ for run in "${runs[@]}"; do
   [ -d "runs/${algo}_${base}/seed${seed}/checkpoints" ] && resume=(--resume)
   echo "== $algo on $base, seed $seed, $steps steps ${resume[*]}"
   "$FSMM" train --algo "$algo" --base "$base" --timesteps "$steps" --seed "$seed" \
-    --config "configs/agents/$algo.yaml" --no-progress "${resume[@]}"
+    --config "configs/agents/$algo.yaml" --out "agents/models/${algo}_${base}/seed${seed}" --force \
+    --no-progress "${resume[@]}"
 done

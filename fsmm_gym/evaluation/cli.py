@@ -15,7 +15,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         description="Run every entry on a suite (resuming from finished episodes in --out), then write "
                     "leaderboard.md/.csv/.json, episodes.csv and plots/ under --out, and print the table. "
                     "Exit code 0 on success, 2 on bad input (unknown suite/entry, malformed YAML, model "
-                    "that does not fit the env).")
+                    "that does not fit the env), 1 when an output file cannot be written.")
     p.add_argument("--suite", default="standard", help="suite name (quick, standard, test) or YAML path; default standard")
     p.add_argument("--entries", nargs="+", metavar="ENTRY",
                    help="entry names (configs/entries) or YAML paths; default: every shipped entry")

@@ -29,7 +29,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from fsmm_gym.config import check_keys, config_path, load_yaml
+from fsmm_gym.config import check_keys, check_name, config_path, load_yaml
 from fsmm_gym.errors import ConfigFileError, ModelMismatchError, UnknownParameterError
 from fsmm_gym.evaluation.suites import stable_hash
 
@@ -129,6 +129,7 @@ def load_entry(name_or_path: str | Path) -> Entry:
     for key in ("name", "kind"):
         if key not in data:
             raise ConfigFileError(src, key, "required")
+    name = check_name(data["name"], src, "name")
     kind = data["kind"]
     if kind not in KINDS:
         raise ConfigFileError(src, "kind", f"must be one of {KINDS}, got {kind!r}")
@@ -144,7 +145,7 @@ def load_entry(name_or_path: str | Path) -> Entry:
     if not isinstance(data.get("env_kwargs") or {}, dict):
         raise ConfigFileError(src, "env_kwargs", "expected a mapping")
     source = f"configs/entries/{path.name}" if path.parent == config_path("entries") else src
-    return Entry(name=str(data["name"]), kind=kind, baseline=data.get("baseline"), algo=data.get("algo"),
+    return Entry(name=name, kind=kind, baseline=data.get("baseline"), algo=data.get("algo"),
                  models=tuple(data.get("models") or ()), policy=data.get("policy"),
                  env_kwargs=dict(data.get("env_kwargs") or {}), description=str(data.get("description", "")),
                  source=source)

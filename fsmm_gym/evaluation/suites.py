@@ -29,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from fsmm_gym.config import check_keys, config_path, load_yaml
+from fsmm_gym.config import check_keys, check_name, config_path, load_yaml
 from fsmm_gym.errors import ConfigFileError, UnknownParameterError
 
 _SUITE_KEYS = {"name", "env_id", "description", "parts"}
@@ -74,6 +74,7 @@ class Suite:
 
 
 def _expand_part(suite: str, part: str, spec: dict[str, Any], path: str) -> list[EpisodeSpec]:
+    check_name(part, path, f"parts.{part}")  # part names go into the episodes' file names
     check_keys(spec, _PART_KEYS, path, where=f"parts.{part}")
     if "seed" not in spec or not isinstance(spec["seed"], int):
         raise ConfigFileError(path, f"parts.{part}.seed", "an integer seed is required")
@@ -112,15 +113,16 @@ def load_suite(name_or_path: str | Path) -> Suite:
     for key in ("name", "env_id", "parts"):
         if key not in data:
             raise ConfigFileError(str(path), key, "required")
+    name = check_name(data["name"], str(path), "name")
     if not isinstance(data["parts"], dict) or not data["parts"]:
         raise ConfigFileError(str(path), "parts", "expected a non-empty mapping of parts")
     episodes: list[EpisodeSpec] = []
     for part, spec in data["parts"].items():
         if not isinstance(spec, dict):
             raise ConfigFileError(str(path), f"parts.{part}", "expected a mapping")
-        episodes += _expand_part(data["name"], part, spec, str(path))
+        episodes += _expand_part(name, part, spec, str(path))
     source = f"configs/suites/{path.name}" if path.parent == config_path("suites") else str(path)
-    return Suite(data["name"], data["env_id"], str(data.get("description", "")), tuple(episodes), source)
+    return Suite(name, data["env_id"], str(data.get("description", "")), tuple(episodes), source)
 
 
 def shipped_suites() -> list[str]:
