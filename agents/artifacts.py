@@ -28,6 +28,7 @@ import json
 import platform
 import re
 import shutil
+import zipfile
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -95,6 +96,26 @@ def checkpoint_files(folder: Path, step: int) -> tuple[Path, Path, Path]:
     """``(model zip, replay buffer pkl, state json)`` of the checkpoint at ``step``."""
     return (folder / f"rl_model_{step}_steps.zip", folder / f"rl_model_replay_buffer_{step}_steps.pkl",
             folder / f"rl_model_state_{step}_steps.json")
+
+
+def remove_temporaries(folder: Path) -> list[Path]:
+    """Delete the temporary files (``.<name>.<random>.tmp``) that interrupted atomic writes left in ``folder``."""
+    leftovers = sorted(folder.rglob(".*.tmp")) if folder.is_dir() else []
+    for path in leftovers:
+        path.unlink()
+    return leftovers
+
+
+def checkpoint_problem(folder: Path, step: int) -> str | None:
+    """Why the checkpoint at ``step`` cannot be resumed from (unreadable zip or state), or None."""
+    model_file, _, state_file = checkpoint_files(folder, step)
+    try:
+        with zipfile.ZipFile(model_file) as z:
+            bad = z.testzip()
+        read_json(state_file)
+    except (OSError, zipfile.BadZipFile, json.JSONDecodeError, UnicodeDecodeError) as exc:
+        return f"{exc.__class__.__name__}: {exc}"
+    return f"corrupt member {bad} in {model_file.name}" if bad is not None else None
 
 
 def read_monitor(path: Path) -> list[dict[str, str]]:

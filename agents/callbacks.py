@@ -169,37 +169,57 @@ class AtomicCheckpointCallback(CheckpointCallback):
     """SB3's CheckpointCallback with consistent, atomic checkpoints, a state file, and pruning.
 
     A checkpoint is written at the first rollout start at or after each multiple of
-    ``save_freq`` env steps (counted from step 0), and at the end of training. At a
-    rollout start every counted step is stored in the replay buffer and trained on (SAC:
-    at most ``train_freq`` steps past the multiple; PPO: on a rollout boundary), so a
-    resume loses nothing. It writes, each atomically, ``rl_model_replay_buffer_<N>_steps.pkl``
+    ``save_freq`` env steps (counted from step 0; 0: none), at the first rollout start
+    ``max_interval_s`` seconds of wall time or more after the previous checkpoint (0:
+    none), at the first rollout start after ``request_stop()`` (a signal: training then
+    stops, ``interrupted`` is set), and at the end of training. At a rollout start every
+    counted step is stored in the replay buffer and trained on (SAC: at most
+    ``train_freq`` steps past the multiple; PPO: on a rollout boundary), so a resume loses
+    nothing. It writes, each atomically, ``rl_model_replay_buffer_<N>_steps.pkl``
     (off-policy algorithms), ``rl_model_state_<N>_steps.json`` (``state_fn()``: what a
     resume needs besides the model) and, last, ``rl_model_<N>_steps.zip``: a checkpoint is
     complete once its zip exists. Only the newest ``keep`` checkpoints are kept.
     """
 
     def __init__(self, save_freq: int, save_path: str | Path, state_fn: Callable[[], dict[str, Any]],
-                 keep: int = 2, verbose: int = 0) -> None:
+                 keep: int = 2, max_interval_s: float = 0.0, verbose: int = 0) -> None:
         super().__init__(save_freq, str(save_path), name_prefix="rl_model", save_replay_buffer=True, verbose=verbose)
         self.state_fn = state_fn
         self.keep = int(keep)
-        self._next = 0
+        self.max_interval_s = float(max_interval_s)
+        self.interrupted = False
+        self._stop_requested = False
+        self._next: int | None = None
         self._saved = -1
+        self._saved_at = time.monotonic()
+
+    def request_stop(self) -> None:
+        """Checkpoint at the next rollout start and stop training there (safe in a signal handler)."""
+        self._stop_requested = True
 
     def _on_training_start(self) -> None:
-        self._next = (self.num_timesteps // self.save_freq + 1) * self.save_freq
+        self._next = (self.num_timesteps // self.save_freq + 1) * self.save_freq if self.save_freq > 0 else None
         self._saved = self.num_timesteps
+        self._saved_at = time.monotonic()
 
     def _on_step(self) -> bool:
-        return True
+        return not self.interrupted
 
     def _on_rollout_start(self) -> None:
-        if self.num_timesteps >= self._next:
+        if self._stop_requested:
+            if self.num_timesteps > self._saved:
+                self.save_now()
+            self.interrupted = True
+            return
+        due = self._next is not None and self.num_timesteps >= self._next
+        if due:
             self._next = (self.num_timesteps // self.save_freq + 1) * self.save_freq
+        late = self.max_interval_s > 0 and time.monotonic() - self._saved_at >= self.max_interval_s
+        if due or (late and self.num_timesteps > self._saved):
             self.save_now()
 
     def _on_training_end(self) -> None:
-        if self.num_timesteps > self._saved:
+        if self.num_timesteps > self._saved and not self.interrupted:
             self.save_now()
 
     def save_now(self) -> Path:
@@ -212,6 +232,7 @@ class AtomicCheckpointCallback(CheckpointCallback):
         with atomic_path(model_path) as tmp:
             self.model.save(tmp)
         self._saved = self.num_timesteps
+        self._saved_at = time.monotonic()
         if self.verbose >= 2:
             print(f"checkpoint {model_path}")
         self._prune()

@@ -21,7 +21,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from .config import ALGOS, BASES
+from .config import ALGOS, BASES, CHECKPOINT_INTERVAL_S
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -41,6 +41,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                    help="env steps between evaluations on the config's suite (default: config; 0 = none)")
     p.add_argument("--checkpoint-freq", type=int, default=None,
                    help="env steps between checkpoints (default: config; 0 = none)")
+    p.add_argument("--checkpoint-interval", type=float, default=CHECKPOINT_INTERVAL_S, metavar="SECONDS",
+                   help=f"also checkpoint after this much wall time (default {CHECKPOINT_INTERVAL_S:g}; 0 = by steps "
+                        "only); SIGINT/SIGTERM checkpoint at the next rollout and stop")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--verbose", type=int, default=0, help="SB3 verbosity (default 0)")
     p.set_defaults(func=run)
@@ -51,7 +54,8 @@ def run(args: argparse.Namespace) -> int:
 
     result = train(args.algo, args.base, args.timesteps, args.seed, args.config, out=args.out,
                    runs_dir=args.runs_dir, resume=args.resume, force=args.force, eval_freq=args.eval_freq,
-                   checkpoint_freq=args.checkpoint_freq, progress=not args.no_progress, verbose=args.verbose)
+                   checkpoint_freq=args.checkpoint_freq, checkpoint_interval_s=args.checkpoint_interval,
+                   progress=not args.no_progress, verbose=args.verbose)
     meta = result.meta
     print(f"trained {meta['training_steps']} steps in {meta['wall_time_s']:.0f} s; model folder {result.model_dir}")
     print("selection: " + json.dumps(meta["model_selection"]))

@@ -32,6 +32,7 @@ from fsmm_gym.config import check_keys, config_path, load_yaml
 from fsmm_gym.errors import ConfigFileError, UnknownParameterError
 
 ALGOS = ("sac", "ppo")
+CHECKPOINT_INTERVAL_S = 300.0  # s of wall time between checkpoints at most (fsmm train --checkpoint-interval)
 BASES: dict[str, str | None] = {  # CLI name -> configs/baselines config (None: no inner controller)
     "robust_force": "robust_force_fig4_7",
     "robust_position": "robust_position_fig4_9",

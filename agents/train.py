@@ -13,7 +13,12 @@ that checkpoint, and learns the remaining ``timesteps - model.num_timesteps`` st
 
 from __future__ import annotations
 
+import signal
+import threading
 import time
+import warnings
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
@@ -25,15 +30,17 @@ from fsmm_gym.io import atomic_path, atomic_write_json
 from .artifacts import (
     RunPaths,
     checkpoint_files,
+    checkpoint_problem,
     checkpoint_steps,
     default_model_dir,
     is_shipped_model,
     read_json,
+    remove_temporaries,
     truncate_monitor,
     versions,
     write_model_dir,
 )
-from .config import AgentConfig, load_agent_config, resolve_base, sb3_class
+from .config import CHECKPOINT_INTERVAL_S, AgentConfig, load_agent_config, resolve_base, sb3_class
 
 MAX_TRAINING_SEED = 100_000  # training seeds stay below the held-out suite's (configs/suites/test.yaml)
 
@@ -67,6 +74,42 @@ def _check_run_dir(paths: RunPaths, identity: dict[str, Any], resume: bool) -> N
         raise RunStateError(f"{paths.root}: holds a previous run; pass --resume to continue it or remove the folder")
 
 
+def _resume_step(paths: RunPaths) -> int | None:
+    """The newest checkpoint that is readable; each newer unreadable one is skipped with a warning."""
+    steps = checkpoint_steps(paths.checkpoints)
+    for step in reversed(steps):
+        problem = checkpoint_problem(paths.checkpoints, step)
+        if problem is None:
+            return step
+        warnings.warn(f"{checkpoint_files(paths.checkpoints, step)[0]}: unreadable checkpoint ({problem}); "
+                      "falling back to the previous one", RuntimeWarning, stacklevel=3)
+    if steps:
+        raise RunStateError(f"{paths.checkpoints}: no readable checkpoint to resume from; remove the folder")
+    return None
+
+
+@contextmanager
+def _stop_on_signals(stop: Callable[[], None] | None) -> Iterator[None]:
+    """While in the block, SIGINT and SIGTERM call ``stop`` (a second one interrupts at once)."""
+    if stop is None or threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    received: list[int] = []
+
+    def handler(signum, frame):
+        if received:
+            raise KeyboardInterrupt
+        received.append(signum)
+        stop()
+
+    old = {sig: signal.signal(sig, handler) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for sig, previous in old.items():
+            signal.signal(sig, previous)
+
+
 def _load_checkpoint(cls: type, paths: RunPaths, step: int, env, seed: int):
     model_file, buffer_file, _ = checkpoint_files(paths.checkpoints, step)
     try:
@@ -84,7 +127,7 @@ def _load_checkpoint(cls: type, paths: RunPaths, step: int, env, seed: int):
 def train(algo: str, base: str = "robust_force", timesteps: int | None = None, seed: int = 0,
           config: str | Path | None = None, *, out: str | Path | None = None, runs_dir: str | Path | None = None,
           resume: bool = False, force: bool = False, eval_freq: int | None = None, checkpoint_freq: int | None = None,
-          progress: bool = True, callbacks: list | None = None, verbose: int = 0) -> TrainResult:
+          checkpoint_interval_s: float = CHECKPOINT_INTERVAL_S, progress: bool = True, callbacks: list | None = None, verbose: int = 0) -> TrainResult:
     """Train one agent and write its model folder.
 
     Args:
@@ -102,6 +145,10 @@ def train(algo: str, base: str = "robust_force", timesteps: int | None = None, s
             ``agents/models``), which the run then overwrites.
         eval_freq: Override the config's ``eval_freq`` (0: no evaluation).
         checkpoint_freq: Override the config's ``checkpoint_freq`` (0: none).
+        checkpoint_interval_s: Also checkpoint at the first rollout start this many
+            seconds of wall time after the previous checkpoint (0: only by steps). With
+            either on, SIGINT and SIGTERM checkpoint at the next rollout start and stop
+            the run with ``KeyboardInterrupt``.
         progress: Show SB3's progress bar.
         callbacks: Extra SB3 callbacks, run after the built-in ones.
         verbose: SB3 verbosity.
@@ -142,8 +189,8 @@ def train(algo: str, base: str = "robust_force", timesteps: int | None = None, s
                               f"suite {suite.name!r} runs {suite.env_id}, the agent {cfg.env_id}")
     torch.set_num_threads(cfg.torch_threads)
 
-    steps = checkpoint_steps(paths.checkpoints) if resume else []
-    start = steps[-1] if steps else None
+    remove_temporaries(paths.root)
+    start = _resume_step(paths) if resume else None
     state: dict[str, Any] = {"wall_time_s": 0.0, "sessions": [], "resumed_from": [], "monitor_episodes": 0}
     if start is not None:
         model_file, _, state_file = checkpoint_files(paths.checkpoints, start)
@@ -177,14 +224,21 @@ def train(algo: str, base: str = "robust_force", timesteps: int | None = None, s
     cbs: list = [EpisodeInfoCallback()]
     if evaluator is not None:
         cbs.append(evaluator)
-    if ckpt_freq > 0:
-        cbs.append(AtomicCheckpointCallback(ckpt_freq, paths.checkpoints, checkpoint_state, cfg.keep_checkpoints,
-                                            verbose=verbose))
+    checkpointer = None
+    if ckpt_freq > 0 or checkpoint_interval_s > 0:
+        checkpointer = AtomicCheckpointCallback(max(ckpt_freq, 0), paths.checkpoints, checkpoint_state,
+                                                cfg.keep_checkpoints, checkpoint_interval_s, verbose=verbose)
+        cbs.append(checkpointer)
     cbs += list(callbacks or [])
     remaining = total - int(model.num_timesteps)
     if remaining > 0:
-        model.learn(remaining, callback=CallbackList(cbs), tb_log_name=f"{algo}_{label}_seed{seed}",
-                    reset_num_timesteps=start is None, progress_bar=progress)
+        with _stop_on_signals(checkpointer.request_stop if checkpointer is not None else None):
+            model.learn(remaining, callback=CallbackList(cbs), tb_log_name=f"{algo}_{label}_seed{seed}",
+                        reset_num_timesteps=start is None, progress_bar=progress)
+    if checkpointer is not None and checkpointer.interrupted:
+        env.close()
+        print(f"stopped at {model.num_timesteps} steps; checkpoint in {paths.checkpoints}; continue with --resume")
+        raise KeyboardInterrupt
     with atomic_path(paths.final_model) as tmp:
         model.save(tmp)
     if evaluator is not None and (not evaluator.history or evaluator.history[-1].step != model.num_timesteps):
