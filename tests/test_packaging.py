@@ -1,0 +1,62 @@
+"""Packaging like a library: a light core, extras, a clean wheel with its data, and the project files."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import tomllib
+import zipfile
+from pathlib import Path
+
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+PYPROJECT = tomllib.loads((ROOT / "pyproject.toml").read_text())
+HEAVY = ("torch", "stable-baselines3", "stable_baselines3", "tensorboard", "rl_zoo3", "rl-zoo3", "ray")
+def _name(requirement: str) -> str:
+    return requirement.split(";")[0].split("[")[0].split(">")[0].split("=")[0].split("<")[0].strip().lower()
+
+
+def test_core_dependencies_are_light_and_extras_hold_the_rest():
+    core = {_name(r) for r in PYPROJECT["project"]["dependencies"]}
+    assert not core & set(HEAVY)
+    assert {"gymnasium", "mujoco", "numpy", "scipy", "control", "pyyaml", "matplotlib", "numba"} <= core
+    extras = PYPROJECT["project"]["optional-dependencies"]
+    assert {_name(r) for r in extras["train"]} >= {"torch", "stable-baselines3", "tensorboard", "rl_zoo3", "requests"}
+    assert {"train", "ray", "dev", "all"} <= set(extras)
+
+
+@pytest.mark.timeout(60)
+def test_wheel_builds_without_warnings_and_ships_its_data(tmp_path):
+    proc = subprocess.run([sys.executable, "-m", "pip", "wheel", str(ROOT), "--no-deps", "-v", "-w", str(tmp_path)],
+                          capture_output=True, text=True, timeout=60)
+    log = proc.stdout + proc.stderr
+    assert proc.returncode == 0, log[-3000:]
+    for warning in ("absent from the `packages`", "BuildBackendWarning", "SetuptoolsDeprecationWarning"):
+        assert warning not in log, warning
+    (wheel,) = tmp_path.glob("fsmm_gym-*.whl")
+    names = set(zipfile.ZipFile(wheel).namelist())
+    expected = {"fsmm_gym/py.typed", "fsmm_gym/assets/fsmm_2dof.xml", "fsmm_gym/assets/fsmm_1d.xml"}
+    expected |= {f"fsmm_gym/configs/{p.relative_to(ROOT / 'configs')}" for p in (ROOT / "configs").rglob("*.yaml")}
+    expected |= {f"fsmm_gym/agents/{p.relative_to(ROOT / 'agents')}" for p in (ROOT / "agents" / "models").rglob("*")
+                 if p.suffix in (".zip", ".yaml", ".json", ".png")}
+    assert any(n.endswith("model.zip") for n in expected)
+    assert expected <= names, sorted(expected - names)[:5]
+    assert any(n.endswith(".dist-info/licenses/LICENSE") for n in names)
+    metadata = next(zipfile.ZipFile(wheel).read(n).decode() for n in names if n.endswith(".dist-info/METADATA"))
+    core = [line for line in metadata.splitlines() if line.startswith("Requires-Dist:") and "extra ==" not in line]
+    assert core and not {_name(line.split(":", 1)[1]) for line in core} & set(HEAVY)
+
+
+def test_license_citation_and_changelog_match_the_package():
+    assert PYPROJECT["project"]["license"] == "MIT"
+    assert (ROOT / "LICENSE").read_text().startswith("MIT License")
+    cff = yaml.safe_load((ROOT / "CITATION.cff").read_text())
+    assert cff["cff-version"] == "1.2.0" and cff["license"] == "MIT"
+    assert cff["version"] == PYPROJECT["project"]["version"]
+    (report,) = cff["references"]
+    assert report["title"].startswith("Force Control of a Flexible Structure Mounted Manipulator")
+    changelog = (ROOT / "CHANGELOG.md").read_text()
+    assert "## [Unreleased]" in changelog and f"## [{PYPROJECT['project']['version']}]" in changelog
+    assert (ROOT / "fsmm_gym" / "py.typed").exists()
