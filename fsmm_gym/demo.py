@@ -7,13 +7,17 @@ import argparse
 import gymnasium as gym
 import numpy as np
 
+# the robust force-based law of report Fig 4.7, parameterized for each env's task dimension
+DEFAULT_BASELINES = {"FSMMContact-v0": "robust_force_fig4_7", "FSMMContact1D-v0": "robust_force_1d"}
+
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser("demo", help="run one short rollout and print contact force and stability",
                               description=__doc__)
     p.add_argument("--env", default="FSMMContact-v0", help="env id (default FSMMContact-v0)")
-    p.add_argument("--baseline", default="robust_force_fig4_7",
-                   help="inner controller config name from configs/baselines (default robust_force_fig4_7)")
+    p.add_argument("--baseline", default=None,
+                   help="inner controller config name from configs/baselines (default: the env's robust "
+                        "force-based law, " + ", ".join(f"{b} for {e}" for e, b in DEFAULT_BASELINES.items()) + ")")
     p.add_argument("--wall-stiffness", type=float, default=1e5, help="wall stiffness, N/m (default 1e5)")
     p.add_argument("--seed", type=int, default=0, help="reset seed (default 0)")
     p.set_defaults(func=run)
@@ -24,11 +28,14 @@ def run(args: argparse.Namespace) -> int:
     from fsmm_gym.baselines import load_baseline
     from fsmm_gym.evaluation.metrics import episode_metrics
     from fsmm_gym.evaluation.trace import EpisodeTrace
+    from fsmm_gym.preflight import check_env_id
 
-    env = gym.make(args.env, controller=load_baseline(args.baseline), record_trace=True)
+    env_id = check_env_id(args.env)
+    baseline = args.baseline or DEFAULT_BASELINES[env_id]
+    env = gym.make(env_id, controller=load_baseline(baseline), record_trace=True)
     obs, info = env.reset(seed=args.seed, options={"wall_stiffness": args.wall_stiffness})
     infos = []
-    print(f"{args.env} with {args.baseline}, wall {args.wall_stiffness:.3g} N/m, "
+    print(f"{env_id} with {baseline}, wall {args.wall_stiffness:.3g} N/m, "
           f"target {info['params']['preload_force']:.1f} N then {info['params']['target_force']:.1f} N")
     done = False
     while not done:

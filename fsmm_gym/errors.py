@@ -96,3 +96,36 @@ class RunStateError(FSMMError, RuntimeError):
     ``--resume`` or remove it), or a resume with another algorithm, baseline, seed or
     config than the run that wrote the checkpoints. The message names the folder.
     """
+
+
+class MissingExtraError(FSMMError, ImportError):
+    """A command or feature needs an optional dependency group (a pyproject extra) that is not installed.
+
+    Args:
+        extra: The extra's name (for example ``"train"``).
+        feature: What needs it (for example ``"fsmm train"``).
+        missing: The import names that were not found.
+    """
+
+    def __init__(self, extra: str, feature: str, missing: list[str] | tuple[str, ...]) -> None:
+        self.extra = extra
+        self.feature = feature
+        self.missing = tuple(missing)
+        super().__init__(f"{feature} needs the {extra!r} extra (not installed: {', '.join(self.missing)}); "
+                         f"install it with: pip install 'fsmm-gym[{extra}]'")
+
+
+class UnwritableOutputError(FSMMError, OSError):
+    """An output path given on the command line cannot be created or written to.
+
+    Args:
+        option: The command-line option (for example ``"--out"``).
+        path: The path that was given.
+        reason: Why it cannot be written (the operating system's message).
+    """
+
+    def __init__(self, option: str, path: object, reason: str) -> None:
+        self.option = option
+        self.path = path
+        self.reason = reason
+        super().__init__(f"{option} {str(path)!r} is not a writable folder: {reason}")

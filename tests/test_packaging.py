@@ -14,6 +14,18 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 PYPROJECT = tomllib.loads((ROOT / "pyproject.toml").read_text())
 HEAVY = ("torch", "stable-baselines3", "stable_baselines3", "tensorboard", "rl_zoo3", "rl-zoo3", "ray")
+# what a process without the train extra sees: these imports raise ModuleNotFoundError
+NO_TRAIN = """
+import sys
+class _NotInstalled:
+    blocked = ("torch", "stable_baselines3", "tensorboard", "rl_zoo3")
+    def find_spec(self, name, path=None, target=None):
+        if name.split(".")[0] in self.blocked:
+            raise ModuleNotFoundError(f"No module named {name!r}", name=name)
+sys.meta_path.insert(0, _NotInstalled())
+"""
+
+
 def _name(requirement: str) -> str:
     return requirement.split(";")[0].split("[")[0].split(">")[0].split("=")[0].split("<")[0].strip().lower()
 
@@ -25,6 +37,30 @@ def test_core_dependencies_are_light_and_extras_hold_the_rest():
     extras = PYPROJECT["project"]["optional-dependencies"]
     assert {_name(r) for r in extras["train"]} >= {"torch", "stable-baselines3", "tensorboard", "rl_zoo3", "requests"}
     assert {"train", "ray", "dev", "all"} <= set(extras)
+
+
+def _run_without_train_extra(code: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-c", NO_TRAIN + code], capture_output=True, text=True, cwd=ROOT,
+                          timeout=120)
+
+
+def test_envs_and_cli_work_without_the_train_extra():
+    proc = _run_without_train_extra(
+        "import gymnasium, fsmm_gym\n"
+        "env = gymnasium.make('FSMMContact-v0'); env.reset(seed=0); env.step(env.action_space.sample())\n"
+        "from fsmm_gym.cli import main\n"
+        "main(['--help'])\n")
+    assert proc.returncode == 0, proc.stderr
+    assert "train" in proc.stdout and "leaderboard" in proc.stdout
+
+
+@pytest.mark.parametrize("argv", [["train", "--algo", "sac", "--timesteps", "10"],
+                                  ["leaderboard", "--suite", "quick", "--entries", "residual_sac_robust_force"]])
+def test_training_commands_without_the_train_extra_name_it(argv, tmp_path):
+    proc = _run_without_train_extra(f"from fsmm_gym.cli import main\nsys.exit(main({argv + ['--out', str(tmp_path)]!r}))\n")
+    assert proc.returncode == 2, proc.stderr
+    assert "'train' extra" in proc.stderr and "torch" in proc.stderr and "pip install 'fsmm-gym[train]'" in proc.stderr
+    assert "Traceback" not in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
 
 
 @pytest.mark.timeout(60)

@@ -31,9 +31,13 @@ def run(args: argparse.Namespace) -> int:
     from fsmm_gym.evaluation.leaderboard import build_leaderboard
     from fsmm_gym.evaluation.runner import default_workers
     from fsmm_gym.evaluation.suites import load_suite
+    from fsmm_gym.preflight import SB3_MODULES, require_extra, writable_dir
 
     suite = load_suite(args.suite)
     entries = [load_entry(e) for e in (args.entries or shipped_entries())]
+    sb3 = sorted(e.name for e in entries if e.kind == "sb3")
+    if sb3:
+        require_extra("train", f"fsmm leaderboard with sb3 entries ({', '.join(sb3)})", SB3_MODULES)
     names = [e.name for e in entries]
     for name in set(names):
         if names.count(name) > 1:
@@ -44,6 +48,7 @@ def run(args: argparse.Namespace) -> int:
             for m in entry.models:
                 load_sb3_model(entry.algo or "", model_path(m), env)
             env.close()
+    writable_dir(args.out)
     workers = args.workers if args.workers is not None else default_workers()
     t0 = time.perf_counter()
     text = build_leaderboard(entries, suite, Path(args.out), workers, progress=not args.no_progress,

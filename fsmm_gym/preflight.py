@@ -1,0 +1,77 @@
+"""Checks a command runs before any work: extras installed, env id known, output folders writable.
+
+Each raises a named ``fsmm_gym.errors`` exception, which ``fsmm`` prints as one line with exit
+code 2, so that a typo or a read-only folder is reported at once rather than as a traceback
+after minutes of simulation.
+"""
+
+from __future__ import annotations
+
+import importlib
+import tempfile
+from pathlib import Path
+
+from fsmm_gym.errors import MissingExtraError, UnknownParameterError, UnwritableOutputError
+
+# import names that the code behind each extra needs (pyproject's [project.optional-dependencies])
+TRAIN_MODULES = ("torch", "stable_baselines3", "tensorboard")
+SB3_MODULES = ("torch", "stable_baselines3")
+
+
+def require_extra(extra: str, feature: str, modules: tuple[str, ...]) -> None:
+    """Check that the modules of an extra import (the command needs them right after).
+
+    Args:
+        extra: The pyproject extra that provides them (for example ``"train"``).
+        feature: What needs them, for the message (for example ``"fsmm train"``).
+        modules: Their import names.
+
+    Raises:
+        MissingExtraError: Some of ``modules`` are not installed; the message lists them and
+            the ``pip install`` line that adds the extra.
+    """
+    missing = []
+    for name in modules:
+        try:
+            importlib.import_module(name)
+        except ModuleNotFoundError:
+            missing.append(name)
+    if missing:
+        raise MissingExtraError(extra, feature, missing)
+
+
+def check_env_id(env_id: str) -> str:
+    """Return ``env_id`` if it is one of fsmm_gym's registered envs.
+
+    Raises:
+        UnknownParameterError: ``env_id`` is not in ``fsmm_gym.ENV_IDS``; the message lists them.
+    """
+    from fsmm_gym import ENV_IDS
+
+    if env_id not in ENV_IDS:
+        raise UnknownParameterError(env_id, ENV_IDS, where="env id")
+    return env_id
+
+
+def writable_dir(path: str | Path, option: str = "--out") -> Path:
+    """Create the folder ``path`` if needed and check that a file can be written in it.
+
+    Args:
+        path: The folder given on the command line.
+        option: The option that gave it, for the message.
+
+    Returns:
+        ``path`` as a Path.
+
+    Raises:
+        UnwritableOutputError: The folder cannot be created (a parent is a file, no
+            permission, read-only file system) or written to.
+    """
+    folder = Path(path)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+    except OSError as exc:
+        raise UnwritableOutputError(option, folder, exc.strerror or str(exc)) from None
+    return folder
