@@ -9,12 +9,15 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
 
 from fsmm_gym.evaluation.report import EntryResult, ranked  # noqa: E402
 from fsmm_gym.evaluation.trace import EpisodeTrace  # noqa: E402
 from fsmm_gym.io import atomic_path  # noqa: E402
 
 STIFFNESS_BINS = np.logspace(3, 6, 7)  # N/m, edges of the binned stability curve
+MARKERS = ("o", "s", "^", "v", "D", "P", "X", "*", "<", ">", "h", "p")
+SWEEP_LABEL = "nominal-rig sweep (hollow): top = stable, bottom = not"
 
 
 def _save(fig: plt.Figure, path: Path) -> Path:
@@ -24,27 +27,53 @@ def _save(fig: plt.Figure, path: Path) -> Path:
     return path
 
 
-def stability_vs_stiffness(results: list[EntryResult], records: dict[str, list[dict]], path: Path) -> Path:
-    """Stability rate of the randomized episodes per stiffness bin, and the sweep outcomes."""
-    fig, ax = plt.subplots(figsize=(8, 4.5))
+def entry_styles(names: list[str]) -> dict[str, tuple[tuple[float, float, float, float], str]]:
+    """A colour and a marker for each entry, in the given (rank) order.
+
+    Colours are tab20's, its 10 dark shades first and then its 10 light ones, so that up to
+    20 entries have a colour of their own; markers cycle through ``MARKERS``, so that the
+    (colour, marker) pairs of up to 60 entries differ and entries 1 and 11 (the same hue,
+    dark and light) differ in marker too.
+    """
+    palette = plt.get_cmap("tab20").colors
+    colours = palette[0::2] + palette[1::2]
+    return {name: (tuple(colours[i % len(colours)]) + (1.0,), MARKERS[i % len(MARKERS)]) for i, name in enumerate(names)}
+
+
+def stability_figure(results: list[EntryResult], records: dict[str, list[dict]]) -> plt.Figure:
+    """The figure of ``stability_vs_stiffness`` (not saved)."""
+    fig, ax = plt.subplots(figsize=(10, 4.5))
     centers = np.sqrt(STIFFNESS_BINS[:-1] * STIFFNESS_BINS[1:])
-    for r in ranked(results):
+    order = ranked(results)
+    styles = entry_styles([r.entry.name for r in order])
+    for r in order:
+        colour, marker = styles[r.entry.name]
         recs = [x for x in records[r.entry.name] if x["part"] != "stiffness_sweep"]
         k = np.array([x["params"]["wall_stiffness"] for x in recs])
         ok = np.array([x["metrics"]["stable"] for x in recs], dtype=float)
         idx = np.digitize(k, STIFFNESS_BINS[1:-1])
         rate = [ok[idx == i].mean() if np.any(idx == i) else np.nan for i in range(len(centers))]
-        (line,) = ax.semilogx(centers, rate, "-o", label=r.entry.name)
+        ax.semilogx(centers, rate, "-", marker=marker, color=colour, label=r.entry.name)
         if r.sweep:
             ks, st = zip(*r.sweep)
-            ax.semilogx(ks, np.array(st, dtype=float) * 1.04 - 0.02, "x", color=line.get_color(), alpha=0.7)
+            ax.semilogx(ks, np.array(st, dtype=float) * 1.04 - 0.02, ls="none", marker=marker, color=colour,
+                        markerfacecolor="none", alpha=0.8)
+    keys = [Line2D([], [], color="grey", marker="o", ls="-", label="randomized episodes: stability rate per bin"),
+            Line2D([], [], color="grey", marker="o", markerfacecolor="none", ls="none",
+                   label=SWEEP_LABEL)]
+    handles, _ = ax.get_legend_handles_labels()
     ax.set_xlabel("wall stiffness (N/m)")
     ax.set_ylabel("stability rate")
     ax.set_ylim(-0.08, 1.08)
-    ax.set_title("Contact stability vs wall stiffness (lines: randomized episodes; x: nominal-rig sweep)")
-    ax.legend(fontsize=7, loc="lower left")
+    ax.set_title("Contact stability vs wall stiffness")
+    ax.legend(handles=keys + handles, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax.grid(True, which="both", alpha=0.3)
-    return _save(fig, path)
+    return fig
+
+
+def stability_vs_stiffness(results: list[EntryResult], records: dict[str, list[dict]], path: Path) -> Path:
+    """Stability rate of the randomized episodes per stiffness bin, and the sweep outcomes."""
+    return _save(stability_figure(results, records), path)
 
 
 def force_error_distributions(results: list[EntryResult], records: dict[str, list[dict]], path: Path) -> Path:

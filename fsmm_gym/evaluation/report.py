@@ -33,7 +33,7 @@ class EntryResult:
     member_iqm: dict[str, float]  # per training seed
     member_stability: dict[str, float]
     sweep: list[tuple[float, bool]]  # (wall stiffness N/m, stable), members pooled: all stable
-    medians: dict[str, float]
+    medians: dict[str, float | None]  # settling_time_s is None when the median episode did not settle
     predicted_unstable: list[tuple[float, float]] | None
 
 
@@ -55,9 +55,26 @@ def summarize(entry: Entry, records: list[dict[str, Any]],
         if r["part"] == "stiffness_sweep":
             sweep[_wall(r)] = sweep.get(_wall(r), True) and bool(m.stable)
     medians = {name: float(np.median([getattr(m, name) for m in metrics]))
-               for name in ("settling_time_s", "overshoot_pct", "base_acc_rms_m_s2", "saturation_fraction")}
+               for name in ("overshoot_pct", "base_acc_rms_m_s2", "saturation_fraction")}
+    medians["settling_time_s"] = median_settling_time(metrics)
     medians["contact_losses_mean"] = float(np.mean([m.contact_losses for m in metrics]))
     return EntryResult(entry, summary, member_iqm, member_stab, sorted(sweep.items()), medians, predicted_unstable)
+
+
+def median_settling_time(metrics: list[EpisodeMetrics]) -> float | None:
+    """Median settling time after the force step, s, or None if the median episode did not settle.
+
+    An episode that did not settle counts as slower than every settled one (its
+    ``settling_time_s`` is only the time left in the episode, see
+    ``fsmm_gym.evaluation.metrics``), so the median is None when half of the episodes or
+    more did not settle.
+    """
+    median = float(np.median([m.settling_time_s if m.settled else np.inf for m in metrics]))
+    return median if np.isfinite(median) else None
+
+
+def _seconds(value: float | None) -> str:
+    return "not settled" if value is None else f"{value:.2f}"
 
 
 def ranked(results: list[EntryResult]) -> list[EntryResult]:
@@ -113,7 +130,7 @@ def markdown(results: list[EntryResult], suite: Suite, elapsed_s: float | None =
         lines.append(f"| {row['rank']} | {row['entry']} | {row['stability_rate']:.3f} | "
                      f"{_ci((row['stability_ci_low'], row['stability_ci_high']), '{:.2f}')} | "
                      f"{row['iqm_force_error_rel']:.3f} | {_ci((row['iqm_ci_low'], row['iqm_ci_high']))} | "
-                     f"{row['seed_iqm_mean_std']} | {decades} | {row['median_settling_time_s']:.2f} | "
+                     f"{row['seed_iqm_mean_std']} | {decades} | {_seconds(row['median_settling_time_s'])} | "
                      f"{row['median_base_acc_rms_m_s2']:.3f} |")
     lines += ["", "## Wall-stiffness sweep (nominal rig)", "",
               "Measured: sweep stiffnesses (N/m) at which the episode was not stable. Predicted: the unstable "
