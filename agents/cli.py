@@ -45,14 +45,14 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from fsmm_gym.preflight import TRAIN_MODULES, require_extra, writable_dir
+    from fsmm_gym.preflight import TRAIN_MODULES, check_writable_dir, require_extra
 
     from .train import train
 
     require_extra("train", "fsmm train", TRAIN_MODULES)
     for option, folder in (("--out", args.out), ("--runs-dir", args.runs_dir)):
         if folder is not None:
-            writable_dir(folder, option)
+            check_writable_dir(folder, option)
 
     result = train(args.algo, args.base, args.timesteps, args.seed, args.config, out=args.out,
                    runs_dir=args.runs_dir, resume=args.resume, eval_freq=args.eval_freq,

@@ -8,7 +8,7 @@ after minutes of simulation.
 from __future__ import annotations
 
 import importlib
-import tempfile
+import os
 from pathlib import Path
 
 from fsmm_gym.errors import MissingExtraError, UnknownParameterError, UnwritableOutputError
@@ -53,25 +53,22 @@ def check_env_id(env_id: str) -> str:
     return env_id
 
 
-def writable_dir(path: str | Path, option: str = "--out") -> Path:
-    """Create the folder ``path`` if needed and check that a file can be written in it.
+def check_writable_dir(path: str | Path, option: str = "--out") -> None:
+    """Check that the folder ``path`` exists and is writable, or can be created; create nothing.
+
+    A command writes its outputs at the end (atomically), so it checks this before any work.
 
     Args:
         path: The folder given on the command line.
         option: The option that gave it, for the message.
 
-    Returns:
-        ``path`` as a Path.
-
     Raises:
-        UnwritableOutputError: The folder cannot be created (a parent is a file, no
-            permission, read-only file system) or written to.
+        UnwritableOutputError: The nearest existing folder on ``path`` is a file, or the
+            process may not write in it (permissions, read-only file system).
     """
     folder = Path(path)
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-        with tempfile.TemporaryFile(dir=folder):
-            pass
-    except OSError as exc:
-        raise UnwritableOutputError(option, folder, exc.strerror or str(exc)) from None
-    return folder
+    existing = next(p for p in (folder, *folder.parents) if p.exists())
+    if not existing.is_dir():
+        raise UnwritableOutputError(option, folder, f"{str(existing)!r} is a file, not a folder")
+    if not os.access(existing, os.W_OK | os.X_OK):
+        raise UnwritableOutputError(option, folder, f"no permission to write in {str(existing)!r}")

@@ -41,3 +41,11 @@ def test_unwritable_output_folder_is_refused_up_front(argv, tmp_path, capsys):
     option = argv[argv.index(str(bad)) - 1]
     assert f"{option} '{bad}' is not a writable folder" in err
     assert not list(tmp_path.rglob("episodes"))
+
+
+def test_output_check_creates_nothing(tmp_path, capsys):
+    out, runs = tmp_path / "new" / "model", tmp_path / "new" / "runs"
+    argv = ["train", "--algo", "sac", "--config", str(tmp_path / "missing.yaml"), "--out", str(out), "--runs-dir", str(runs)]
+    assert main(argv) == 2
+    assert "missing.yaml" in _one_line(capsys)
+    assert not (tmp_path / "new").exists()

@@ -39,10 +39,10 @@ def run(args: argparse.Namespace) -> int:
     """Run the analysis; returns the exit code."""
     from fsmm_gym.analysis.examples import all_examples
     from fsmm_gym.analysis.stability import analyze_contact_stability
-    from fsmm_gym.preflight import writable_dir
+    from fsmm_gym.preflight import check_writable_dir
 
     if not args.no_figures:
-        writable_dir(args.out)
+        check_writable_dir(args.out)
     results = []
     print(f"unstable wall-stiffness ranges (N/m) for k in [{args.k_min:g}, {args.k_max:g}]")
     for example in all_examples():

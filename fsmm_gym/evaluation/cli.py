@@ -31,7 +31,7 @@ def run(args: argparse.Namespace) -> int:
     from fsmm_gym.evaluation.leaderboard import build_leaderboard
     from fsmm_gym.evaluation.runner import default_workers
     from fsmm_gym.evaluation.suites import load_suite
-    from fsmm_gym.preflight import SB3_MODULES, require_extra, writable_dir
+    from fsmm_gym.preflight import SB3_MODULES, check_writable_dir, require_extra
 
     suite = load_suite(args.suite)
     entries = [load_entry(e) for e in (args.entries or shipped_entries())]
@@ -48,7 +48,7 @@ def run(args: argparse.Namespace) -> int:
             for m in entry.models:
                 load_sb3_model(entry.algo or "", model_path(m), env)
             env.close()
-    writable_dir(args.out)
+    check_writable_dir(args.out)
     workers = args.workers if args.workers is not None else default_workers()
     t0 = time.perf_counter()
     text = build_leaderboard(entries, suite, Path(args.out), workers, progress=not args.no_progress,
