@@ -63,6 +63,17 @@ def test_training_commands_without_the_train_extra_name_it(argv, tmp_path):
     assert "Traceback" not in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
 
 
+@pytest.mark.xfail(strict=True, reason="fsmm_gym/evaluation/runner.py:_init_worker imports torch unconditionally; "
+                                       "it should skip set_num_threads when torch is not installed")
+def test_baseline_leaderboard_runs_without_the_train_extra(tmp_path):
+    suite = tmp_path / "tiny.yaml"
+    suite.write_text("name: tiny\nenv_id: FSMMContact-v0\nparts:\n  randomized: {episodes: 1, seed: 7}\n")
+    argv = ["leaderboard", "--suite", str(suite), "--entries", "robust_force_fig4_7", "--out", str(tmp_path / "lb"),
+            "--workers", "1", "--no-progress", "--no-plots"]
+    proc = _run_without_train_extra(f"from fsmm_gym.cli import main\nsys.exit(main({argv!r}))\n")
+    assert proc.returncode == 0, proc.stderr[-2000:]
+
+
 @pytest.mark.timeout(60)
 def test_wheel_builds_without_warnings_and_ships_its_data(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "pip", "wheel", str(ROOT), "--no-deps", "-v", "-w", str(tmp_path)],
