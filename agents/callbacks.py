@@ -1,7 +1,7 @@
 """Training callbacks: evaluation on a benchmark suite, atomic checkpoints, episode statistics.
 
-Evaluation uses ``fsmm_gym.evaluation`` exactly as the leaderboard does (``Entry.make_env``
-to build each episode's env, ``rollout`` with the deterministic policy, ``episode_metrics``,
+Evaluation uses ``fsmm_gym.evaluation`` exactly as the leaderboard does (the entry's env
+kwargs, ``lockstep_rollouts`` of the batch-invariant actor ``MLPActor``, ``episode_metrics``,
 ``summarize_entry``), and the best model is the first of ``rank_entries``: highest
 stability rate, then lowest interquartile mean (IQM) of the relative force error; on a
 tie the earlier evaluation is kept.
@@ -21,7 +21,8 @@ from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback
 from fsmm_gym.evaluation.aggregate import rank_entries, summarize_entry
 from fsmm_gym.evaluation.entries import Entry
 from fsmm_gym.evaluation.metrics import episode_metrics
-from fsmm_gym.evaluation.runner import rollout
+from fsmm_gym.evaluation.policies import MLPActor
+from fsmm_gym.evaluation.rollout import lockstep_rollouts
 from fsmm_gym.evaluation.suites import Suite
 from fsmm_gym.io import atomic_path, atomic_write_json
 
@@ -77,13 +78,10 @@ def evaluate_on_suite(policy, suite: Suite, baseline: str | None, env_kwargs: di
     """
     started = time.perf_counter()
     entry = Entry(name="training", kind="sb3", baseline=baseline, env_kwargs=dict(env_kwargs))
+    actor = MLPActor.from_sb3(policy) if hasattr(policy, "policy") else policy  # as the leaderboard runs it
     metrics, walls, episodes = [], [], []
-    for ep in suite.episodes:
-        env = entry.make_env(suite.env_id, ep.env_kwargs, record_trace=True)
-        try:
-            params, trace = rollout(env, policy, ep)
-        finally:
-            env.close()
+    for ep, (params, trace) in zip(suite.episodes, lockstep_rollouts(suite.env_id, entry.env_config(),
+                                                                      suite.episodes, actor)):
         m = episode_metrics(trace)
         metrics.append(m)
         walls.append(params["wall_stiffness"])

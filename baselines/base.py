@@ -1,25 +1,19 @@
-"""Shared machinery of the analytical baselines: validation, task-space readout, bind/predict.
+"""Shared machinery of the analytical baselines: validation, the law statement, bind/command/predict.
 
-A baseline sees only the ``Measurement`` of each control tick and the nominal ``RigSpec``;
-its laws are written in the base axes of the task space (``task_dim`` = 1 or 2 components):
-
-* ``x = spec.tip_position(q)``: measured tip position relative to the base (the report's
-  relative measurement ``X_m``, eq. 3.17); ``v = J(q) q_dot`` from the encoder velocity.
-* ``M~ = spec.task_space_inertia(q)`` of the nominal rigid-base model (1-D: the nominal
-  end-effector mass). ``J`` and ``M~`` cost ~40 µs in NumPy, so they are evaluated
-  quasi-statically: recomputed only when a joint has moved more than ``REFRESH_RAD`` since the
-  last evaluation (in contact the pose barely changes; over 1 mrad ``M~`` changes by < 0.3 %
-  and ``J`` by < 0.15 % at the contact pose).
-* Set-point ``X_0 = (nominal_wall_x + F*/k_d, contact_y)``: the impedance spring pushed
-  ``F*/k_d`` inside the nominal wall, so that a rigid wall at the nominal place sees ``F*``.
+A baseline states its law once (``law()``, an ``fsmm_gym.law.ImpedanceLaw`` of linear blocks).
+The envs run that statement in their batched core; ``fsmm_gym.validation`` builds the linear
+models from it; ``command`` and ``predict`` run the same compiled runtime
+(``fsmm_gym.law.LawRuntime``) from Python. A baseline sees only measured signals and the
+nominal ``RigSpec``; the law's terms (task-space readout, quasi-static ``M~``, set-point
+``X_0 = (nominal_wall_x + F*/k_d, contact_y)``) are documented in ``fsmm_gym.law``.
 """
 
 from __future__ import annotations
 
 import inspect
-from abc import ABC, abstractmethod
 import math
 import numbers
+from abc import ABC, abstractmethod
 from typing import Any
 
 import numpy as np
@@ -27,9 +21,7 @@ import numpy as np
 from fsmm_gym import analysis
 from fsmm_gym.controller import Measurement, RigSpec
 from fsmm_gym.errors import ControllerMismatchError, ControllerNotBoundError, InvalidParameterError
-from .filters import SwitchedLagInverse
-
-REFRESH_RAD = 1e-3  # joint motion (rad) after which J and M~ are re-evaluated
+from fsmm_gym.law import Block, ImpedanceLaw, LawRuntime
 
 
 def check_number(name: str, value: Any, *, positive: bool = False, nonnegative: bool = False) -> float:
@@ -44,69 +36,17 @@ def check_number(name: str, value: Any, *, positive: bool = False, nonnegative: 
     return float(value)
 
 
-class TaskModel:
-    """Tip position, velocity and ``M~`` from encoder readings, in plain floats."""
-
-    def __init__(self, spec: RigSpec) -> None:
-        self.spec = spec
-        self.dim = spec.task_dim
-        self._q_ref: tuple[float, ...] | None = None
-        self._jac: tuple[tuple[float, ...], ...] = ()
-        self.inertia: tuple[tuple[float, ...], ...] = ()
-        self._fixed = spec.arm is None  # the 1-D model: J = 1 and M~ = m everywhere
-
-    def reset(self) -> None:
-        if not self._fixed:
-            self._q_ref = None
-
-    def _refresh(self, q: tuple[float, ...]) -> None:
-        self._jac = tuple(tuple(r) for r in np.asarray(self.spec.jacobian(q), dtype=float).tolist())
-        self.inertia = tuple(tuple(r) for r in np.asarray(self.spec.task_space_inertia(q), dtype=float).tolist())
-        self._q_ref = tuple(q)
-
-    def read(self, q: tuple[float, ...], q_dot: tuple[float, ...]) -> tuple[tuple[float, ...], list[float]]:
-        """Return ``(x, v)`` and refresh ``self.inertia`` (``M~``) when the pose has moved."""
-        ref = self._q_ref
-        if ref is None:
-            self._refresh(q)
-        elif not self._fixed:
-            if len(q) == 2:
-                if abs(q[0] - ref[0]) > REFRESH_RAD or abs(q[1] - ref[1]) > REFRESH_RAD:
-                    self._refresh(q)
-            elif any(abs(a - b) > REFRESH_RAD for a, b in zip(q, ref)):
-                self._refresh(q)
-        jac = self._jac
-        if len(q_dot) == 1 and self.dim == 1:
-            v = [jac[0][0] * q_dot[0]]
-        elif len(q_dot) == 2 and self.dim == 2:
-            (j00, j01), (j10, j11) = jac
-            v = [j00 * q_dot[0] + j01 * q_dot[1], j10 * q_dot[0] + j11 * q_dot[1]]
-        else:
-            v = [sum(j * w for j, w in zip(row, q_dot)) for row in jac]
-        return self.spec.tip_position(q), v
-
-    def times_inertia(self, u: list[float]) -> list[float]:
-        """``M~ u``."""
-        m = self.inertia
-        if self.dim == 1:
-            return [m[0][0] * u[0]]
-        if self.dim == 2:
-            return [m[0][0] * u[0] + m[0][1] * u[1], m[1][0] * u[0] + m[1][1] * u[1]]
-        return [sum(a * w for a, w in zip(row, u)) for row in m]
-
-
 class ImpedanceBaseline(ABC):
     """Desired impedance ``m_d s^2 + b_d s + k_d`` (isotropic) and the Controller plumbing.
 
-    Subclasses set up their filters in ``_design(dt)``, clear them in ``_reset_filters()`` and
-    compute the tip force in ``_law(m, x, v, x0)``.
+    Subclasses state their law in ``law()`` and its report admittance in ``admittance``.
 
     Args:
         m_d: Desired mass (kg), > 0.
         b_d: Desired damping (N·s/m), >= 0.
         k_d: Desired stiffness (N/m), > 0 (it places the set-point ``X_0``).
-        task_dim: Pin the task dimension (1 or 2): ``bind`` then rejects other rigs. ``None``
-            fits both.
+        task_dim: Pin the task dimension (1 or 2): rigs of another dimension are refused.
+            ``None`` fits both.
 
     Raises:
         InvalidParameterError: For a parameter out of its domain.
@@ -122,11 +62,7 @@ class ImpedanceBaseline(ABC):
         self.tau1: float | None = None  # Q(s) parameters: set by the robust variants (_set_q)
         self.tau2: float | None = None
         self.q_enable_time_s: float | None = None
-        self._spec: RigSpec | None = None
-        self._task: TaskModel | None = None
-        self._q_stage: SwitchedLagInverse | None = None
-        self._tick = 0
-        self._used_in_loop = False
+        self._runtime: LawRuntime | None = None
 
     def _set_q(self, tau1: float, tau2: float, q_enable_time_s: float) -> None:
         """Validate and store ``Q(s) = (tau1 s + 1)/(tau2 s + 1)`` and its switch-in time."""
@@ -138,7 +74,15 @@ class ImpedanceBaseline(ABC):
 
     def lag_filter(self):
         """The lag filter Q(s) as a ``control.TransferFunction``, or None without one."""
-        return analysis.lag_filter(self.tau1, self.tau2) if getattr(self, "tau1", None) is not None else None
+        return analysis.lag_filter(self.tau1, self.tau2) if self.tau1 is not None else None
+
+    def _lag_inverse(self) -> Block | None:
+        """``Q⁻¹(s) = (tau2 s + 1)/(tau1 s + 1)``, or None without Q."""
+        return None if self.tau1 is None else Block((self.tau2, 1.0), (self.tau1, 1.0))
+
+    @abstractmethod
+    def law(self) -> ImpedanceLaw:
+        """The law as linear blocks (``fsmm_gym.law``), with Q in its switched-in form."""
 
     @abstractmethod
     def admittance(self, m: float, G_b):
@@ -153,13 +97,8 @@ class ImpedanceBaseline(ABC):
         """
 
     # -- Controller protocol ------------------------------------------------------------
-    def bind(self, spec: RigSpec) -> None:
-        """Adopt the rig: check that it fits, discretize the filters at its control period.
-
-        Raises:
-            ControllerMismatchError: For a task dimension other than 1 or 2, or other than the
-                pinned ``task_dim``.
-        """
+    def check_rig(self, spec: RigSpec) -> None:
+        """Raise ControllerMismatchError unless the law fits the rig (task dimension 1 or 2, pinned)."""
         if spec.task_dim not in (1, 2):
             raise ControllerMismatchError(
                 f"{type(self).__name__} supports task_dim 1 or 2, rig {spec.name!r} has {spec.task_dim}")
@@ -169,88 +108,73 @@ class ImpedanceBaseline(ABC):
                 f"rig {spec.name!r} has {spec.task_dim}")
         if len(spec.contact_position) != spec.task_dim:
             raise ControllerMismatchError(f"rig {spec.name!r}: contact_position does not have task_dim components")
-        self._spec = spec
-        self._task = TaskModel(spec)
-        self._q_stage = None
-        if self.tau1 is not None:
-            ticks = math.ceil(self.q_enable_time_s / spec.control_dt_s - 1e-9)
-            self._q_stage = SwitchedLagInverse(self.tau1, self.tau2, spec.control_dt_s, spec.task_dim, ticks)
-        self._design(spec.control_dt_s)
-        self._used_in_loop = False
-        self.reset()
+
+    def bind(self, spec: RigSpec, num_envs: int = 1) -> None:
+        """Adopt a rig for ``command``/``predict``: ``num_envs`` signal streams with their own states.
+
+        Raises:
+            ControllerMismatchError: If the law does not fit the rig (``check_rig``).
+        """
+        self.check_rig(spec)
+        self._runtime = LawRuntime(self.law(), spec, num_envs)
 
     def reset(self) -> None:
-        """Clear every filter state and the tick counter (start of an episode)."""
-        if self._task is not None:
-            self._task.reset()
-            if self._q_stage is not None:
-                self._q_stage.reset()
-            self._reset_filters()
-        self._tick = 0
+        """Clear every stream's filter states and tick counter (start of an episode)."""
+        runtime = self._require_runtime()
+        for b in range(runtime.num_slots):
+            runtime.reset(b)
 
     def command(self, measurement: Measurement) -> tuple[float, ...]:
-        """Tip force (N, base axes) for this tick's measurement.
+        """Tip force (N, base axes) for this tick's measurement (one stream).
 
         Raises:
             ControllerNotBoundError: Before ``bind``.
         """
-        self._used_in_loop = True
-        return self._command(measurement)
+        runtime = self._require_runtime()
+        m = measurement
+        row = np.array([[*m.joint_positions, *m.joint_velocities, *m.force, *m.base_acceleration, m.target_force]])
+        return tuple(runtime.commands(row)[0].tolist())
 
     def predict(self, observation: np.ndarray, state: Any = None, episode_start: Any = None,
                 deterministic: bool = True) -> tuple[np.ndarray, Any]:
         """SB3-style policy: the command as a normalized action of an env without a controller.
 
-        Valid only for an env built without ``controller=`` and with ``agent_frequency_hz``
-        equal to the control rate (one action per control tick). ``episode_start`` true resets
-        the filters; ``state`` is passed through. The RigSpec does not say whether the env has
-        an inner controller, so that misuse is caught only when it is this same object.
+        Valid for envs built without ``controller=`` and with ``agent_frequency_hz`` equal to
+        the control rate (one action per control tick); ``bind(env.unwrapped.rig_spec, n)``
+        first, then pass one observation or a batch of ``n``. ``episode_start[i]`` true resets
+        stream ``i``; ``state`` is passed through.
 
         Returns:
             ``(command / spec.max_command_force`` clipped to [-1, 1] as float32, ``state)``.
 
         Raises:
-            ControllerNotBoundError: Before ``bind(env.unwrapped.rig_spec)``.
-            ControllerMismatchError: If the agent step is not the control period, the
-                controller also serves as an env's inner controller, or the observation is a
-                batch of several envs (the filters hold one env's state).
+            ControllerNotBoundError: Before ``bind``.
+            ControllerMismatchError: If the agent step is not the control period, or the batch
+                size is not the number of streams bound.
         """
-        spec = self._require_spec()
+        runtime = self._require_runtime()
+        spec = runtime.spec
         if abs(spec.agent_dt_s - spec.control_dt_s) > 1e-12:
             raise ControllerMismatchError(
                 f"predict needs agent_frequency_hz = control rate: agent step {spec.agent_dt_s} s, "
                 f"control period {spec.control_dt_s} s")
-        if self._used_in_loop:
-            raise ControllerMismatchError("this controller runs inside an env (controller=); predict is for an env "
-                                          "without one (bind it to that env's rig_spec first)")
         obs = np.asarray(observation, dtype=np.float64)
-        if obs.ndim == 2 and obs.shape[0] != 1 or obs.ndim > 2:
-            raise ControllerMismatchError(f"predict takes one env's observation, got shape {obs.shape}")
-        if episode_start is not None and bool(np.any(episode_start)):
-            self.reset()
-        force = self._command(spec.observation_layout.decode(obs))
-        action = np.clip(np.asarray(force) / spec.max_command_force, -1.0, 1.0).astype(np.float32)
-        return (action[None, :] if obs.ndim == 2 else action), state
+        batch = obs.reshape(1, -1) if obs.ndim == 1 else obs
+        if obs.ndim > 2 or batch.shape[0] != runtime.num_slots:
+            raise ControllerMismatchError(f"predict was bound for {runtime.num_slots} env(s), got observations of "
+                                          f"shape {obs.shape}; bind(spec, num_envs) for a batch")
+        if episode_start is not None:
+            for b in np.flatnonzero(np.broadcast_to(np.asarray(episode_start, dtype=bool), (runtime.num_slots,))):
+                runtime.reset(int(b))
+        force = runtime.commands(spec.observation_layout.decode_batch(batch))
+        action = np.clip(force / spec.max_command_force, -1.0, 1.0).astype(np.float32)
+        return (action[0] if obs.ndim == 1 else action), state
 
-    # -- helpers for the laws -------------------------------------------------------------
-    def _require_spec(self) -> RigSpec:
-        if self._spec is None:
+    def _require_runtime(self) -> LawRuntime:
+        if self._runtime is None:
             raise ControllerNotBoundError(
-                f"{type(self).__name__}: call bind(spec) first (the env does it for controller=)")
-        return self._spec
-
-    def _command(self, m: Measurement) -> tuple[float, ...]:
-        spec = self._require_spec()
-        x, v = self._task.read(m.joint_positions, m.joint_velocities)
-        x0 = list(spec.contact_position)
-        x0[0] = spec.nominal_wall_x + m.target_force / self.k_d
-        force = self._law(m, x, v, x0)
-        self._tick += 1
-        return tuple(force)
-
-    def _apply_q(self, u: list[float]) -> list[float]:
-        """``Q^-1`` per axis (robust variants, from their enable tick on); identity otherwise."""
-        return u if self._q_stage is None else self._q_stage.step(u, self._tick)
+                f"{type(self).__name__}: call bind(spec) first (an env runs the law itself, without binding)")
+        return self._runtime
 
     def parameters(self) -> dict[str, Any]:
         """The constructor arguments (what a config file under ``configs/baselines`` holds)."""
@@ -264,14 +188,3 @@ class ImpedanceBaseline(ABC):
     def __repr__(self) -> str:
         args = ", ".join(f"{k}={v!r}" for k, v in self.parameters().items())
         return f"{type(self).__name__}({args})"
-
-    # -- subclass hooks ----------------------------------------------------------------------
-    def _design(self, dt_s: float) -> None:
-        """Build the discrete filters for control period ``dt_s`` (after ``self._spec`` is set)."""
-
-    def _reset_filters(self) -> None:
-        """Clear the subclass's filter states."""
-
-    @abstractmethod
-    def _law(self, m: Measurement, x: tuple[float, ...], v: list[float], x0: list[float]) -> list[float]:
-        """The tip force (N, per axis) from a measurement, tip position x, rate v and reference x0."""

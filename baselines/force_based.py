@@ -23,10 +23,9 @@ pressing).
 from __future__ import annotations
 
 from fsmm_gym import analysis
-from fsmm_gym.controller import Measurement
+from fsmm_gym.law import FORCE_BASED, Block, ImpedanceLaw
 
 from .base import ImpedanceBaseline, check_number
-from .filters import FilterBank
 
 ACCEL_CORNER_DEFAULT_RAD_S = 2.0
 
@@ -44,29 +43,18 @@ class ForceBasedImpedance(ImpedanceBaseline):
     def __init__(self, m_d: float, b_d: float, k_d: float, *, task_dim: int | None = None) -> None:
         super().__init__(m_d, b_d, k_d, task_dim=task_dim)
 
-    def _base_term(self, m: Measurement) -> list[float] | None:
-        """``K(s) X_b_hat`` per axis (N), or None without base-motion compensation."""
-        return None
-
     def admittance(self, m: float, G_b):
         """Eq. 3.27 (with Q: eq. 3.36)."""
         K = analysis.impedance_gain(self.b_d, self.k_d)
         return analysis.force_based_admittance(m, self.m_d, K, G_b, Q=self.lag_filter())
 
-    def _law(self, m: Measurement, x: tuple[float, ...], v: list[float], x0: list[float]) -> list[float]:
-        fe, b_d, k_d = m.force, self.b_d, self.k_d
-        kxb = self._base_term(m)
-        e = []
-        for i in range(len(fe)):
-            e.append(fe[i] - b_d * v[i] - k_d * (x[i] - x0[i]) - (kxb[i] if kxb else 0.0))
-        u = self._task.times_inertia(e)
-        inv_md = 1.0 / self.m_d
-        for i in range(len(u)):
-            u[i] *= inv_md
-        u = self._apply_q(u)
-        for i in range(len(u)):
-            u[i] -= fe[i]
-        return u
+    def law(self) -> ImpedanceLaw:
+        return ImpedanceLaw(FORCE_BASED, self.m_d, self.b_d, self.k_d, self._lag_inverse(),
+                            self.q_enable_time_s or 0.0, self._base_filter())
+
+    def _base_filter(self) -> Block | None:
+        """``K(s)/(s + a)^2`` on the accelerometer, or None without base-motion compensation."""
+        return None
 
 
 class RobustForceBasedImpedance(ForceBasedImpedance):
@@ -119,17 +107,10 @@ class AccelerationFeedbackImpedance(ForceBasedImpedance):
                  task_dim: int | None = None) -> None:
         super().__init__(m_d, b_d, k_d, task_dim=task_dim)
         self.a = check_number("a", a, positive=True)
-        self._base_filter: FilterBank | None = None
 
-    def _design(self, dt_s: float) -> None:
+    def _base_filter(self) -> Block:
         a = self.a
-        self._base_filter = FilterBank((self.b_d, self.k_d), (1.0, 2.0 * a, a * a), dt_s, self._spec.task_dim)
-
-    def _reset_filters(self) -> None:
-        self._base_filter.reset()  # the base starts at rest: X_b_hat = 0 (zero state)
-
-    def _base_term(self, m: Measurement) -> list[float] | None:
-        return self._base_filter.step(m.base_acceleration)
+        return Block((self.b_d, self.k_d), (1.0, 2.0 * a, a * a))  # the base starts at rest: zero state
 
     def admittance(self, m: float, G_b):
         """Eqs. 3.24 and 3.26: the force-based admittance with D(s) s^2 X_b fed back."""

@@ -22,16 +22,15 @@ rig the ``G_m^-1 = M~ s^2`` term uses the nominal ``M~ = spec.task_space_inertia
 (quasi-static, as in eq. 3.10), while the servo and the desired impedance are isotropic.
 
 The filters start from the steady state of the first force reading (an episode that begins
-in contact does not kick); ``Q^-1`` follows ``filters.SwitchedLagInverse`` (bumpless switch).
+in contact does not kick); ``Q^-1`` is switched in bumplessly (``fsmm_gym.law``).
 """
 
 from __future__ import annotations
 
 from fsmm_gym import analysis
-from fsmm_gym.controller import Measurement
+from fsmm_gym.law import POSITION_BASED, ImpedanceLaw
 
 from .base import ImpedanceBaseline, check_number
-from .filters import FilterBank
 
 
 class PositionBasedImpedance(ImpedanceBaseline):
@@ -54,9 +53,6 @@ class PositionBasedImpedance(ImpedanceBaseline):
         super().__init__(m_d, b_d, k_d, task_dim=task_dim)
         self.b_s = check_number("b_s", b_s, nonnegative=True)
         self.k_s = check_number("k_s", k_s, positive=True)
-        self._servo_filter: FilterBank | None = None
-        self._inertia_filter: FilterBank | None = None
-        self._started = False
 
     def admittance(self, m: float, G_b):
         """Eq. 3.46 with the PD servo (with Q: eq. 3.59)."""
@@ -64,27 +60,9 @@ class PositionBasedImpedance(ImpedanceBaseline):
         return analysis.position_based_admittance(m, self.m_d, K, analysis.pd_servo(self.b_s, self.k_s), G_b,
                                                   Q=self.lag_filter())
 
-    def _design(self, dt_s: float) -> None:
-        den, n = (self.m_d, self.b_d, self.k_d), self._spec.task_dim
-        self._servo_filter = FilterBank((self.b_s, self.k_s), den, dt_s, n)  # G_s G_d
-        self._inertia_filter = FilterBank((1.0, 0.0, 0.0), den, dt_s, n)  # s^2 G_d
-
-    def _reset_filters(self) -> None:
-        self._started = False
-
-    def _law(self, m: Measurement, x: tuple[float, ...], v: list[float], x0: list[float]) -> list[float]:
-        fe = m.force
-        w = self._apply_q(list(fe))
-        if not self._started:
-            self._servo_filter.reset(w)
-            self._inertia_filter.reset(w)
-            self._started = True
-        g_servo = self._servo_filter.step(w)
-        g_inertia = self._task.times_inertia(self._inertia_filter.step(w))
-        k_s, b_s = self.k_s, self.b_s
-        for i in range(len(fe)):
-            g_servo[i] += g_inertia[i] - fe[i] + k_s * (x0[i] - x[i]) - b_s * v[i]
-        return g_servo
+    def law(self) -> ImpedanceLaw:
+        return ImpedanceLaw(POSITION_BASED, self.m_d, self.b_d, self.k_d, self._lag_inverse(),
+                            self.q_enable_time_s or 0.0, servo=(self.b_s, self.k_s))
 
 
 class RobustPositionBasedImpedance(PositionBasedImpedance):

@@ -1,11 +1,20 @@
 """Throughput of the FSMM envs, measured against raw ``mujoco.mj_step`` in the same run.
 
-For each env id: agent steps/s, real-time factor (simulated s per wall s), and the ratio of
-the time of ``env.step`` to the time of the raw ``mj_step`` calls it contains (same model,
-same number of physics steps). Gymnasium's Reacher-v5 is timed as a peer. Every figure is
-the median of ``--repeats`` runs (the machine is noisy).
+For each case: agent steps/s (per sub-env step for vector envs), real-time factor, and the
+ratio of the time of one env step to the time of the raw ``mj_step`` calls it contains (same
+model, same number of physics steps, a Python loop of ``mujoco.mj_step`` on a fresh
+``MjData``, timed right after the env in every repeat). Cases:
 
-Usage: ``python bench/env_throughput.py [--steps 2000] [--repeats 7] [--json out.json]``
+* ``FSMMContact-v0`` single env, with the ``robust_force_fig4_7`` inner controller and without;
+* ``FSMMContact1D-v0`` single env;
+* ``FSMMContact-v0`` native vector env (``gym.make_vec(..., vectorization_mode="vector_entry_point")``),
+  N = 64, robust_force_fig4_7;
+* Gymnasium's Reacher-v5 as a peer: single, and ``SyncVectorEnv`` with N = 64.
+
+Every figure is the median of ``--repeats`` runs (the machine is noisy). Targets of issue 8:
+single env ratio <= 2.0 (aim 1.3), vector env N = 64 <= 1.5 (aim 1.2).
+
+Usage: ``python bench/env_throughput.py [--steps 2000] [--repeats 5] [--json out.json]``
 """
 
 from __future__ import annotations
@@ -17,24 +26,26 @@ import time
 
 import gymnasium as gym
 import mujoco
+import numpy as np
+
 import fsmm_gym
+from fsmm_gym.baselines import load_baseline
+
+VECTOR_N = 64
 
 
-def time_env_steps(env: gym.Env, n_steps: int, seed: int = 0) -> float:
-    """Seconds per env.step with random actions (resets excluded from the timing)."""
+def time_env_steps(env, n_steps: int, seed: int = 0) -> float:
+    """Seconds per ``step`` call with random actions (resets and autoresets included as they come)."""
     env.reset(seed=seed)
-    env.action_space.seed(seed)
-    actions = [env.action_space.sample() for _ in range(n_steps)]
-    elapsed = 0.0
+    rng = np.random.default_rng(seed)
+    actions = rng.uniform(-1, 1, (n_steps, *env.action_space.shape)).astype(np.float32)
+    vector = isinstance(env, gym.vector.VectorEnv)
     t0 = time.perf_counter()
     for a in actions:
         _, _, terminated, truncated, _ = env.step(a)
-        if terminated or truncated:
-            elapsed += time.perf_counter() - t0
+        if not vector and (terminated or truncated):
             env.reset()
-            t0 = time.perf_counter()
-    elapsed += time.perf_counter() - t0
-    return elapsed / n_steps
+    return (time.perf_counter() - t0) / n_steps
 
 
 def time_raw_mj_step(model: mujoco.MjModel, n_calls: int) -> float:
@@ -46,54 +57,68 @@ def time_raw_mj_step(model: mujoco.MjModel, n_calls: int) -> float:
     return (time.perf_counter() - t0) / n_calls
 
 
-def bench_fsmm(env_id: str, n_steps: int, repeats: int) -> dict[str, float]:
-    env = gym.make(env_id).unwrapped
-    physics_per_step = env.ticks_per_step * env.substeps
+def bench(make_env, model_of, physics_per_step: int, agent_dt: float, n_sub: int, n_steps: int,
+          repeats: int) -> dict[str, float]:
+    """Median figures of an env: per sub-env step time against raw mj_step in the same repeat."""
+    env = make_env()
+    model = model_of(env)
     step_s, raw_s = [], []
     for r in range(repeats):
-        step_s.append(time_env_steps(env, n_steps, seed=r))
-        raw_s.append(time_raw_mj_step(env.physics.model, n_steps * physics_per_step))
-    step, raw = statistics.median(step_s), statistics.median(raw_s)
+        step_s.append(time_env_steps(env, n_steps, seed=r) / n_sub)
+        raw_s.append(time_raw_mj_step(model, min(n_steps * physics_per_step, 200_000)))
+    env.close()
     ratios = [s / (physics_per_step * q) for s, q in zip(step_s, raw_s)]
-    return {
-        "steps_per_s": 1.0 / step,
-        "real_time_factor": env.dt / step,
-        "step_to_mj_step_ratio": statistics.median(ratios),
-        "mj_step_us": raw * 1e6,
-        "physics_steps_per_env_step": physics_per_step,
-    }
+    step = statistics.median(step_s)
+    return {"steps_per_s": 1.0 / step, "real_time_factor": agent_dt / step,
+            "step_to_mj_step_ratio": statistics.median(ratios), "mj_step_us": statistics.median(raw_s) * 1e6,
+            "physics_steps_per_env_step": physics_per_step, "num_envs": n_sub}
 
 
-def bench_reacher(n_steps: int, repeats: int) -> dict[str, float]:
-    """Gymnasium's Reacher-v5 as a peer: steps/s and its own step-to-mj_step ratio."""
-    env = gym.make("Reacher-v5").unwrapped
-    step_s = [time_env_steps(env, n_steps, seed=r) for r in range(repeats)]
-    raw_s = [time_raw_mj_step(env.model, n_steps * env.frame_skip) for _ in range(repeats)]
-    ratios = [s / (env.frame_skip * q) for s, q in zip(step_s, raw_s)]
-    return {
-        "steps_per_s": 1.0 / statistics.median(step_s),
-        "real_time_factor": env.dt / statistics.median(step_s),
-        "step_to_mj_step_ratio": statistics.median(ratios),
-        "mj_step_us": statistics.median(raw_s) * 1e6,
-        "physics_steps_per_env_step": env.frame_skip,
-    }
+def fsmm_case(env_id: str, baseline: str | None, n: int, n_steps: int, repeats: int) -> dict[str, float]:
+    kwargs = {"controller": load_baseline(baseline)} if baseline else {}
+    probe = gym.make(env_id).unwrapped
+    per_step, agent_dt = probe.ticks_per_step * probe.substeps, probe.dt
+    if n == 1:
+        return bench(lambda: gym.make(env_id, **kwargs), lambda e: e.unwrapped.physics.model, per_step, agent_dt, 1,
+                     n_steps, repeats)
+    return bench(lambda: gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point", **kwargs),
+                 lambda e: e.unwrapped.core.physics[0].model, per_step, agent_dt, n, max(n_steps // n * 4, 50), repeats)
+
+
+def reacher_case(n: int, n_steps: int, repeats: int) -> dict[str, float]:
+    probe = gym.make("Reacher-v5").unwrapped
+    if n == 1:
+        return bench(lambda: gym.make("Reacher-v5"), lambda e: e.unwrapped.model, probe.frame_skip, probe.dt, 1,
+                     n_steps, repeats)
+    return bench(lambda: gym.make_vec("Reacher-v5", num_envs=n, vectorization_mode="sync"),
+                 lambda e: e.envs[0].unwrapped.model, probe.frame_skip, probe.dt, n, max(n_steps // n * 4, 50), repeats)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=2000, help="env steps per repeat (default 2000)")
-    parser.add_argument("--repeats", type=int, default=7, help="repeats; medians are reported (default 7)")
+    parser.add_argument("--repeats", type=int, default=5, help="repeats; medians are reported (default 5)")
     parser.add_argument("--json", help="also write the figures to this JSON file")
     args = parser.parse_args()
-    results = {env_id: bench_fsmm(env_id, args.steps, args.repeats) for env_id in fsmm_gym.ENV_IDS}
-    results["Reacher-v5"] = bench_reacher(args.steps * 5, args.repeats)
-    print(f"{'env':<18}{'steps/s':>10}{'RTF':>8}{'step/mj_step':>14}{'mj_step us':>12}{'mj_steps/step':>15}")
-    for env_id, r in results.items():
-        print(f"{env_id:<18}{r['steps_per_s']:>10.0f}{r['real_time_factor']:>8.1f}"
-              f"{r['step_to_mj_step_ratio']:>14.2f}{r['mj_step_us']:>12.2f}{r['physics_steps_per_env_step']:>15d}")
+    n, r = args.steps, args.repeats
+    fsmm_case("FSMMContact-v0", "robust_force_fig4_7", 1, 200, 1)  # compile / load the kernels first
+    results = {
+        "FSMMContact-v0 + robust_force_fig4_7": fsmm_case("FSMMContact-v0", "robust_force_fig4_7", 1, n, r),
+        "FSMMContact-v0 (no controller)": fsmm_case("FSMMContact-v0", None, 1, n, r),
+        "FSMMContact1D-v0 + robust_force_1d": fsmm_case("FSMMContact1D-v0", "robust_force_1d", 1, n, r),
+        f"FSMMContact-v0 vector N={VECTOR_N} + robust_force_fig4_7": fsmm_case(
+            "FSMMContact-v0", "robust_force_fig4_7", VECTOR_N, n, r),
+        "Reacher-v5 (peer)": reacher_case(1, n * 5, r),
+        f"Reacher-v5 sync vector N={VECTOR_N} (peer)": reacher_case(VECTOR_N, n * 5, r),
+    }
+    print(f"{'case':<52}{'steps/s':>10}{'RTF':>8}{'step/mj_step':>14}{'mj_step us':>12}{'mj_steps/step':>15}")
+    for name, x in results.items():
+        print(f"{name:<52}{x['steps_per_s']:>10.0f}{x['real_time_factor']:>8.1f}"
+              f"{x['step_to_mj_step_ratio']:>14.2f}{x['mj_step_us']:>12.2f}{x['physics_steps_per_env_step']:>15d}")
     if args.json:
-        with open(args.json, "w") as f:
-            json.dump(results, f, indent=2)
+        from fsmm_gym.io import atomic_write_json
+
+        atomic_write_json(args.json, {"mujoco": mujoco.__version__, "fsmm_gym": fsmm_gym.__version__, **results})
 
 
 if __name__ == "__main__":

@@ -8,7 +8,7 @@ the approach excites the contact, so an unstable mode shows within the first sec
 the report's Figs 4.5-4.6. Figs 4.8-4.9 follow the report's procedure (section 4.1.3: the tip
 "initially touching the wall" at about 17 N before the step): the tip starts on the wall
 (``initial_gap_m=0``) and the target force is ramped from 0 to the preload over 0.8 s
-(``fsmm_gym.validation.RampedReference``, no kick). Each figure plots the base
+(``fsmm_gym.validation.RampedKickTask``, no kick). Each figure plots the base
 acceleration (X) and the contact force against time:
 
 * Fig 4.5: ``force_fig4_5`` (no Q) on a wall inside its simulated unstable range, target
@@ -37,6 +37,7 @@ import math
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -65,7 +66,7 @@ def episode(name: str, k_w: float, duration_s: float = 3.0, step_time_s: float =
     ``settled_start`` (the report's procedure, section 4.1.3: the tip starts touching the wall
     and is pressed in by a reference slightly inside it): the tip starts on the wall
     (``initial_gap_m=0``) and the target force is ramped in over 0.8 s
-    (``RampedReference``, no kick), so the contact sits at the preload before the events of
+    (``RampedKickTask``, no kick), so the contact sits at the preload before the events of
     the figure. ``False``: the env's default start (1 mm gap, set-point stepped at t = 0).
     ``wall_damping`` pins the wall's damping (N·s/m; default 0, the theory's elastic wall);
     ``None`` keeps the env's nominal 2 % ratio.
@@ -75,10 +76,10 @@ def episode(name: str, k_w: float, duration_s: float = 3.0, step_time_s: float =
     import fsmm_gym  # noqa: F401
     from fsmm_gym.evaluation.metrics import episode_metrics
     from fsmm_gym.evaluation.trace import EpisodeTrace
-    from fsmm_gym.validation import RampedReference
+    from fsmm_gym.validation import RampedKickTask
 
-    ctrl = RampedReference(make(name), ramp_s=0.8, kick_n=0.0) if settled_start else make(name)
-    env = gym.make(ENV, controller=ctrl, sensor_noise=noise, randomize=False, record_trace=True,
+    task = partial(RampedKickTask, ramp_s=0.8, kick_n=0.0) if settled_start else None
+    env = gym.make(ENV, controller=make(name), task=task, sensor_noise=noise, randomize=False, record_trace=True,
                    initial_gap_m=0.0 if settled_start else 1e-3,
                    force_step_time_s=step_time_s, max_episode_steps=int(round(100 * duration_s)))
     opts = {"wall_stiffness": float(k_w)}

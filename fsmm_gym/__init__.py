@@ -20,9 +20,9 @@ __version__ = "0.1.0"
 EPISODE_STEPS = 300  # 3 s at the default 100 Hz agent rate
 
 register(id="FSMMContact-v0", entry_point="fsmm_gym.envs.contact_v0:FSMMContactRigEnv",
-         max_episode_steps=EPISODE_STEPS)
+         vector_entry_point="fsmm_gym.envs.contact_v0:FSMMContactRigVectorEnv", max_episode_steps=EPISODE_STEPS)
 register(id="FSMMContact1D-v0", entry_point="fsmm_gym.envs.contact_1d_v0:FSMMContact1DEnv",
-         max_episode_steps=EPISODE_STEPS)
+         vector_entry_point="fsmm_gym.envs.contact_1d_v0:FSMMContact1DVectorEnv", max_episode_steps=EPISODE_STEPS)
 
 ENV_IDS = ("FSMMContact-v0", "FSMMContact1D-v0")
 

@@ -50,12 +50,12 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)
+    except FSMMError as exc:  # bad input (exit 2), or a write that failed mid-run (OutputWriteError: exit 1)
+        print(f"fsmm {args.command}: error: {exc}", file=sys.stderr)
+        return 1 if isinstance(exc, OutputWriteError) else 2
     except OSError as exc:  # a read-only or full disk: the atomic writes left no half-written file
         print(f"fsmm {args.command}: error: {_os_error_text(exc)}", file=sys.stderr)
         return 1
-    except FSMMError as exc:
-        print(f"fsmm {args.command}: error: {exc}", file=sys.stderr)
-        return 2
     except KeyboardInterrupt:
         print(f"fsmm {args.command}: interrupted", file=sys.stderr)
         return 130

@@ -1,9 +1,10 @@
 """The protocol between the envs and the inner (1 kHz) controllers.
 
 An inner controller sees only measured signals (``Measurement``) and a description of the
-nominal rig (``RigSpec``), never the true state or the episode's parameters. It returns the
-force it commands at the tip, in the base axes (N); the env maps it to joint torques with
-``tau = J(q_measured)^T f`` and applies the motor limits.
+nominal rig (``RigSpec``), never the true state or the episode's parameters. It states its law
+once (``Controller.law``: an ``fsmm_gym.law.ImpedanceLaw``), which the batched core runs; the
+commanded force at the tip, in the base axes (N), is mapped to joint torques with
+``tau = J(q_measured)^T f`` and the motor limits.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ import numpy as np
 from fsmm_gym.kinematics import PlanarArm
 
 if TYPE_CHECKING:
+    from fsmm_gym.law import ImpedanceLaw
     from fsmm_gym.observation import ObservationLayout
 
 
@@ -88,14 +90,16 @@ class RigSpec:
 
 @runtime_checkable
 class Controller(Protocol):
-    """An inner controller that runs once per control period."""
+    """An inner controller the batched core can run: it states its law as linear blocks.
 
-    def bind(self, spec: RigSpec) -> None:
-        """Adopt the rig; raise ControllerMismatchError if the controller does not fit it."""
+    The core runs the law (``fsmm_gym.law.law_command``) at every control tick of every
+    episode with its own per-episode state, so one controller object may serve any number of
+    envs at once (each env holds its own copy of the law's state).
+    """
 
-    def reset(self) -> None:
-        """Clear filter states at the start of an episode."""
-
-    def command(self, measurement: Measurement) -> tuple[float, ...]:
-        """Tip force to command (N, base axes, ``spec.task_dim`` components)."""
+    def law(self) -> "ImpedanceLaw":
+        """The law, as ``fsmm_gym.law.ImpedanceLaw``."""
         ...
+
+    def check_rig(self, spec: RigSpec) -> None:
+        """Raise ControllerMismatchError if the law does not fit the rig."""

@@ -157,3 +157,11 @@ class UnwritableOutputError(FSMMError, OSError):
         self.path = path
         self.reason = reason
         super().__init__(f"{option} {str(path)!r} is not a writable folder: {reason}")
+
+
+class PhysicsBindingError(FSMMError, RuntimeError):
+    """The compiled core cannot reach this MuJoCo build (library or ``mjData`` layout not as expected)."""
+
+
+class BatchMismatchError(FSMMError, ValueError):
+    """Arrays handed to the batched core do not match its batch size or layout; the message says which."""

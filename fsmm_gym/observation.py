@@ -69,6 +69,15 @@ class ObservationLayout:
         a = tuple(x * ACCEL_SCALE_M_S2 for x in o[2 * n + d : 2 * n + 2 * d])
         return Measurement(q, v, f, a, o[2 * n + 2 * d] * FORCE_SCALE_N)
 
+    def decode_batch(self, obs: np.ndarray) -> np.ndarray:
+        """Measurement rows (``fsmm_gym.sensors.MeasurementRow`` columns q, q', f, a, F*) of a batch (B, size)."""
+        o = np.asarray(obs, dtype=np.float64)
+        n, d = self.n_joints, self.task_dim
+        return np.concatenate([o[:, :n] * self.position_scale + np.asarray(self.joint_origin),
+                               o[:, n:2 * n] * self.velocity_scale, o[:, 2 * n:2 * n + d] * FORCE_SCALE_N,
+                               o[:, 2 * n + d:2 * n + 2 * d] * ACCEL_SCALE_M_S2,
+                               o[:, 2 * n + 2 * d:2 * n + 2 * d + 1] * FORCE_SCALE_N], axis=1)
+
 
 def privileged_features(params: dict[str, float], nominal_base_mass: float) -> list[float]:
     """The privileged block for one episode's parameters."""

@@ -5,6 +5,12 @@ the current state (MuJoCo's soft contacts do not give a wall of ``k`` N/m, see
 NOTES.md). With penetration ``d = x_tip - x_wall`` (the wall's surface normal is -X)
 the normal force is ``F = max(0, k_w d + b_w d')`` for ``d > 0`` and zero otherwise,
 and it acts on the tip along -X (frictionless wall).
+
+The wall law is written once, in the compiled ``contact_update``; ``advance`` holds the
+actuator commands for a number of physics steps and is what both ``ContactPhysics.step``
+(one slot, from Python) and the batched core (every slot of a batch, compiled) call. A
+slot's numbers live in three small arrays (``ContactPhysics.pointers``, ``.wall``,
+``.state``) that the batched core may own as rows of its own tables.
 """
 
 from __future__ import annotations
@@ -16,8 +22,12 @@ from math import cos, sin
 
 import mujoco
 import numpy as np
+from numba import njit
 
 from fsmm_gym.kinematics import PlanarArm
+from fsmm_gym.native import (
+    N_POINTERS, P_BADQACC, P_CTRL, P_DATA, P_MODEL, P_QACC, P_QFRC, P_QPOS, P_QVEL, f64_view, i32_at, slot_pointers,
+)
 from fsmm_gym.rig import CONTACT_JOINT_ANGLES_RAD, LAB_ARM
 
 # A state faster than this (m/s or rad/s) is treated as a diverged simulation.
@@ -25,6 +35,79 @@ RUNAWAY_VELOCITY = 50.0
 # The wall spring-damper is integrated explicitly (semi-implicit Euler): a mass m on it is
 # stable only while (w h)^2 + 2 (b/m) h < 4, w^2 = k/m, h the physics timestep.
 EXPLICIT_STABILITY_LIMIT = 4.0
+
+MODEL_1D, MODEL_RIG = 0, 1  # the ``kind`` of compiled code
+# columns of a slot's wall row and state row
+W_X, W_STIFFNESS, W_DAMPING, W_INTEGRABLE = range(4)
+N_WALL = 4
+S_FORCE, S_PENETRATION, S_DIVERGED = range(3)
+N_STATE = 3
+_L1, _L2 = LAB_ARM.link_lengths_m
+_X_1D = 0.05  # tip X of the 1-DOF model at ee_x = 0, m
+
+
+@njit(cache=True)
+def contact_update(kind, ptr, wall, state):
+    """Set ``qfrc_applied`` to the wall force at the current state; False if diverged."""
+    n = 2 if kind == MODEL_1D else 4
+    qpos, qvel, qfrc = f64_view(ptr[P_QPOS], n), f64_view(ptr[P_QVEL], n), f64_view(ptr[P_QFRC], n)
+    integrable = wall[W_INTEGRABLE] != 0.0
+    if kind == MODEL_1D:
+        v = qvel[0] + qvel[1]
+        if not -RUNAWAY_VELOCITY < v < RUNAWAY_VELOCITY:
+            return False
+        d = qpos[0] + qpos[1] + _X_1D - wall[W_X]
+        state[S_PENETRATION] = d
+        f = 0.0
+        if d > 0.0:
+            f = wall[W_STIFFNESS] * d + wall[W_DAMPING] * v
+            if f < 0.0:
+                f = 0.0
+        state[S_FORCE] = f
+        if f != 0.0 and not integrable:
+            return False
+        qfrc[0] = -f
+        qfrc[1] = -f
+        return True
+    xb, q1, q2 = qpos[0], qpos[2], qpos[3]
+    vb, w1, w2 = qvel[0], qvel[2], qvel[3]
+    q12 = q1 + q2
+    s12 = _L2 * sin(q12)
+    dx_dq1 = -_L1 * sin(q1) - s12  # dx_tip/dq1; dx_tip/dq2 = -s12
+    v = vb + dx_dq1 * w1 - s12 * w2
+    if not (-RUNAWAY_VELOCITY < v < RUNAWAY_VELOCITY and -RUNAWAY_VELOCITY < w1 + w2 < RUNAWAY_VELOCITY
+            and -RUNAWAY_VELOCITY < w1 < RUNAWAY_VELOCITY):
+        return False
+    d = xb + _L1 * cos(q1) + _L2 * cos(q12) - wall[W_X]
+    state[S_PENETRATION] = d
+    f = 0.0
+    if d > 0.0:
+        if not integrable:
+            return False
+        f = wall[W_STIFFNESS] * d + wall[W_DAMPING] * v
+        if f < 0.0:
+            f = 0.0
+    state[S_FORCE] = f
+    qfrc[0] = -f
+    qfrc[2] = -f * dx_dq1
+    qfrc[3] = f * s12
+    return True
+
+
+@njit(cache=True)
+def advance(mj_step, kind, ptr, wall, state, torques, n_substeps):
+    """Hold ``torques`` (N or N·m) for ``n_substeps`` physics steps; return whether it diverged."""
+    ctrl = f64_view(ptr[P_CTRL], torques.shape[0])
+    for i in range(torques.shape[0]):
+        ctrl[i] = torques[i]
+    for _ in range(n_substeps):
+        mj_step(ptr[P_MODEL], ptr[P_DATA])
+        if not contact_update(kind, ptr, wall, state):
+            state[S_DIVERGED] = 1.0
+            return True
+    if i32_at(ptr[P_BADQACC]) != 0:
+        state[S_DIVERGED] = 1.0
+    return state[S_DIVERGED] != 0.0
 
 
 @dataclass(frozen=True)
@@ -49,48 +132,54 @@ def load_model(asset: str, timestep_s: float) -> mujoco.MjModel:
 
 
 class ContactPhysics(ABC):
-    """Common part of the 1-DOF and 2-DOF models: parameters, stepping, readouts."""
+    """One simulation slot of the 1-DOF or 2-DOF model: parameters, stepping, readouts.
+
+    Args:
+        timestep_s: Physics timestep, s.
+        rows: ``(pointers, wall, state)`` arrays to keep this slot's numbers in (rows of a
+            batched core's tables); fresh arrays if omitted.
+    """
 
     asset: str = ""
+    kind: int = MODEL_1D
     base_joints: tuple[str, ...] = ()
     arm_joints: tuple[str, ...] = ()
     nominal_wall_x: float = 0.0  # m, tip X at the nominal contact configuration
+    _base_body_name = "base"
 
-    def __init__(self, timestep_s: float = 0.0005) -> None:
+    def __init__(self, timestep_s: float = 0.0005, rows: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None) -> None:
         self.model = load_model(self.asset, timestep_s)
         self.data = mujoco.MjData(self.model)
+        if rows is None:
+            rows = (np.zeros(N_POINTERS, np.int64), np.zeros(N_WALL), np.zeros(N_STATE))
+        self.pointers, self.wall, self.state = rows
         self._cache_views()
-        self.wall_x = self.nominal_wall_x
-        self._k_wall = 0.0
-        self._b_wall = 0.0
-        self._wall_integrable = True
+        self.wall[W_X] = self.nominal_wall_x
+        self.wall[W_INTEGRABLE] = 1.0
         self.wall_stability_index = 0.0  # (w h)^2 + 2 (b/m) h of the wall at reset
-        self.contact_force = 0.0  # N, normal force at the current state
-        self.penetration = 0.0  # m, x_tip - x_wall at the current state
-        self.diverged = False
-
-    _base_body_name = "base"
-    _views = ("_qpos", "_qvel", "_qacc", "_qfrc", "_ctrl", "_bad_qacc")
 
     def _cache_views(self) -> None:
-        m, d = self.model, self.data
+        m = self.model
         self._base_dofs = [int(m.joint(n).dofadr[0]) for n in self.base_joints]
         self._arm_dofs = [int(m.joint(n).dofadr[0]) for n in self.arm_joints]
         self._base_body = m.body(self._base_body_name).id
         self._wall_body = m.body("wall").id
-        self._qpos, self._qvel, self._qacc = d.qpos, d.qvel, d.qacc
-        self._qfrc, self._ctrl = d.qfrc_applied, d.ctrl
-        self._bad_qacc = d.warning[mujoco.mjtWarning.mjWARN_BADQACC]
         self._n_base = len(self._base_dofs)
-        # the readouts slice qpos/qacc: base DOFs first, then the arm's, one qpos per DOF
+        # compiled code reads qpos/qvel as (base DOFs, then the arm's), one qpos per DOF
         assert self._base_dofs + self._arm_dofs == list(range(m.nv)) and m.nq == m.nv
+        slot_pointers(self.model, self.data, self.pointers)
 
-    def __getstate__(self) -> dict:
-        return {k: v for k, v in self.__dict__.items() if k not in self._views}
+    def attach(self, rows: tuple[np.ndarray, np.ndarray, np.ndarray]) -> None:
+        """Move this slot's numbers into ``rows`` (a batched core's tables)."""
+        for new, old in zip(rows, (self.pointers, self.wall, self.state)):
+            new[:] = old
+        self.pointers, self.wall, self.state = rows
+        slot_pointers(self.model, self.data, self.pointers)
 
     def __setstate__(self, state: dict) -> None:
         self.__dict__.update(state)
-        self._cache_views()
+        self.pointers = self.pointers.copy()  # a fresh MjData lives elsewhere
+        slot_pointers(self.model, self.data, self.pointers)
 
     # -- parameters ---------------------------------------------------------------
     def set_parameters(self, p: PhysicsParameters) -> None:
@@ -99,23 +188,24 @@ class ContactPhysics(ABC):
         for dof in self._base_dofs:
             m.jnt_stiffness[m.dof_jntid[dof]] = p.base_stiffness
             m.dof_damping[dof] = p.base_damping
-        self._k_wall = p.wall_stiffness
-        self._b_wall = p.wall_damping
-        self.wall_x = self.nominal_wall_x + p.wall_position_offset
-        m.body_pos[self._wall_body][0] = self.wall_x
+        self.wall[W_STIFFNESS] = p.wall_stiffness
+        self.wall[W_DAMPING] = p.wall_damping
+        self.wall[W_X] = self.nominal_wall_x + p.wall_position_offset
+        m.body_pos[self._wall_body][0] = self.wall[W_X]
 
     def reset(self, arm_positions: tuple[float, ...]) -> None:
         """Base at rest at its spring's origin, arm at ``arm_positions``, all at rest."""
         mujoco.mj_resetData(self.model, self.data)
         for dof, q in zip(self._arm_dofs, arm_positions):
-            self._qpos[self.model.jnt_qposadr[self.model.dof_jntid[dof]]] = q
-        self.diverged = False
-        self._update_contact()
+            self.data.qpos[self.model.jnt_qposadr[self.model.dof_jntid[dof]]] = q
+        self.state[S_DIVERGED] = 0.0
+        contact_update(self.kind, self.pointers, self.wall, self.state)
         mujoco.mj_forward(self.model, self.data)
         m_wall = self.wall_effective_mass()
         h = self.model.opt.timestep
-        self.wall_stability_index = (self._k_wall / m_wall) * h * h + 2.0 * (self._b_wall / m_wall) * h
-        self._wall_integrable = self.wall_stability_index < EXPLICIT_STABILITY_LIMIT
+        k_w, b_w = self.wall[W_STIFFNESS], self.wall[W_DAMPING]
+        self.wall_stability_index = float((k_w / m_wall) * h * h + 2.0 * (b_w / m_wall) * h)
+        self.wall[W_INTEGRABLE] = float(self.wall_stability_index < EXPLICIT_STABILITY_LIMIT)
 
     def wall_effective_mass(self) -> float:
         """Mass the wall sees at the current pose, 1 / (J M^-1 J^T) along X, kg."""
@@ -128,39 +218,35 @@ class ContactPhysics(ABC):
     # -- stepping -----------------------------------------------------------------
     def step(self, torques: tuple[float, ...], n_substeps: int) -> None:
         """Hold the actuator torques (N or N·m) for ``n_substeps`` physics steps."""
-        ctrl = self._ctrl
-        for i, tau in enumerate(torques):
-            ctrl[i] = tau
-        model, data, update = self.model, self.data, self._update_contact
-        for _ in range(n_substeps):
-            mujoco.mj_step(model, data)
-            if not update():
-                self.diverged = True
-                return
-        if self._bad_qacc.number:
-            self.diverged = True
+        from fsmm_gym.native import MJ_STEP
 
-    def _wall_force(self, x_tip: float, v_tip: float) -> float:
-        """Set ``penetration`` and ``contact_force`` for the tip state; return the force (N)."""
-        d = x_tip - self.wall_x
-        self.penetration = d
-        f = 0.0
-        if d > 0.0:
-            f = self._k_wall * d + self._b_wall * v_tip
-            if f < 0.0:
-                f = 0.0
-        self.contact_force = f
-        return f
+        advance(MJ_STEP, self.kind, self.pointers, self.wall, self.state, np.asarray(torques, dtype=np.float64),
+                int(n_substeps))
 
     @abstractmethod
     def _tip_x_jacobian(self, out: np.ndarray) -> None:
         """Write d(x_tip)/d(qpos) into ``out`` (each model has its closed form)."""
 
-    @abstractmethod
-    def _update_contact(self) -> bool:
-        """Set qfrc_applied to the wall force at the current state; False if diverged."""
-
     # -- readouts -----------------------------------------------------------------
+    @property
+    def wall_x(self) -> float:
+        """X of the wall surface this episode, m."""
+        return float(self.wall[W_X])
+
+    @property
+    def contact_force(self) -> float:
+        """Normal force of the wall on the tip at the current state, N (>= 0)."""
+        return float(self.state[S_FORCE])
+
+    @property
+    def penetration(self) -> float:
+        """``x_tip - x_wall`` at the current state, m (> 0 in contact)."""
+        return float(self.state[S_PENETRATION])
+
+    @property
+    def diverged(self) -> bool:
+        return bool(self.state[S_DIVERGED])
+
     @property
     def time_s(self) -> float:
         return float(self.data.time)
@@ -171,14 +257,14 @@ class ContactPhysics(ABC):
 
     def base_acceleration(self) -> tuple[float, ...]:
         """Platform acceleration along the base axes, m/s² (what the accelerometer sees)."""
-        return tuple(self._qacc.tolist()[: self._n_base])
+        return tuple(self.data.qacc.tolist()[: self._n_base])
 
     def base_position(self) -> tuple[float, ...]:
-        return tuple(self._qpos.tolist()[: self._n_base])
+        return tuple(self.data.qpos.tolist()[: self._n_base])
 
     def arm_positions(self) -> tuple[float, ...]:
         """Joint coordinates relative to the base (m for the 1-DOF slide, rad for hinges)."""
-        return tuple(self._qpos.tolist()[self._n_base :])
+        return tuple(self.data.qpos.tolist()[self._n_base :])
 
     def contact_force_vector(self) -> tuple[float, ...]:
         """Force of the wall on the tip in the base axes, N (X component <= 0)."""
@@ -189,9 +275,10 @@ class Contact1DPhysics(ContactPhysics):
     """Fig 3.2: qpos = (base_x, ee_x); tip X = base_x + ee_x + 0.05 m."""
 
     asset = "fsmm_1d.xml"
+    kind = MODEL_1D
     base_joints = ("base_x",)
     arm_joints = ("ee_x",)
-    nominal_wall_x = 0.05
+    nominal_wall_x = _X_1D
 
     def set_parameters(self, p: PhysicsParameters) -> None:
         super().set_parameters(p)
@@ -202,68 +289,25 @@ class Contact1DPhysics(ContactPhysics):
     def _tip_x_jacobian(self, out: np.ndarray) -> None:
         out[:] = (1.0, 1.0)
 
-    def _update_contact(self) -> bool:
-        xb, xe = self._qpos.tolist()
-        vb, ve = self._qvel.tolist()
-        v = vb + ve
-        if not -RUNAWAY_VELOCITY < v < RUNAWAY_VELOCITY:
-            return False
-        f = self._wall_force(xb + xe + self.nominal_wall_x, v)
-        if f and not self._wall_integrable:
-            return False
-        qfrc = self._qfrc
-        qfrc[0] = qfrc[1] = -f
-        return True
-
 
 class RigPhysics(ContactPhysics):
     """Table 4.1 rig: qpos = (base_x, base_y, joint1, joint2)."""
 
     asset = "fsmm_2dof.xml"
+    kind = MODEL_RIG
     base_joints = ("base_x", "base_y")
     arm_joints = ("joint1", "joint2")
     _base_body_name = "platform"
     arm = PlanarArm(LAB_ARM)
     nominal_wall_x = arm.tip_position(*CONTACT_JOINT_ANGLES_RAD)[0]
 
-    def __init__(self, timestep_s: float = 0.0005) -> None:
-        super().__init__(timestep_s)
-        self._l1, self._l2 = LAB_ARM.link_lengths_m
-
     def _tip_x_jacobian(self, out: np.ndarray) -> None:
-        _, _, q1, q2 = self._qpos.tolist()
-        s12 = self._l2 * sin(q1 + q2)
-        out[:] = (1.0, 0.0, -self._l1 * sin(q1) - s12, -s12)
-
-    def _update_contact(self) -> bool:
-        # _wall_force inlined: this runs at every physics step
-        xb, _, q1, q2 = self._qpos.tolist()
-        vb, _, w1, w2 = self._qvel.tolist()
-        q12 = q1 + q2
-        l1, l2 = self._l1, self._l2
-        s12 = l2 * sin(q12)
-        dx_dq1 = -l1 * sin(q1) - s12  # dx_tip/dq1; dx_tip/dq2 = -s12
-        v = vb + dx_dq1 * w1 - s12 * w2
-        if not (-RUNAWAY_VELOCITY < v < RUNAWAY_VELOCITY and -RUNAWAY_VELOCITY < w1 + w2 < RUNAWAY_VELOCITY
-                and -RUNAWAY_VELOCITY < w1 < RUNAWAY_VELOCITY):
-            return False
-        d = xb + l1 * cos(q1) + l2 * cos(q12) - self.wall_x
-        self.penetration = d
-        f = 0.0
-        if d > 0.0:
-            if not self._wall_integrable:
-                return False
-            f = self._k_wall * d + self._b_wall * v
-            if f < 0.0:
-                f = 0.0
-        self.contact_force = f
-        qfrc = self._qfrc
-        qfrc[0] = -f
-        qfrc[2] = -f * dx_dq1
-        qfrc[3] = f * s12
-        return True
+        _, _, q1, q2 = self.data.qpos.tolist()
+        s12 = _L2 * sin(q1 + q2)
+        out[:] = (1.0, 0.0, -_L1 * sin(q1) - s12, -s12)
 
     def tip_position(self) -> tuple[float, float]:
         """Tip position in the world's horizontal axes, m."""
-        x, y = self.arm.tip_position(float(self._qpos[2]), float(self._qpos[3]))
-        return float(self._qpos[0]) + x, float(self._qpos[1]) + y
+        qpos = self.data.qpos
+        x, y = self.arm.tip_position(float(qpos[2]), float(qpos[3]))
+        return float(qpos[0]) + x, float(qpos[1]) + y

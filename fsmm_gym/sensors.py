@@ -9,16 +9,98 @@
   ``sensor_noise_scale``, clipped to ±1.7 g.
 
 With ``enabled=False`` every reading is exact (for comparisons with theory).
+
+A sample lives in a *measurement row* (``MeasurementRow``: encoder positions and rates, F/T
+force, acceleration, target force, and the previous encoder reading); ``measure`` fills one
+and is compiled, so that the batched core calls it at every control tick of every episode.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
 from fsmm_gym.controller import Measurement
 from fsmm_gym.rig import SensorSpec
 
+# sensor constants: C_ENABLED, C_FORCE_RES, C_FORCE_LIM, C_ACCEL_LIM, C_INV_DT, then one encoder resolution per joint
+C_ENABLED, C_FORCE_RES, C_FORCE_LIM, C_ACCEL_LIM, C_INV_DT, C_ENCODER = range(6)
+
+
+@dataclass(frozen=True)
+class MeasurementRow:
+    """Column offsets of a measurement row for ``n`` joints (= task dimensions, 1 or 2)."""
+
+    n: int
+
+    @property
+    def q(self) -> int:  # encoder positions
+        return 0
+
+    @property
+    def qd(self) -> int:  # encoder rates
+        return self.n
+
+    @property
+    def force(self) -> int:  # F/T force, base axes
+        return 2 * self.n
+
+    @property
+    def accel(self) -> int:  # accelerometer, base axes
+        return 3 * self.n
+
+    @property
+    def target(self) -> int:  # target normal force
+        return 4 * self.n
+
+    @property
+    def size(self) -> int:  # + previous encoder reading (n) and whether there is one
+        return 5 * self.n + 2
+
+    def measurement(self, row: np.ndarray) -> Measurement:
+        """The row as a ``Measurement`` (plain floats)."""
+        r, n = row.tolist(), self.n
+        return Measurement(tuple(r[:n]), tuple(r[n:2 * n]), tuple(r[2 * n:3 * n]), tuple(r[3 * n:4 * n]), r[4 * n])
+
+
+@njit(cache=True)
+def _clip(y, lim):
+    return lim if y > lim else (-lim if y < -lim else y)
+
+
+@njit(cache=True)
+def measure(n, consts, stds, joints, contact_force, accel, target, noise, row):
+    """One sample into ``row``: true joints/accel arrays, true contact force (N), target (N).
+
+    ``noise`` holds ``2 n`` standard-normal draws (force axes, then accelerometer axes);
+    ``stds`` is ``(force_std, accel_std)`` of the episode.
+    """
+    prev, has_prev = 4 * n + 1, 5 * n + 1
+    for i in range(n):
+        f_true = -contact_force if i == 0 else 0.0  # the wall pushes along -X only
+        if consts[C_ENABLED] != 0.0:
+            r = consts[C_ENCODER + i]
+            row[i] = np.rint(joints[i] / r) * r
+            res = consts[C_FORCE_RES]
+            row[2 * n + i] = _clip(np.rint((f_true + stds[0] * noise[i]) / res) * res, consts[C_FORCE_LIM])
+            row[3 * n + i] = _clip(accel[i] + stds[1] * noise[n + i], consts[C_ACCEL_LIM])
+        else:
+            row[i] = joints[i]
+            row[2 * n + i] = f_true
+            row[3 * n + i] = accel[i]
+    inv_dt = consts[C_INV_DT]
+    for i in range(n):
+        previous = row[prev + i] if row[has_prev] != 0.0 else row[i]
+        row[n + i] = (row[i] - previous) * inv_dt
+        row[prev + i] = row[i]
+    row[has_prev] = 1.0
+    row[4 * n] = target
+
 
 class SensorSuite:
-    """Turns true signals into a ``Measurement`` at each control tick."""
+    """The sensor constants of one env and the per-episode noise levels."""
 
     def __init__(self, spec: SensorSpec, encoder_resolutions: tuple[float, ...], task_dim: int,
                  control_dt_s: float, enabled: bool = True) -> None:
@@ -28,42 +110,10 @@ class SensorSuite:
         self.control_dt_s = control_dt_s
         self.enabled = enabled
         self.n_noise_channels = 2 * task_dim  # force axes then accelerometer axes
-        self.set_noise_scale(1.0)
-        self._previous: tuple[float, ...] | None = None
+        self.row = MeasurementRow(task_dim)
+        self.constants = np.array([float(enabled), spec.force_resolution_n, spec.force_range_n,
+                                   spec.accel_range_m_s2, 1.0 / control_dt_s, *encoder_resolutions])
 
-    def set_noise_scale(self, scale: float) -> None:
-        self._force_std = self.spec.force_noise_std_n * scale
-        self._accel_std = self.spec.accel_noise_std(1.0 / self.control_dt_s) * scale
-
-    def reset(self) -> None:
-        self._previous = None
-
-    def measure(self, joints: tuple[float, ...], force: tuple[float, ...], accel: tuple[float, ...],
-                target_force: float, noise: list[float] | None) -> Measurement:
-        """One sample; ``noise`` holds ``n_noise_channels`` standard-normal draws (or None)."""
-        if self.enabled:  # plain loops: this runs once per control tick
-            s, d = self.spec, self.task_dim
-            n = noise if noise is not None else [0.0] * self.n_noise_channels
-            q = []
-            for x, r in zip(joints, self.encoder_resolutions):
-                q.append(round(x / r) * r)
-            res, lim, std = s.force_resolution_n, s.force_range_n, self._force_std
-            f = []
-            for i in range(d):
-                y = round((force[i] + std * n[i]) / res) * res
-                f.append(lim if y > lim else (-lim if y < -lim else y))
-            lim, std = s.accel_range_m_s2, self._accel_std
-            a = []
-            for i in range(d):
-                y = accel[i] + std * n[d + i]
-                a.append(lim if y > lim else (-lim if y < -lim else y))
-            q_t, f_t, a_t = tuple(q), tuple(f), tuple(a)
-        else:
-            q_t, f_t, a_t = joints, force, accel
-        previous = self._previous if self._previous is not None else q_t
-        inv_dt = 1.0 / self.control_dt_s
-        v = []
-        for x, x0 in zip(q_t, previous):
-            v.append((x - x0) * inv_dt)
-        self._previous = q_t
-        return Measurement(q_t, tuple(v), f_t, a_t, target_force)
+    def noise_stds(self, scale: float) -> tuple[float, float]:
+        """(F/T noise std in N, accelerometer noise std in m/s²) at ``sensor_noise_scale``."""
+        return (self.spec.force_noise_std_n * scale, self.spec.accel_noise_std(1.0 / self.control_dt_s) * scale)

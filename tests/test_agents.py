@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 import fsmm_gym  # noqa: F401
+from fsmm_gym.baselines import load_baseline
 from fsmm_gym.config import config_path
 from fsmm_gym.errors import ConfigFileError, ModelMismatchError, RunStateError
 
@@ -31,7 +32,7 @@ from fsmm_gym.agents.envs import INFO_KEYWORDS  # noqa: E402
 from fsmm_gym.agents.train import train  # noqa: E402
 from fsmm_gym.evaluation.entries import Entry, load_sb3_model  # noqa: E402
 from fsmm_gym.evaluation.metrics import episode_metrics  # noqa: E402
-from fsmm_gym.evaluation.runner import rollout  # noqa: E402
+from fsmm_gym.evaluation.runner import run_episode  # noqa: E402
 from fsmm_gym.evaluation.suites import load_suite  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
@@ -88,60 +89,32 @@ def test_bad_config_raises_config_file_error_naming_file_and_key(tmp_path, text,
 
 # -- the residual ------------------------------------------------------------------------
 
-class StubController:
-    """Implements fsmm_gym.controller.Controller; records every command it returns."""
-
-    def __init__(self) -> None:
-        self.returned: list[tuple[float, float]] = []
-
-    def bind(self, spec) -> None:
-        self.dim = spec.task_dim
-
-    def reset(self) -> None:
-        self.returned.clear()
-
-    def command(self, measurement) -> tuple[float, ...]:
-        k = len(self.returned)
-        out = (5.0 + 0.5 * k, -0.25 * k)
-        self.returned.append(out)
-        return out
+def _commanded(env, action) -> np.ndarray:
+    """The tip force commanded at the last control tick of a step (N)."""
+    return np.array(env.step(np.asarray(action, dtype=np.float32))[-1]["commanded_force"])
 
 
-def _spy_forces(monkeypatch, env) -> list[list[float]]:
-    raw, seen = env.unwrapped, []
-    original = raw._joint_torques
-
-    def spy(force, q):
-        seen.append(list(force))
-        return original(force, q)
-
-    monkeypatch.setattr(raw, "_joint_torques", spy)
-    return seen
-
-
-def test_commanded_tip_force_is_controller_command_plus_scaled_residual(monkeypatch):
-    stub = StubController()
-    env = gym.make("FSMMContact-v0", controller=stub, residual_scale=7.5, sensor_noise=False)
+def test_commanded_tip_force_is_controller_command_plus_scaled_residual():
+    """The same law, fed the same measurements, with and without a residual: they differ by a_clip * scale."""
+    kw = dict(sensor_noise=False, residual_scale=7.5, agent_frequency_hz=1000.0, max_episode_steps=2000)
+    law = load_baseline("robust_force_fig4_7")
+    env = gym.make("FSMMContact-v0", controller=law, **kw)
     env.reset(seed=0)
-    seen = _spy_forces(monkeypatch, env)
-    for a in ([0.4, -0.2], [1.7, -3.0]):  # the second is clipped to [1, -1]: the residual is bounded
-        start = len(seen)
-        action = np.array(a, dtype=np.float32)
-        env.step(action)
-        a_clip = np.clip(action.astype(np.float64), -1, 1)
-        ticks = seen[start:]
-        assert len(ticks) == env.unwrapped.ticks_per_step
-        for force, cmd in zip(ticks, stub.returned[start:]):
-            np.testing.assert_allclose(force, np.array(cmd) + a_clip * 7.5, rtol=0, atol=1e-9)
+    reference = load_baseline("robust_force_fig4_7")  # the same law from Python, on the env's own measurements
+    reference.bind(env.unwrapped.rig_spec)
+    core = env.unwrapped.core
+    for k in range(60):  # one control tick per step; the reference sees every tick's measurement
+        a = ([0.4, -0.2], [1.7, -3.0], [0.0, 0.0])[k % 3]  # the second is clipped to [1, -1]: the residual is bounded
+        expected = np.array(reference.command(core.sensors.row.measurement(core.meas[0])))
+        expected += np.clip(np.array(a, dtype=np.float32).astype(np.float64), -1, 1) * 7.5
+        np.testing.assert_allclose(_commanded(env, a), expected, rtol=0, atol=1e-9)
     env.close()
 
 
-def test_without_controller_the_action_is_scaled_by_max_command_force(monkeypatch):
+def test_without_controller_the_action_is_scaled_by_max_command_force():
     env = gym.make("FSMMContact-v0", sensor_noise=False, max_command_force=60.0)
     env.reset(seed=0)
-    seen = _spy_forces(monkeypatch, env)
-    env.step(np.array([0.5, -0.1], dtype=np.float32))
-    np.testing.assert_allclose(seen, [[30.0, -6.0]] * env.unwrapped.ticks_per_step, atol=1e-6)
+    np.testing.assert_allclose(_commanded(env, [0.5, -0.1]), [30.0, -6.0], atol=1e-6)
     env.close()
 
 
@@ -162,11 +135,11 @@ def _evaluate_saved(model_dir: Path, algo: str, baseline: str | None) -> None:
     suite = load_suite("quick")
     ep = suite.episodes[0]
     entry = Entry(name="t", kind="sb3", baseline=baseline, algo=algo, models=(str(model_dir / "model.zip"),))
-    env = entry.make_env(suite.env_id, ep.env_kwargs, record_trace=True)
-    model = load_sb3_model(algo, model_dir / "model.zip", env)
-    _, trace = rollout(env, model, ep)
-    assert episode_metrics(trace).force_error_rel >= 0.0
+    env = entry.make_env(suite.env_id, ep.env_kwargs)
+    load_sb3_model(algo, model_dir / "model.zip", env)
     env.close()
+    _, trace = run_episode(entry, entry.members[0], suite.env_id, ep)
+    assert episode_metrics(trace).force_error_rel >= 0.0
 
 
 @pytest.mark.parametrize("algo, base, eval_freq, baseline", [

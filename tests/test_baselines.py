@@ -289,12 +289,8 @@ def test_mismatched_use_raises():
     with pytest.raises(ControllerMismatchError):
         ctrl.predict(np.stack([obs, obs]))
     assert ctrl.predict(obs[None, :])[0].shape == (1, 1)
-    inner = RobustForceBasedImpedance(**FIG45)
-    env = gym.make(ENV_1D, controller=inner, agent_frequency_hz=1000.0)
-    obs, _ = env.reset(seed=0)
-    env.step(np.zeros(1, dtype=np.float32))
-    with pytest.raises(ControllerMismatchError, match="inside an env"):
-        inner.predict(obs)
+    # (an env no longer runs the controller object itself but its law, with its own state:
+    # using one object inside an env and for predict is no misuse; tests/test_core.py)
 
 
 def test_config_errors_name_file_and_field(tmp_path):

@@ -12,7 +12,7 @@ import fsmm_gym  # noqa: F401  (installs the MuJoCo warning handler)
 from fsmm_gym.cli import main
 from fsmm_gym.evaluation.entries import load_entry
 from fsmm_gym.evaluation.report import episode_rows
-from fsmm_gym.evaluation.runner import Task, run_episode
+from fsmm_gym.evaluation.runner import run_episode
 from fsmm_gym.evaluation.suites import load_suite
 
 ENTRY = "robust_force_fig4_7"
@@ -38,7 +38,7 @@ def test_episode_columns_do_not_depend_on_the_key_order_of_a_record(tmp_path):
     suite = tmp_path / "one.yaml"
     suite.write_text("name: one\nenv_id: FSMMContact-v0\nparts:\n  randomized: {episodes: 1, seed: 100}\n")
     s = load_suite(suite)
-    record, _ = run_episode(Task(load_entry(ENTRY), "single", s.env_id, s.episodes[0]))
+    record, _ = run_episode(load_entry(ENTRY), "single", s.env_id, s.episodes[0])
     as_read_back = {**record, "metrics": dict(sorted(record["metrics"].items())),
                     "params": dict(reversed(record["params"].items()))}
     fresh_row, read_row = episode_rows([record, as_read_back])

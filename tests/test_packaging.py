@@ -63,8 +63,6 @@ def test_training_commands_without_the_train_extra_name_it(argv, tmp_path):
     assert "Traceback" not in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
 
 
-@pytest.mark.xfail(strict=True, reason="fsmm_gym/evaluation/runner.py:_init_worker imports torch unconditionally; "
-                                       "it should skip set_num_threads when torch is not installed")
 def test_baseline_leaderboard_runs_without_the_train_extra(tmp_path):
     suite = tmp_path / "tiny.yaml"
     suite.write_text("name: tiny\nenv_id: FSMMContact-v0\nparts:\n  randomized: {episodes: 1, seed: 7}\n")

@@ -93,14 +93,15 @@ def test_a_shipped_model_is_overwritten_only_with_force(tmp_path, monkeypatch, c
 
 
 def test_an_unwritable_output_folder_gives_one_line_naming_it(tmp_path, suite_file, capsys):
+    """Found before any work: bad input, exit 2 (a write failing mid-run exits 1, next test)."""
     not_a_folder = tmp_path / "file"
     not_a_folder.write_text("x")
     assert main(["leaderboard", "--suite", str(suite_file), "--entries", ENTRY, "--out", str(not_a_folder),
-                 "--workers", "1", "--no-progress", "--no-plots"]) == 1
+                 "--workers", "1", "--no-progress", "--no-plots"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and err[0].startswith("fsmm leaderboard: error: cannot write ") and str(not_a_folder) in err[0]
+    assert len(err) == 1 and err[0].startswith("fsmm leaderboard: error: ") and str(not_a_folder) in err[0]
     assert main(["train", "--algo", "ppo", "--base", "none", "--runs-dir", str(not_a_folder / "run"),
-                 "--out", str(tmp_path / "m"), "--eval-freq", "0", "--no-progress"]) == 1
+                 "--out", str(tmp_path / "m"), "--eval-freq", "0", "--no-progress"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("fsmm train: error: ") and str(not_a_folder) in err[0]
 

@@ -2,13 +2,10 @@
 
 from __future__ import annotations
 
-from fsmm_gym.controller import RigSpec
 from fsmm_gym.envs.base import FSMMContactEnv
 from fsmm_gym.envs.docstring import COMMON_SECTIONS
-from fsmm_gym.observation import ObservationLayout
-from fsmm_gym.physics import Contact1DPhysics
-
-ACTUATOR_LIMIT_N = 500.0
+from fsmm_gym.envs.vector import FSMMContactVectorEnv
+from fsmm_gym.models import OneDofModel
 
 
 class FSMMContact1DEnv(FSMMContactEnv):
@@ -32,34 +29,10 @@ class FSMMContact1DEnv(FSMMContactEnv):
     (``fsmm_gym.observation``).
     """ + COMMON_SECTIONS
 
-    randomization_file = "fsmm_contact_1d_v0.yaml"
+    model = OneDofModel()
 
-    def _make_physics(self, timestep_s: float) -> Contact1DPhysics:
-        return Contact1DPhysics(timestep_s)
 
-    @property
-    def _encoder_resolutions(self) -> tuple[float, ...]:
-        return (self.sensor_spec.linear_encoder_resolution_m,)
+class FSMMContact1DVectorEnv(FSMMContactVectorEnv):
+    """``num_envs`` episodes of ``FSMMContact1D-v0`` in one batched core (``fsmm_gym.envs.vector``)."""
 
-    def _make_rig_spec(self) -> RigSpec:
-        wall = Contact1DPhysics.nominal_wall_x
-        return RigSpec("1d", self.control_dt, 1, self.space.ranges["ee_mass"].nominal, wall, (wall,),
-                       self._observation_layout(), self.dt, self.max_command_force)
-
-    def _observation_layout(self) -> ObservationLayout:
-        return ObservationLayout(1, 1, (0.0,), 0.01, 0.1)
-
-    def _initial_arm_positions(self, gap_m: float) -> tuple[float, ...]:
-        return (-gap_m,)
-
-    def _wall_reference_mass(self) -> float:
-        return self.space.ranges["ee_mass"].nominal  # the wall sees the end-effector alone
-
-    def _carried_mass(self, base_mass: float) -> float:
-        return base_mass  # the end-effector rides on a force actuator, not on the springs
-
-    def _joint_torques(self, force: list[float], q: tuple[float, ...]) -> tuple[tuple[float, ...], bool]:
-        f = force[0]
-        if abs(f) > ACTUATOR_LIMIT_N:
-            return (ACTUATOR_LIMIT_N if f > 0 else -ACTUATOR_LIMIT_N,), True
-        return (f,), False
+    env_class = FSMMContact1DEnv

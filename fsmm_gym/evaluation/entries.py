@@ -31,21 +31,12 @@ import numpy as np
 
 from fsmm_gym.config import check_keys, check_name, config_path, load_yaml
 from fsmm_gym.errors import ConfigFileError, ModelMismatchError, UnknownParameterError
+from fsmm_gym.evaluation.policies import MLPActor, ZeroPolicy
 from fsmm_gym.evaluation.suites import stable_hash
 
 KINDS = ("baseline", "sb3", "policy")
 SB3_ALGOS = ("sac", "ppo")
 _KEYS = {"name", "kind", "baseline", "algo", "models", "policy", "env_kwargs", "description"}
-
-
-class ZeroPolicy:
-    """The policy of an analytical entry: always a zero residual."""
-
-    def __init__(self, action_space: gym.spaces.Box) -> None:
-        self.action_space = action_space
-
-    def predict(self, observation, state=None, episode_start=None, deterministic=True):
-        return np.zeros(self.action_space.shape, dtype=self.action_space.dtype), state
 
 
 @dataclass(frozen=True)
@@ -74,21 +65,28 @@ class Entry:
         """One label per independently evaluated member (training seed) of the entry."""
         return tuple(Path(m).parent.name or Path(m).stem for m in self.models) if self.kind == "sb3" else ("single",)
 
-    def make_env(self, env_id: str, env_kwargs: dict[str, Any] | None = None, **extra: Any) -> gym.Env:
+    def env_config(self, env_kwargs: dict[str, Any] | None = None, **extra: Any) -> dict[str, Any]:
+        """The env kwargs of this entry's episodes, with its inner controller (``controller=``)."""
         from fsmm_gym.baselines import load_baseline  # controllers sit above evaluation's inputs
 
         kwargs = {**self.env_kwargs, **(env_kwargs or {}), **extra}
         if self.baseline is not None:
             kwargs["controller"] = load_baseline(self.baseline)
-        return gym.make(env_id, **kwargs)
+        return kwargs
+
+    def make_env(self, env_id: str, env_kwargs: dict[str, Any] | None = None, **extra: Any) -> gym.Env:
+        """A single env of this entry (for its spaces and rig, or to watch an episode)."""
+        return gym.make(env_id, **self.env_config(env_kwargs, **extra))
 
     def make_policy(self, env: gym.Env, member: str):
+        """The member's policy; its ``predict`` takes batches of observations (``fsmm_gym.evaluation.rollout``)."""
         if self.kind == "baseline":
             return ZeroPolicy(env.action_space)
         if self.kind == "policy":
             module, _, attr = str(self.policy).partition(":")
             return getattr(importlib.import_module(module), attr)(env)
-        return load_sb3_model(self.algo or "", model_path(self.models[self.members.index(member)]), env)
+        model = load_sb3_model(self.algo or "", model_path(self.models[self.members.index(member)]), env)
+        return MLPActor.from_sb3(model)
 
 
 def model_path(path: str) -> Path:

@@ -9,7 +9,7 @@ from fsmm_gym.evaluation import plots
 from fsmm_gym.evaluation.entries import Entry
 from fsmm_gym.evaluation.prediction import predicted_unstable_ranges
 from fsmm_gym.evaluation.report import EntryResult, markdown, ranked, summarize, write_reports
-from fsmm_gym.evaluation.runner import Task, evaluate, run_episode
+from fsmm_gym.evaluation.runner import evaluate, run_episode
 from fsmm_gym.evaluation.suites import Suite
 
 
@@ -45,7 +45,7 @@ def _write_plots(results: list[EntryResult], by_entry: dict[str, list[dict]], su
     episode = _example_episode(results, suite)
     traces = {}
     for r in (order[0], order[-1]) if len(order) > 1 else (order[0],):
-        _, trace = run_episode(Task(r.entry, r.entry.members[0], suite.env_id, episode))
+        _, trace = run_episode(r.entry, r.entry.members[0], suite.env_id, episode)
         traces[f"{r.entry.name} ({'best' if r is order[0] else 'worst'})"] = trace
     k = episode.options.get("wall_stiffness")
     where = f"wall {k:.3g} N/m" if k else f"episode {episode.key}"

@@ -21,7 +21,7 @@ def nominal_one_dof_model(env_id: str) -> tuple[float, object]:
     """``(m, G_b)`` of the 1-D approximation of an env's nominal rig."""
     env = gym.make(env_id).unwrapped
     r = env.space.ranges
-    carried = env._carried_mass(r["base_mass"].nominal)
+    carried = env.model.carried_mass(r["base_mass"].nominal)
     G_b = analysis.modal_base_transfer_function(carried, r["base_natural_frequency_hz"].nominal,
                                                 r["base_damping_ratio"].nominal)
     m = env.rig_spec.nominal_tip_mass

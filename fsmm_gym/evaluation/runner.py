@@ -1,4 +1,8 @@
-"""Run entries on a suite, one episode at a time, with a resumable on-disk cache.
+"""Run entries on a suite, each member's episodes in lockstep, with a resumable on-disk cache.
+
+A member (an entry's training seed) runs all its missing episodes as one batch on the batched
+core (``fsmm_gym.evaluation.rollout``): env, controller and model are built once, and the
+policy predicts once per agent step for the whole batch; worker processes take members.
 
 Each finished episode is written atomically to
 ``<out>/episodes/<suite>/<entry>-<fingerprint>/<member>/<episode key>.json``; a later run
@@ -19,63 +23,63 @@ from multiprocessing import get_context
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 from tqdm import tqdm
 
 from fsmm_gym.evaluation.cache import entry_fingerprint, read_record, write_record
 from fsmm_gym.evaluation.entries import Entry
 from fsmm_gym.evaluation.metrics import episode_metrics
+from fsmm_gym.evaluation.rollout import lockstep_rollouts
 from fsmm_gym.evaluation.suites import EpisodeSpec, Suite
 from fsmm_gym.evaluation.trace import EpisodeTrace
 
 
 @dataclass(frozen=True)
 class Task:
+    """Episodes of one member (training seed) of an entry on a suite's env."""
+
     entry: Entry
     member: str
     env_id: str
-    episode: EpisodeSpec
+    episodes: tuple[EpisodeSpec, ...]
 
 
-def rollout(env, policy, episode: EpisodeSpec) -> tuple[dict[str, float], EpisodeTrace]:
-    """Run ``policy.predict`` (deterministic) on ``env`` for one episode; return params and trace.
+def run_member(task: Task) -> list[tuple[dict[str, Any], EpisodeTrace]]:
+    """Run a member's episodes in lockstep; return one result record and trace per episode.
 
-    The env must have been made with ``record_trace=True``.
+    The env, the inner controller and the policy (model) are built once for all episodes.
     """
-    obs, info = env.reset(seed=episode.seed, options=episode.options)
-    infos, state, episode_start, done = [], None, np.ones((1,), dtype=bool), False
-    while not done:
-        action, state = policy.predict(obs, state=state, episode_start=episode_start, deterministic=True)
-        obs, _, terminated, truncated, step_info = env.step(action)
-        infos.append(step_info)
-        episode_start = np.zeros((1,), dtype=bool)
-        done = terminated or truncated
-    unwrapped = env.unwrapped
-    return info["params"], EpisodeTrace.from_step_infos(infos, unwrapped.control_dt, unwrapped.force_step_time_s)
-
-
-def run_episode(task: Task) -> tuple[dict[str, Any], EpisodeTrace]:
-    """Run one episode of an entry; return its result record and its trace."""
     import fsmm_gym  # noqa: F401  (registers the envs in spawned workers)
 
-    ep = task.episode
-    env = task.entry.make_env(task.env_id, ep.env_kwargs, record_trace=True)
-    params, trace = rollout(env, task.entry.make_policy(env, task.member), ep)
-    env.close()
-    record = {"entry": task.entry.name, "member": task.member, "suite": ep.suite, "part": ep.part,
-              "index": ep.index, "seed": ep.seed, "key": ep.key, "params": params,
-              "metrics": episode_metrics(trace).to_dict()}
-    return record, trace
+    entry = task.entry
+    env = entry.make_env(task.env_id)
+    try:
+        policy = entry.make_policy(env, task.member)
+    finally:
+        env.close()
+    results = lockstep_rollouts(task.env_id, entry.env_config(), task.episodes, policy)
+    out = []
+    for ep, (params, trace) in zip(task.episodes, results):
+        record = {"entry": entry.name, "member": task.member, "suite": ep.suite, "part": ep.part,
+                  "index": ep.index, "seed": ep.seed, "key": ep.key, "params": params,
+                  "metrics": episode_metrics(trace).to_dict()}
+        out.append((record, trace))
+    return out
 
 
-def _run_and_store(task: Task, path: str, fingerprint: str) -> dict[str, Any]:
-    record, _ = run_episode(task)
-    return write_record(path, record, fingerprint)
+def run_episode(entry: Entry, member: str, env_id: str, episode: EpisodeSpec) -> tuple[dict[str, Any], EpisodeTrace]:
+    """One episode of a member (its record and trace), through the same lockstep path."""
+    return run_member(Task(entry, member, env_id, (episode,)))[0]
+
+
+def _run_and_store(task: Task, paths: list[str], fingerprint: str) -> list[dict[str, Any]]:
+    return [write_record(path, record, fingerprint) for path, (record, _) in zip(paths, run_member(task))]
 
 
 def _init_worker() -> None:
-    import torch
-
+    try:
+        import torch
+    except ModuleNotFoundError:  # baseline entries need no torch (the train extra)
+        return
     torch.set_num_threads(1)
 
 
@@ -89,32 +93,36 @@ def evaluate(entries: list[Entry], suite: Suite, out_dir: str | Path, workers: i
         folder = out / f"{entry.name}-{fingerprints[entry.name]}"
         for member in entry.members:
             for ep in suite.episodes:
-                tasks.append((Task(entry, member, suite.env_id, ep), folder / member / f"{ep.key}.json"))
+                tasks.append((Task(entry, member, suite.env_id, (ep,)), folder / member / f"{ep.key}.json"))
     records: dict[Path, dict[str, Any]] = {}
-    todo = []
+    todo: dict[tuple[str, str], list[tuple[Task, Path]]] = {}
     for task, path in tasks:
+        (ep,) = task.episodes
         expected = {"fingerprint": fingerprints[task.entry.name], "entry": task.entry.name, "member": task.member,
-                    "suite": task.episode.suite, "key": task.episode.key}
+                    "suite": ep.suite, "key": ep.key}
         cached = read_record(path, expected)
         if cached is not None:
             records[path] = cached
         else:
-            todo.append((task, path))
+            todo.setdefault((task.entry.name, task.member), []).append((task, path))
+    jobs = [(Task(items[0][0].entry, items[0][0].member, suite.env_id, tuple(t.episodes[0] for t, _ in items)),
+             [str(p) for _, p in items], fingerprints[items[0][0].entry.name]) for items in todo.values()]
     bar = tqdm(total=len(tasks), initial=len(records), desc=f"{suite.name} episodes", disable=not progress,
                unit="ep", dynamic_ncols=True)
-    if workers <= 1 or len(todo) <= 1:
+    if workers <= 1 or len(jobs) <= 1:
         _init_worker()
-        for task, path in todo:
-            records[path] = _run_and_store(task, str(path), fingerprints[task.entry.name])
-            bar.update()
+        for job in jobs:
+            for path, record in zip(job[1], _run_and_store(*job)):
+                records[Path(path)] = record
+            bar.update(len(job[1]))
     else:
         with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"),
                                  initializer=_init_worker) as pool:
-            futures = {pool.submit(_run_and_store, task, str(path), fingerprints[task.entry.name]): path
-                       for task, path in todo}
+            futures = {pool.submit(_run_and_store, *job): job for job in jobs}
             for fut in as_completed(futures):
-                records[futures[fut]] = fut.result()
-                bar.update()
+                for path, record in zip(futures[fut][1], fut.result()):
+                    records[Path(path)] = record
+                bar.update(len(futures[fut][1]))
     bar.close()
     return [records[path] for _, path in tasks]
 

@@ -52,7 +52,7 @@ from fsmm_gym.validation.rig import (
 )
 from fsmm_gym.validation.sampled import growth_rate, sampled_closed_loop, sampled_step_response, steady_law_state
 from fsmm_gym.validation.simulated import (
-    RampedReference,
+    RampedKickTask,
     SimulatedGrowth,
     bisect_edge,
     edges_to_ranges,
@@ -70,7 +70,7 @@ __all__ = [
     "PLANT_OUTPUTS",
     "RIG_OUTPUTS",
     "OneDofContact",
-    "RampedReference",
+    "RampedKickTask",
     "RigContact",
     "SimulatedGrowth",
     "bisect_edge",

@@ -48,6 +48,7 @@ import control
 import numpy as np
 
 from fsmm_gym.errors import InvalidParameterError
+from fsmm_gym.law import POSITION_BASED, ImpedanceLaw, as_law
 
 LAW_INPUTS = ("F_e", "x_m", "v_m", "a_b", "F_star")
 
@@ -125,26 +126,28 @@ def plant(p: OneDofContact) -> control.StateSpace:
     return control.ss(A, B, C, D, inputs=["F"], outputs=list(PLANT_OUTPUTS), name="plant")
 
 
-def _q_inv(ctrl: object) -> tuple[list[float], list[float]]:
-    tau1 = getattr(ctrl, "tau1", None)
-    if tau1 is None:
-        return [1.0], [1.0]
-    return [float(ctrl.tau2), 1.0], [float(tau1), 1.0]  # Q⁻¹ = (τ2 s + 1)/(τ1 s + 1)
+def _q_inv(law: ImpedanceLaw) -> tuple[list[float], list[float]]:
+    """``Q⁻¹ = (τ2 s + 1)/(τ1 s + 1)`` as (num, den) in its switched-in state, or 1."""
+    q = law.lag_inverse
+    return ([1.0], [1.0]) if q is None else (list(q.num), list(q.den))
 
 
 def law_transfer_functions(ctrl: object, m_nominal: float) -> dict[str, tuple[list[float], list[float]]]:
     """The control law as (num, den) per input of ``LAW_INPUTS``: F = Σ G_i u_i.
 
-    ``ctrl`` is a baseline of ``fsmm_gym.baselines`` (read through its parameters: ``m_d``,
-    ``b_d``, ``k_d``, optional ``b_s``/``k_s`` (position-based), ``a`` (acceleration feedback),
-    ``tau1``/``tau2`` (lag filter, in its switched-in state)); ``m_nominal`` is the mass the
-    controller assumes (``RigSpec.nominal_tip_mass``).
+    Built from the law the controller states (``fsmm_gym.law.ImpedanceLaw``: structure, impedance,
+    blocks; ``ctrl`` may be the law itself); ``m_nominal`` is the mass the controller assumes
+    (``RigSpec.nominal_tip_mass``).
+
+    Raises:
+        ControllerMismatchError: For a controller that states no ``ImpedanceLaw``.
     """
-    m_d, b_d, k_d = float(ctrl.m_d), float(ctrl.b_d), float(ctrl.k_d)
-    nq, dq = _q_inv(ctrl)
+    law = as_law(ctrl)
+    m_d, b_d, k_d = law.desired_impedance
+    nq, dq = _q_inv(law)
     mul = np.polymul
-    if hasattr(ctrl, "b_s"):  # position-based
-        b_s, k_s = float(ctrl.b_s), float(ctrl.k_s)
+    if law.structure == POSITION_BASED:
+        b_s, k_s = law.servo
         den_gd = [m_d, b_d, k_d]
         # (G_s + m s²) G_d Q⁻¹ − 1
         num_f = np.polysub(mul([m_nominal, b_s, k_s], nq), mul(den_gd, dq))
@@ -163,9 +166,9 @@ def law_transfer_functions(ctrl: object, m_nominal: float) -> dict[str, tuple[li
         "a_b": ([0.0], [1.0]),
         "F_star": (list(r * np.asarray(nq)), list(dq)),  # r Q⁻¹ k_d X_0
     }
-    a = getattr(ctrl, "a", None)
-    if a is not None:  # − r K/(s + a)² ẍ_b  (no Q in this law)
-        out["a_b"] = ([-r * b_d, -r * k_d], [1.0, 2.0 * a, a * a])
+    if law.base_filter is not None:  # − r Q⁻¹ K_b ẍ_b
+        kb = law.base_filter
+        out["a_b"] = (list(-r * mul(nq, kb.num)), list(mul(dq, kb.den)))
     return out
 
 

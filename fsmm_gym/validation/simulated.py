@@ -1,8 +1,8 @@
 """Measurements in the simulator itself, to hold against the linear models.
 
 :func:`simulated_growth_rate` is the growth rate of a small kick about the contact
-equilibrium in a simulated episode (the env driven by a baseline wrapped in
-:class:`RampedReference`), the instability detector of the sweeps; :func:`stiffness_edges` /
+equilibrium in a simulated episode (the env driven by a baseline on the
+:class:`RampedKickTask`), the instability detector of the sweeps; :func:`stiffness_edges` /
 :func:`bisect_edge` find where a test flips and :func:`edges_to_ranges` turns the flips into
 unstable intervals.
 """
@@ -11,50 +11,41 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 
+from fsmm_gym.task import ContactTask
 
-class RampedReference:
-    """A Controller wrapper: the inner law sees the target force ramped in, then a kick.
+
+class RampedKickTask(ContactTask):
+    """The contact task with the target ramped in, then a kick: a quiet approach to equilibrium.
 
     An episode that starts on the wall with zero force and a stepped set-point kicks the
     contact hard (the position-based servo steps by k_s F*/k_d, 64 N for the Fig 4.8 gains),
     so that a barely stable mode can bounce the tip off the wall and never settle. With the
     target scaled by a half-cosine ramp over ``ramp_s`` the loop reaches its equilibrium
     quietly; at ``kick_time_s`` a force pulse of ``kick_n`` N (along X) for ``kick_s`` seconds
-    is added to the command: a small perturbation about the contact equilibrium whose
-    response shows the growth rate of the least stable mode.
-
-    Only the public Controller protocol (bind/reset/command) and ``Measurement`` are used.
+    is added to the inner law's command: a small perturbation about the contact equilibrium
+    whose response shows the growth rate of the least stable mode. Make an env with it as
+    ``gym.make(env_id, task=functools.partial(RampedKickTask, ramp_s=..., ...), ...)``.
     """
 
-    def __init__(self, inner: object, ramp_s: float = 0.8, kick_time_s: float = 1.0, kick_n: float = 0.5,
-                 kick_s: float = 0.005) -> None:
-        self.inner, self.ramp_s, self.kick_time_s = inner, float(ramp_s), float(kick_time_s)
+    def __init__(self, model, *, ramp_s: float = 0.8, kick_time_s: float = 1.0, kick_n: float = 0.5,
+                 kick_s: float = 0.005, **kwargs) -> None:
+        super().__init__(model, **kwargs)
+        self.ramp_s, self.kick_time_s = float(ramp_s), float(kick_time_s)
         self.kick_n, self.kick_s = float(kick_n), float(kick_s)
-        self._dt, self._tick = 1e-3, 0
 
-    def bind(self, spec: object) -> None:
-        self.inner.bind(spec)
-        self._dt = spec.control_dt_s
+    def target_forces(self, profile: np.ndarray, times_s: np.ndarray) -> np.ndarray:
+        scale = np.where(times_s >= self.ramp_s, 1.0, 0.5 * (1.0 - np.cos(np.pi * times_s / self.ramp_s)))
+        return super().target_forces(profile, times_s) * scale
 
-    def reset(self) -> None:
-        self.inner.reset()
-        self._tick = 0
-
-    def command(self, measurement: object) -> tuple[float, ...]:
-        from fsmm_gym.controller import Measurement
-
-        t = self._tick * self._dt
-        self._tick += 1
-        scale = 1.0 if t >= self.ramp_s else 0.5 * (1.0 - math.cos(math.pi * t / self.ramp_s))
-        m = measurement
-        f = list(self.inner.command(Measurement(m.joint_positions, m.joint_velocities, m.force,
-                                                m.base_acceleration, m.target_force * scale)))
-        if self.kick_time_s <= t < self.kick_time_s + self.kick_s:
-            f[0] += self.kick_n
-        return tuple(f)
+    def command_disturbance(self, times_s: np.ndarray, task_dim: int) -> np.ndarray | None:
+        t = times_s
+        out = np.zeros(t.shape + (task_dim,))
+        out[..., 0] = np.where((self.kick_time_s <= t) & (t < self.kick_time_s + self.kick_s), self.kick_n, 0.0)
+        return out
 
 
 @dataclass(frozen=True)
@@ -131,8 +122,8 @@ def simulated_growth_rate(ctrl: object, wall_stiffness: float, *, env_id: str = 
                           settle_s: float = 0.5, signal: str = "base_acceleration") -> SimulatedGrowth:
     """Growth rate of a small perturbation about the contact equilibrium, simulated.
 
-    The env runs noise-free and not randomized with ``ctrl`` wrapped in
-    :class:`RampedReference` (target ramped in, then a kick at ``kick_time_s``), wall damping
+    The env runs noise-free and not randomized with ``ctrl`` on the
+    :class:`RampedKickTask` (target ramped in, then a kick at ``kick_time_s``), wall damping
     0 and the wall at its nominal place unless ``options`` say otherwise, and the target held
     at the preload (``force_step_time_s`` beyond the episode). The envelope of the base
     acceleration along X (``signal="contact_force"``: of the contact force) is fitted from
@@ -143,8 +134,8 @@ def simulated_growth_rate(ctrl: object, wall_stiffness: float, *, env_id: str = 
 
     import fsmm_gym  # noqa: F401  (registers the envs)
 
-    wrapped = RampedReference(ctrl, ramp_s, kick_time_s, kick_n)
-    kw = dict(controller=wrapped, sensor_noise=False, randomize=False, record_trace=True, initial_gap_m=0.0,
+    task = partial(RampedKickTask, ramp_s=ramp_s, kick_time_s=kick_time_s, kick_n=kick_n)
+    kw = dict(controller=ctrl, task=task, sensor_noise=False, randomize=False, record_trace=True, initial_gap_m=0.0,
               agent_frequency_hz=10.0, force_step_time_s=1e6)
     kw.update(env_kwargs or {})
     agent_hz = kw["agent_frequency_hz"]

@@ -12,6 +12,7 @@ import control
 import numpy as np
 
 from fsmm_gym.errors import InvalidParameterError
+from fsmm_gym.law import POSITION_BASED, as_law
 from fsmm_gym.validation.one_dof import _q_inv
 
 
@@ -27,7 +28,7 @@ def _per_axis(blk, d: int):
 
 
 def task_space_law(ctrl: object, inertia: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """The baseline law in the task space as a continuous state space (A, B, C, D).
+    """The law a controller states (``fsmm_gym.law``) in the task space as a continuous state space (A, B, C, D).
 
     Inputs ``[f_e (d), x_m (d), v_m (d), a_b (d), F* (1)]`` (d = 1 or 2 task axes, deviations
     from the contact pose; ``F*`` moves the set-point by ``F*/k_d`` along X), output the tip
@@ -37,10 +38,11 @@ def task_space_law(ctrl: object, inertia: np.ndarray) -> tuple[np.ndarray, np.nd
     * position-based: ``f = G_s G_d w + M~ s² G_d w − f_e + k_s (X_0 − x_m) − b_s v_m``,
       ``w = Q⁻¹ f_e``.
     """
+    law = as_law(ctrl)
     M = np.atleast_2d(np.asarray(inertia, dtype=float))
     d = M.shape[0]
-    m_d, b_d, k_d = float(ctrl.m_d), float(ctrl.b_d), float(ctrl.k_d)
-    nq, dq = _q_inv(ctrl)
+    m_d, b_d, k_d = law.desired_impedance
+    nq, dq = _q_inv(law)
     q = _per_axis(_siso_ss(nq, dq), d)
     n_in = 4 * d + 1
     I = np.eye(d)
@@ -49,8 +51,8 @@ def task_space_law(ctrl: object, inertia: np.ndarray) -> tuple[np.ndarray, np.nd
         S[name][:, i * d:(i + 1) * d] = I
     r = np.zeros((d, n_in))
     r[0, -1] = 1.0  # e_x F*
-    if hasattr(ctrl, "b_s"):  # position-based
-        b_s, k_s = float(ctrl.b_s), float(ctrl.k_s)
+    if law.structure == POSITION_BASED:
+        b_s, k_s = law.servo
         g1 = _per_axis(_siso_ss([b_s, k_s], [m_d, b_d, k_d]), d)
         g2 = _per_axis(_siso_ss([1.0, 0.0, 0.0], [m_d, b_d, k_d]), d)
         aq, bq, cq, dq_ = q
@@ -76,9 +78,8 @@ def task_space_law(ctrl: object, inertia: np.ndarray) -> tuple[np.ndarray, np.nd
         D = (g1[3] + M @ g2[3]) @ w_u - S["f"] + k_s * (r / k_d - S["x"]) - b_s * S["v"]
         return A, B, C, D
     # force-based
-    a = getattr(ctrl, "a", None)
-    if a is not None:
-        h = _per_axis(_siso_ss([b_d, k_d], [1.0, 2.0 * a, a * a]), d)
+    if law.base_filter is not None:
+        h = _per_axis(_siso_ss(law.base_filter.num, law.base_filter.den), d)
     else:
         h = (np.zeros((0, 0)), np.zeros((0, d)), np.zeros((d, 0)), np.zeros((d, d)))
     aq, bq, cq, dq_ = q

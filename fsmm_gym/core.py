@@ -1,0 +1,276 @@
+"""The batched core: B episodes of one model, task and inner law, advanced in lockstep.
+
+Every face of the benchmark runs on this one implementation: the single env
+(``gym.make("FSMMContact-v0")`` is a batch of one), the native vector env, the SB3 ``VecEnv``
+adapter and the leaderboard runner. A slot holds one episode; ``reset_slot`` starts a new
+episode in a slot from that episode's own random generator, and ``step`` advances every
+active slot by one agent step through the compiled ``fsmm_gym.kernel.advance_batch``. Each
+episode draws its sensor noise from its own generator, so a result never depends on the batch
+size or on which episodes share a batch.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Mapping
+
+import numpy as np
+
+from fsmm_gym.errors import BatchMismatchError, InvalidActionError, InvalidParameterError
+from fsmm_gym.kernel import advance_batch
+from fsmm_gym.law import N_LAW, N_LAW_STATE, N_TASK, ImpedanceLaw, law_parameters, refresh_task_model, reset_task_model
+from fsmm_gym.models import ContactModel
+from fsmm_gym.native import MJ_STEP, N_POINTERS
+from fsmm_gym.observation import ACCEL_SCALE_M_S2, FORCE_SCALE_N, PRIVILEGED_SIZE
+from fsmm_gym.physics import N_STATE, N_WALL, S_DIVERGED, S_FORCE, S_PENETRATION
+from fsmm_gym.sensors import SensorSuite, measure
+from fsmm_gym.task import ContactTask
+
+MAX_TICKS_PER_STEP = 100_000  # control ticks in one agent step (bounds memory and time per call)
+MAX_SUBSTEPS = 1_000  # physics steps per control tick
+
+
+@dataclass(frozen=True)
+class Timing:
+    """Rates of the three nested loops, validated: agent step ⊇ control ticks ⊇ physics steps."""
+
+    agent_frequency_hz: float = 100.0
+    control_frequency_hz: float = 1000.0
+    physics_timestep_s: float = 0.0005
+
+    def __post_init__(self) -> None:
+        for name in ("agent_frequency_hz", "control_frequency_hz", "physics_timestep_s"):
+            value = getattr(self, name)
+            ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value) and value > 0
+            if not ok:
+                raise InvalidParameterError(name, value, "must be a finite number > 0")
+        ticks = self.control_frequency_hz / self.agent_frequency_hz
+        if not (abs(ticks - round(ticks)) < 1e-9 and 1 <= ticks <= MAX_TICKS_PER_STEP):
+            raise InvalidParameterError("agent_frequency_hz", self.agent_frequency_hz,
+                                        f"control_frequency_hz={self.control_frequency_hz} must be an integer "
+                                        f"multiple of it, at most {MAX_TICKS_PER_STEP} times")
+        if self.physics_timestep_s > 0.0005:
+            raise InvalidParameterError("physics_timestep_s", self.physics_timestep_s,
+                                        "must be <= 0.0005 s (timestep convergence)")
+        substeps = 1.0 / (self.control_frequency_hz * self.physics_timestep_s)
+        if not (abs(substeps - round(substeps)) < 1e-6 and 1 <= substeps <= MAX_SUBSTEPS):
+            raise InvalidParameterError("physics_timestep_s", self.physics_timestep_s,
+                                        f"must divide the control period 1/{self.control_frequency_hz} s into "
+                                        f"at most {MAX_SUBSTEPS} steps")
+
+    @property
+    def ticks_per_step(self) -> int:
+        return int(round(self.control_frequency_hz / self.agent_frequency_hz))
+
+    @property
+    def substeps(self) -> int:
+        return int(round(1.0 / (self.control_frequency_hz * self.physics_timestep_s)))
+
+    @property
+    def control_dt(self) -> float:
+        return 1.0 / self.control_frequency_hz
+
+    @property
+    def agent_dt(self) -> float:
+        return self.ticks_per_step * self.control_dt
+
+
+@dataclass
+class StepResult:
+    """What one ``BatchedCore.step`` produced, per slot (rows of inactive slots are stale)."""
+
+    observation: np.ndarray  # (B, obs size) float32
+    reward: np.ndarray  # (B,)
+    terms: dict[str, np.ndarray]  # reward terms, (B,) each
+    diverged: np.ndarray  # (B,) bool
+    action_clipped: np.ndarray  # (B,) int, action components outside [-1, 1]
+    saturation: np.ndarray  # (B,) fraction of the step's ticks with a saturated actuator
+    valid_ticks: np.ndarray  # (B,) ticks recorded in the trace buffers (all but a diverged one)
+
+
+class BatchedCore:
+    """B slots of one model and task, with an optional inner law (see the module docstring).
+
+    Args:
+        model: The contact model.
+        task: The task (parameters, target profile, reward).
+        num_slots: Batch size B.
+        timing: Agent, control and physics rates.
+        law: The inner law (None: the action is the whole command).
+        sensor_noise: Appendix A sensor noise and quantization (False: exact readings).
+        privileged_observation: Append the privileged block to observations.
+        residual_scale: Action scale with an inner law, N.
+        max_command_force: Action scale without one, N.
+    """
+
+    def __init__(self, model: ContactModel, task: ContactTask, num_slots: int, timing: Timing,
+                 law: ImpedanceLaw | None = None, sensor_noise: bool = True, privileged_observation: bool = False,
+                 residual_scale: float = 20.0, max_command_force: float = 100.0) -> None:
+        if isinstance(num_slots, bool) or not isinstance(num_slots, (int, np.integer)) or num_slots < 1:
+            raise InvalidParameterError("num_envs", num_slots, "must be an integer >= 1")
+        B, d = int(num_slots), model.task_dim
+        self.model, self.task, self.timing, self.law, self.num_slots, self.task_dim = model, task, timing, law, B, d
+        self.rig_spec = model.rig_spec(task.space, timing.control_dt, timing.agent_dt, max_command_force)
+        self.sensors = SensorSuite(model.sensor_spec, model.encoder_resolutions, d, timing.control_dt,
+                                   enabled=bool(sensor_noise))
+        self.layout = model.layout()
+        self.torque_constants = model.torque_constants()
+        self.privileged_observation = bool(privileged_observation)
+        self.residual_scale, self.max_command_force = float(residual_scale), float(max_command_force)
+        self.action_scale = self.residual_scale if law is not None else self.max_command_force
+        self.obs_size = self.layout.size + (PRIVILEGED_SIZE if self.privileged_observation else 0)
+        self.pointers = np.zeros((B, N_POINTERS), np.int64)
+        self.walls, self.states = np.zeros((B, N_WALL)), np.zeros((B, N_STATE))
+        self.physics = [model.physics_type(timing.physics_timestep_s, self._rows(b)) for b in range(B)]
+        self.meas, self.stds = np.zeros((B, self.sensors.row.size)), np.zeros((B, 2))
+        self.law_params = law_parameters(law, self.rig_spec) if law is not None else np.zeros(N_LAW)
+        self.law_state, self.task_model = np.zeros((B, N_LAW_STATE)), np.zeros((B, N_TASK))
+        self.profiles, self.ticks = np.zeros((B, 2)), np.zeros(B, np.int64)
+        self.privileged = np.zeros((B, PRIVILEGED_SIZE))
+        self.obs = np.zeros((B, self.obs_size), np.float32)
+        self.measured_force = np.zeros(B)  # F/T along the wall normal at the last observation, N
+        self.params: list[dict[str, float]] = [{} for _ in range(B)]
+        T = timing.ticks_per_step
+        self.trace_force, self.trace_accel = np.zeros((B, T)), np.zeros((B, T, d))
+        self.trace_sat, self.targets = np.zeros((B, T), np.bool_), np.zeros((B, T))
+        self.commands, self._push, self._noise = np.zeros((B, d)), np.zeros((B, d)), np.zeros((B, T, 2 * d))
+        self._no_disturbance = np.zeros((B, T, d))
+        self._tick_offsets = np.arange(1, T + 1)
+
+    def _rows(self, b: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return self.pointers[b], self.walls[b], self.states[b]
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        for b, ph in enumerate(self.physics):  # pickling copied the rows apart from the tables
+            ph.attach(self._rows(b))
+
+    # -- episodes -------------------------------------------------------------------------------
+    def reset_slot(self, b: int, rng: np.random.Generator, options: Mapping[str, Any] | None = None) -> dict[str, float]:
+        """Start a new episode in slot ``b`` with parameters drawn from ``rng``; return them."""
+        p = self.task.episode_parameters(rng, options)
+        ph = self.physics[b]
+        ph.set_parameters(self.task.physics_parameters(p))
+        ph.reset(self.task.initial_arm_positions())
+        self.params[b] = p
+        self.stds[b] = self.sensors.noise_stds(p["sensor_noise_scale"])
+        self.profiles[b] = self.task.profile(p)
+        self.ticks[b] = 0
+        self.law_state[b] = 0.0
+        reset_task_model(self.rig_spec, self.task_model[b])
+        if self.privileged_observation:
+            self.privileged[b] = self.task.privileged(p)
+        self.meas[b] = 0.0
+        noise = (rng.standard_normal((1, self.sensors.n_noise_channels))[0] if self.sensors.enabled
+                 else np.zeros(self.sensors.n_noise_channels))
+        target = self.task.target_forces(self.profiles[b:b + 1], np.zeros((1, 1)))[0, 0]
+        d = self.task_dim
+        measure(d, self.sensors.constants, self.stds[b], ph.data.qpos[d:], ph.contact_force, ph.data.qacc, target,
+                noise, self.meas[b])
+        self._encode(np.array([b]))
+        return p
+
+    def target_force(self, b: int) -> float:
+        """Target force of slot ``b`` at its current time, N."""
+        t = np.array([[self.ticks[b] * self.timing.control_dt]])
+        return float(self.task.target_forces(self.profiles[b:b + 1], t)[0, 0])
+
+    # -- stepping -------------------------------------------------------------------------------
+    def step(self, actions: np.ndarray, rngs, active: np.ndarray | None = None) -> StepResult:
+        """Advance the active slots by one agent step.
+
+        Args:
+            actions: (B, task_dim) normalized actions; rows of inactive slots are ignored.
+            rngs: One random generator per slot (the episode's own), or None per inactive slot.
+            active: (B,) bool; None: all slots.
+
+        Raises:
+            BatchMismatchError: For actions of another shape than (B, task_dim).
+            InvalidActionError: For a non-finite action of an active slot.
+        """
+        B, d, T = self.num_slots, self.task_dim, self.timing.ticks_per_step
+        a = np.asarray(actions, dtype=np.float64)
+        if a.shape != (B, d):
+            raise BatchMismatchError(f"actions have shape {a.shape}, expected ({B}, {d}) for {B} slots")
+        act = np.ones(B, np.bool_) if active is None else np.asarray(active, dtype=np.bool_)
+        if not np.all(np.isfinite(a[act])):
+            raise InvalidActionError(f"action {a[act].tolist()} contains NaN or inf")
+        clipped = np.count_nonzero(np.abs(a) > 1.0, axis=1)
+        a = np.clip(a, -1.0, 1.0)
+        np.multiply(a, self.action_scale, out=self._push)
+        if self.sensors.enabled:
+            for b in np.flatnonzero(act):
+                self._noise[b] = rngs[b].standard_normal((T, 2 * d))
+        tick_index = self.ticks[:, None] + self._tick_offsets  # episode tick after each tick of the step
+        self.targets[:] = self.task.target_forces(self.profiles, tick_index * self.timing.control_dt)
+        disturbance = self.task.command_disturbance((tick_index - 1) * self.timing.control_dt, d)
+        progress, ticks_run, saturated = np.zeros(B, np.int64), np.zeros(B, np.int64), np.zeros(B, np.int64)
+        need_refresh, run = np.zeros(B, np.uint8), act
+        while True:
+            advance_batch(MJ_STEP, self.model.kind, d, self.timing.substeps, self.pointers, self.walls, self.states,
+                          self.meas, self.sensors.constants, self.stds, self.law is not None, self.law_params,
+                          self.law_state, self.task_model, self.torque_constants, self._push,
+                          self._no_disturbance if disturbance is None else disturbance, self._noise, self.targets,
+                          run, progress, self.ticks, ticks_run, saturated, need_refresh, self.commands,
+                          self.trace_force, self.trace_accel, self.trace_sat)
+            if not need_refresh.any():
+                break
+            run = need_refresh.astype(np.bool_)
+            for b in np.flatnonzero(run):
+                refresh_task_model(self.rig_spec, tuple(self.meas[b, :d].tolist()), self.task_model[b])
+            need_refresh[:] = 0
+        diverged = (self.states[:, S_DIVERGED] != 0.0) & act
+        valid = self._tick_offsets[None, :] <= progress[:, None]
+        costs = self.task.step_costs(self.trace_force, self.targets, self.trace_accel, tick_index, valid,
+                                     self.timing.control_dt)
+        n = np.maximum(ticks_run, 1)
+        reward, terms = self.task.reward(costs[0] / n, costs[1] / n, np.mean(a * a, axis=1), costs[2] / n, diverged)
+        self._encode(np.flatnonzero(act & ~diverged))
+        return StepResult(self.obs, reward, terms, diverged, clipped, saturated / n, progress)
+
+    def _encode(self, slots: np.ndarray) -> None:
+        """Observation rows of ``slots`` from their measurement rows (``fsmm_gym.observation``)."""
+        L, d, m = self.layout, self.task_dim, self.meas[slots]
+        q0 = np.asarray(L.joint_origin)
+        parts = [(m[:, :d] - q0) / L.position_scale, m[:, d:2 * d] / L.velocity_scale, m[:, 2 * d:3 * d] / FORCE_SCALE_N,
+                 m[:, 3 * d:4 * d] / ACCEL_SCALE_M_S2, m[:, 4 * d:4 * d + 1] / FORCE_SCALE_N]
+        if self.privileged_observation:
+            parts.append(self.privileged[slots])
+        self.obs[slots] = np.concatenate(parts, axis=1)
+        self.measured_force[slots] = -m[:, 2 * d]
+
+    # -- readouts -----------------------------------------------------------------------------------
+    def step_info(self, r: StepResult) -> dict[str, np.ndarray]:
+        """The per-step info of every slot as arrays (B, ...): readouts after the step and its reward terms.
+
+        ``time_s`` and ``target_force`` (N) now; ``contact_force`` (true, N), ``measured_force``
+        (F/T along the wall normal, N), ``penetration`` (m), ``base_acceleration`` (m/s², B x axes),
+        ``in_contact``, ``diverged``, ``action_clipped``, ``actuator_saturation_fraction``,
+        ``commanded_force`` (the tip force commanded at the step's last tick, N), the reward terms.
+        """
+        time_s = self.ticks * self.timing.control_dt
+        force = self.states[:, S_FORCE].copy()
+        return {
+            "time_s": time_s,
+            "target_force": self.task.target_forces(self.profiles, time_s[:, None])[:, 0],
+            "contact_force": force,
+            "measured_force": self.measured_force.copy(),
+            "penetration": self.states[:, S_PENETRATION].copy(),
+            "base_acceleration": np.array([ph.data.qacc[:self.task_dim] for ph in self.physics]),
+            "in_contact": force > 0.0,
+            "diverged": r.diverged.copy(),
+            "action_clipped": r.action_clipped,
+            "actuator_saturation_fraction": r.saturation,
+            "commanded_force": self.commands.copy(),
+            **{k: v.copy() for k, v in r.terms.items()},
+        }
+
+
+def info_row(info: Mapping[str, np.ndarray], i: int) -> dict[str, Any]:
+    """Slot ``i`` of a ``step_info`` as plain Python values (vectors as tuples), for one env's info dict."""
+    out: dict[str, Any] = {}
+    for key, value in info.items():
+        v = value[i]
+        out[key] = tuple(v.tolist()) if isinstance(v, np.ndarray) else v.item()
+    return out

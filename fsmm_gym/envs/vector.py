@@ -1,0 +1,112 @@
+"""The native Gymnasium vector env: N episodes in one batched core, autoreset as Gymnasium 1.x defines it.
+
+``gym.make_vec("FSMMContact-v0", num_envs=N, vectorization_mode="vector_entry_point")`` builds
+this class. Sub-env ``i`` is the same episode sequence as a single env seeded with
+``seed + i`` (each has its own generator), so a vector rollout equals N single rollouts. An
+episode that ends (diverged: terminated; ``max_episode_steps``: truncated) is reset by the
+*next* ``step`` call (``AutoresetMode.NEXT_STEP``): that call ignores the sub-env's action and
+returns its reset observation with reward 0 and both flags False.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from fsmm_gym import EPISODE_STEPS
+from fsmm_gym.envs.base import require
+from fsmm_gym.errors import InvalidActionError
+from fsmm_gym.models import ContactModel
+
+class FSMMContactVectorEnv(VectorEnv):
+    """N sub-envs of one FSMM model; each versioned env file sets ``env_class``.
+
+    Args:
+        num_envs: Number of sub-envs N.
+        max_episode_steps: Steps after which an episode is truncated.
+        **kwargs: The single env's constructor kwargs (shared by all sub-envs).
+    """
+
+    metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
+    env_class: type
+
+    def __init__(self, num_envs: int = 1, max_episode_steps: int = EPISODE_STEPS, **kwargs: Any) -> None:
+        from fsmm_gym.envs.base import make_core
+
+        require("max_episode_steps", max_episode_steps,
+                isinstance(max_episode_steps, int) and not isinstance(max_episode_steps, bool) and max_episode_steps >= 1,
+                "must be an integer >= 1")
+        model: ContactModel = self.env_class.model
+        self.core = make_core(model, num_envs, **kwargs)
+        self.num_envs, self.max_episode_steps = int(num_envs), max_episode_steps
+        d = self.core.task_dim
+        self.single_action_space = spaces.Box(-1.0, 1.0, shape=(d,), dtype=np.float32)
+        self.single_observation_space = spaces.Box(-np.inf, np.inf, shape=(self.core.obs_size,), dtype=np.float32)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self._rngs: list[np.random.Generator | None] = [None] * self.num_envs
+        self._elapsed = np.zeros(self.num_envs, np.int64)
+        self._autoreset = np.zeros(self.num_envs, np.bool_)
+        self._options: Mapping[str, Any] | None = None
+
+    def reset(self, *, seed: int | Sequence[int | None] | None = None, options: dict[str, Any] | None = None):
+        """Reset every sub-env (or those of ``options["reset_mask"]``); ``seed`` int gives sub-env i ``seed + i``."""
+        require("options", options, options is None or isinstance(options, Mapping),
+                "must be a mapping of parameter names to values")
+        opts = dict(options or {})
+        mask = np.asarray(opts.pop("reset_mask", np.ones(self.num_envs, np.bool_)), dtype=np.bool_)
+        seeds = self._seeds(seed)
+        for i in np.flatnonzero(mask):
+            if seeds[i] is not None or self._rngs[i] is None:
+                self._rngs[i], _ = seeding.np_random(seeds[i])
+        self._options = opts
+        params = [self._reset_one(i) for i in np.flatnonzero(mask)]
+        info: dict[str, Any] = {"params": np.array([None] * self.num_envs, dtype=object), "_params": mask.copy()}
+        for i, p in zip(np.flatnonzero(mask), params):
+            info["params"][i] = p
+        return self.core.obs.copy(), info
+
+    def _seeds(self, seed) -> list[int | None]:
+        if seed is None:
+            return [None] * self.num_envs
+        if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+            return [int(seed) + i for i in range(self.num_envs)]
+        seeds = list(seed)
+        require("seed", seed, len(seeds) == self.num_envs, f"needs one seed per sub-env ({self.num_envs})")
+        return seeds
+
+    def _reset_one(self, i: int) -> dict[str, float]:
+        self._elapsed[i] = 0
+        self._autoreset[i] = False
+        return self.core.reset_slot(int(i), self._rngs[i], self._options)
+
+    def step(self, actions):
+        try:
+            a = np.asarray(actions, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise InvalidActionError(f"actions {actions!r} are not an array of numbers") from None
+        if a.shape != self.action_space.shape:
+            raise InvalidActionError(f"actions have shape {a.shape}, expected {self.action_space.shape}")
+        resetting = self._autoreset.copy()
+        stepping = ~resetting
+        r = self.core.step(a, self._rngs, stepping)
+        for i in np.flatnonzero(resetting):
+            self._reset_one(i)
+        self._elapsed[stepping] += 1
+        terminated = r.diverged & stepping
+        truncated = (self._elapsed >= self.max_episode_steps) & stepping  # as TimeLimit does
+        reward = np.where(stepping, r.reward, 0.0)
+        self._autoreset = terminated | truncated
+        return self.core.obs.copy(), reward, terminated, truncated, self._info(r, stepping)
+
+    def _info(self, r, stepping: np.ndarray) -> dict[str, Any]:
+        info: dict[str, Any] = {}
+        for key, value in self.core.step_info(r).items():
+            info[key], info[f"_{key}"] = value, stepping.copy()
+        return info

@@ -1,0 +1,104 @@
+"""The one rollout path of the evaluation: many episodes of one policy in lockstep on the batched core.
+
+``lockstep_rollouts`` resets every episode in its own slot of a ``fsmm_gym.core.BatchedCore``
+(with its own seed and options, as ``env.reset(seed=..., options=...)`` does), then calls
+``policy.predict`` once per agent step on the batch of all observations and steps them
+together until each has terminated (diverged) or reached the env's time limit. Episodes of
+different env kwargs (suite parts) run in separate cores. Each episode's trace holds the true
+signals of every control tick (``EpisodeTrace``), exactly as a single env made with
+``record_trace=True`` reports them; the results do not depend on which episodes share a batch.
+
+``predict`` receives observations of shape (n, obs_dim) and ``episode_start`` (n,), as SB3
+policies do on a vector env, and returns actions (n, act_dim); rows of finished episodes are
+ignored.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.utils import seeding
+
+from fsmm_gym.core import BatchedCore
+from fsmm_gym.envs.base import make_core
+from fsmm_gym.evaluation.suites import EpisodeSpec, stable_hash
+from fsmm_gym.evaluation.trace import EpisodeTrace
+
+MAX_BATCH = 256  # slots per core; larger parts run in several batches
+
+
+def env_class(env_id: str) -> type:
+    """The single-env class registered as ``env_id``."""
+    return gym.envs.registration.load_env_creator(gym.spec(env_id).entry_point)
+
+
+def lockstep_rollouts(env_id: str, env_kwargs: dict[str, Any], episodes: Sequence[EpisodeSpec],
+                      policy: Any) -> list[tuple[dict[str, float], EpisodeTrace]]:
+    """``(params, trace)`` of every episode, in order, under ``policy`` (deterministic ``predict``).
+
+    Args:
+        env_id: A registered FSMM env id.
+        env_kwargs: Constructor kwargs shared by all episodes (an episode's own ``env_kwargs`` win).
+        episodes: The episodes (seeds, options, env kwargs).
+        policy: Object with SB3's batched ``predict``.
+    """
+    results: list[tuple[dict[str, float], EpisodeTrace] | None] = [None] * len(episodes)
+    groups: dict[str, list[int]] = {}
+    for i, ep in enumerate(episodes):
+        groups.setdefault(stable_hash(ep.env_kwargs), []).append(i)
+    max_steps = gym.spec(env_id).max_episode_steps
+    for indices in groups.values():
+        kwargs = {**env_kwargs, **episodes[indices[0]].env_kwargs}
+        for start in range(0, len(indices), MAX_BATCH):
+            chunk = indices[start:start + MAX_BATCH]
+            core = make_core(env_class(env_id).model, len(chunk), **kwargs)
+            for i, result in zip(chunk, _run(core, [episodes[i] for i in chunk], policy, max_steps)):
+                results[i] = result
+    return results  # type: ignore[return-value]
+
+
+def _run(core: BatchedCore, episodes: Sequence[EpisodeSpec], policy: Any,
+         max_steps: int) -> list[tuple[dict[str, float], EpisodeTrace]]:
+    B, T, d = core.num_slots, core.timing.ticks_per_step, core.task_dim
+    rngs = [seeding.np_random(ep.seed)[0] for ep in episodes]
+    params = [dict(core.reset_slot(b, rngs[b], ep.options)) for b, ep in enumerate(episodes)]
+    n_max = max_steps * T
+    force, target = np.zeros((B, n_max)), np.zeros((B, n_max))
+    accel, sat = np.zeros((B, n_max, d)), np.zeros((B, n_max), np.bool_)
+    filled, diverged = np.zeros(B, np.int64), np.zeros(B, np.bool_)
+    active, state = np.ones(B, np.bool_), None
+    episode_start = np.ones(B, np.bool_)
+    for _ in range(max_steps):
+        actions, state = policy.predict(core.obs.copy(), state=state, episode_start=episode_start, deterministic=True)
+        episode_start = np.zeros(B, np.bool_)
+        r = core.step(np.asarray(actions, dtype=np.float64).reshape(B, d), rngs, active)
+        for b in np.flatnonzero(active):
+            v, n = int(r.valid_ticks[b]), int(filled[b])
+            force[b, n:n + v], target[b, n:n + v] = core.trace_force[b, :v], core.targets[b, :v]
+            accel[b, n:n + v], sat[b, n:n + v] = core.trace_accel[b, :v], core.trace_sat[b, :v]
+            filled[b] = n + v
+        diverged |= r.diverged
+        active &= ~r.diverged
+        if not active.any():
+            break
+    dt, step_time = core.timing.control_dt, core.task.force_step_time_s
+    out = []
+    for b in range(B):
+        n = int(filled[b])
+        out.append((params[b], EpisodeTrace(time_s=np.arange(1, n + 1) * dt, contact_force=force[b, :n],
+                                            target_force=target[b, :n], base_acceleration=accel[b, :n],
+                                            actuator_saturated=sat[b, :n], diverged=bool(diverged[b]),
+                                            control_dt_s=dt, step_time_s=step_time)))
+    return out
+
+
+def policy_for(make_policy: Callable[[gym.Env], Any], env_id: str, env_kwargs: dict[str, Any]) -> Any:
+    """A policy made from a single env of ``env_id`` (for its spaces and ``rig_spec``)."""
+    env = gym.make(env_id, **env_kwargs)
+    try:
+        return make_policy(env)
+    finally:
+        env.close()

@@ -1,0 +1,308 @@
+"""Inner control laws stated once, as linear blocks, and their compiled runtime.
+
+Every analytical baseline is an ``ImpedanceLaw``: the desired impedance ``m_d s² + b_d s + k_d``
+(isotropic), optional continuous SISO ``Block``s applied per task axis, and one of two
+structures (report chapter 3), in the base axes of the task space:
+
+* ``FORCE_BASED`` (eqs 3.6, 3.17, 3.35, 3.24/3.26):
+  ``f = Q⁻¹[ M~ m_d⁻¹ (f_e − b_d v − k_d (x − X_0) − K_b(s) a_b) ] − f_e``
+* ``POSITION_BASED`` (eqs 3.42–3.44, 3.58):
+  ``f = G_s G_d w + M~ s² G_d w − f_e + k_s (X_0 − x) − b_s v``,  ``w = Q⁻¹ f_e``
+
+with the blocks ``lag_inverse`` (``Q⁻¹``, switched in at ``q_enable_time_s``, bumpless),
+``base_filter`` (``K_b``, on the accelerometer) and, for the position-based structure,
+``servo_impedance = G_s G_d`` and ``inertia_impedance = s² G_d``. ``x`` is the measured tip
+position relative to the base, ``v = J(q) q̇`` its rate, ``M~ = (J M⁻¹ Jᵀ)⁻¹`` the nominal
+task-space inertia, evaluated quasi-statically (re-evaluated when a joint has moved more than
+``REFRESH_RAD`` since the last evaluation: over 1 mrad ``M~`` changes by < 0.3 %), and the
+set-point ``X_0 = (nominal_wall_x + F*/k_d, contact_y)``.
+
+From this one statement ``fsmm_gym.validation`` builds the linear models (transfer
+functions, state spaces) and ``LawProgram`` the runtime: each block discretized once with
+Tustin's method at the control period (``fsmm_gym.discrete``) and run by the compiled
+``law_command`` inside the batched core.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from fsmm_gym.controller import RigSpec
+from fsmm_gym.discrete import MAX_ORDER, N_FILTER, filter_reset, filter_step, pack_filter, steady_gain
+from fsmm_gym.errors import ControllerMismatchError, InvalidParameterError
+
+FORCE_BASED, POSITION_BASED = "force_based", "position_based"
+STRUCTURES = (FORCE_BASED, POSITION_BASED)
+REFRESH_RAD = 1e-3  # joint motion (rad) after which J and M~ are re-evaluated
+
+# law parameters (one vector per law)
+(L_POSITION, L_BD, L_KD, L_INV_MD, L_KS, L_BS, L_HAS_Q, L_Q_TICK, L_HAS_BASE, L_WALL_X, L_CONTACT_Y,
+ L_L1, L_L2, L_FIXED) = range(14)
+L_Q = 14  # then four packed filters: Q⁻¹, K_b, G_s G_d, s² G_d
+L_BASE, L_SERVO, L_INERTIA = L_Q + N_FILTER, L_Q + 2 * N_FILTER, L_Q + 3 * N_FILTER
+N_LAW = L_Q + 4 * N_FILTER
+# law state (one row per episode): tick, Q active, started, then 2 axes x MAX_ORDER states per filter
+S_TICK, S_Q_ACTIVE, S_STARTED = range(3)
+Z_Q, Z_BASE, Z_SERVO, Z_INERTIA = (3 + 2 * MAX_ORDER * k for k in range(4))
+N_LAW_STATE = 3 + 8 * MAX_ORDER
+# task-model cache (one row per episode): evaluated?, q at evaluation (2), J (2x2), M~ (2x2)
+T_HAS, T_QREF, T_JAC, T_INERTIA = 0, 1, 3, 7
+N_TASK = 11
+
+
+@dataclass(frozen=True)
+class Block:
+    """A continuous SISO transfer function ``num(s)/den(s)`` (highest power first), per axis."""
+
+    num: tuple[float, ...]
+    den: tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class ImpedanceLaw:
+    """One analytical law: structure, impedance and blocks (module docstring).
+
+    Attributes:
+        structure: ``FORCE_BASED`` or ``POSITION_BASED``.
+        m_d: Desired mass, kg. b_d: desired damping, N·s/m. k_d: desired stiffness, N/m.
+        lag_inverse: ``Q⁻¹(s)`` or None (``Q = 1``).
+        q_enable_time_s: When ``Q⁻¹`` is switched in, s after reset.
+        base_filter: ``K_b(s)`` on the accelerometer (force-based structure) or None.
+        servo: ``(b_s, k_s)`` of the PD servo ``G_s = b_s s + k_s`` (position-based structure).
+    """
+
+    structure: str
+    m_d: float
+    b_d: float
+    k_d: float
+    lag_inverse: Block | None = None
+    q_enable_time_s: float = 0.0
+    base_filter: Block | None = None
+    servo: tuple[float, float] | None = None
+
+    def __post_init__(self) -> None:
+        if self.structure not in STRUCTURES:
+            raise InvalidParameterError("structure", self.structure, f"must be one of {STRUCTURES}")
+        if (self.servo is not None) != (self.structure == POSITION_BASED):
+            raise InvalidParameterError("servo", self.servo, "a position-based law needs a servo, a force-based one none")
+        if self.base_filter is not None and self.structure != FORCE_BASED:
+            raise InvalidParameterError("base_filter", self.base_filter, "only the force-based structure feeds back a_b")
+
+    @property
+    def desired_impedance(self) -> tuple[float, float, float]:
+        """``(m_d, b_d, k_d)``: the denominator of ``G_d``."""
+        return (self.m_d, self.b_d, self.k_d)
+
+    @property
+    def servo_impedance(self) -> Block:
+        """``G_s G_d = (b_s s + k_s)/(m_d s² + b_d s + k_d)`` (position-based)."""
+        return Block(tuple(self.servo or (0.0, 0.0)), self.desired_impedance)
+
+    @property
+    def inertia_impedance(self) -> Block:
+        """``s² G_d = s²/(m_d s² + b_d s + k_d)`` (position-based)."""
+        return Block((1.0, 0.0, 0.0), self.desired_impedance)
+
+
+def as_law(controller: object) -> ImpedanceLaw:
+    """The ``ImpedanceLaw`` itself, or the one a controller states through ``law()``.
+
+    Raises:
+        ControllerMismatchError: If the object states no ``ImpedanceLaw`` (a controller that
+            cannot run in the batched core, or that no linear model can be built for).
+    """
+    if isinstance(controller, ImpedanceLaw):
+        return controller
+    state = getattr(controller, "law", None)
+    if not callable(state):
+        raise ControllerMismatchError(
+            f"controller {type(controller).__name__} states no law: it needs law() returning an "
+            "fsmm_gym.law.ImpedanceLaw (see fsmm_gym.controller.Controller) to run in the batched core")
+    law = state()
+    if not isinstance(law, ImpedanceLaw):
+        raise ControllerMismatchError(f"{type(controller).__name__}.law() returned {type(law).__name__}, "
+                                      "not an fsmm_gym.law.ImpedanceLaw")
+    return law
+
+
+def law_of(controller: object, spec: RigSpec) -> ImpedanceLaw:
+    """The law a controller states (``as_law``), checked against the rig (its ``check_rig``)."""
+    check = getattr(controller, "check_rig", None)
+    if callable(check):
+        check(spec)
+    return as_law(controller)
+
+
+def law_parameters(law: ImpedanceLaw, spec: RigSpec) -> np.ndarray:
+    """The law discretized at ``spec.control_dt_s`` and packed for ``law_command``."""
+    p = np.zeros(N_LAW)
+    dt = spec.control_dt_s
+    p[L_POSITION] = float(law.structure == POSITION_BASED)
+    p[L_BD], p[L_KD], p[L_INV_MD] = law.b_d, law.k_d, 1.0 / law.m_d
+    if law.servo is not None:
+        p[L_BS], p[L_KS] = law.servo
+        _pack_started(law.servo_impedance, "servo_impedance", dt, p, L_SERVO)
+        _pack_started(law.inertia_impedance, "inertia_impedance", dt, p, L_INERTIA)
+    if law.lag_inverse is not None:
+        p[L_HAS_Q], p[L_Q_TICK] = 1.0, math.ceil(law.q_enable_time_s / dt - 1e-9)
+        _pack_started(law.lag_inverse, "lag_inverse", dt, p, L_Q)
+    if law.base_filter is not None:
+        p[L_HAS_BASE] = 1.0
+        pack_filter(law.base_filter, dt, p, L_BASE)
+    p[L_WALL_X] = spec.nominal_wall_x
+    p[L_CONTACT_Y] = spec.contact_position[1] if spec.task_dim == 2 else 0.0
+    if spec.arm is not None:
+        p[L_L1], p[L_L2] = spec.arm.l1, spec.arm.l2
+    p[L_FIXED] = float(spec.arm is None)
+    return p
+
+
+def _pack_started(block: Block, name: str, dt: float, p: np.ndarray, offset: int) -> None:
+    """Pack a block that starts from the steady state of its first input (it must have one)."""
+    pack_filter(block, dt, p, offset)
+    if not math.isfinite(steady_gain(p, offset)):
+        raise InvalidParameterError(name, block, "integrates (pole at s = 0): it cannot start from a steady state")
+
+
+def reset_task_model(spec: RigSpec, row: np.ndarray) -> None:
+    """Clear a task-model row at reset (the fixed 1-D model: J = 1, M~ = m, evaluated once)."""
+    row[:] = 0.0
+    if spec.arm is None:
+        row[T_HAS], row[T_JAC], row[T_INERTIA] = 1.0, 1.0, spec.nominal_tip_mass
+
+
+def refresh_task_model(spec: RigSpec, q: tuple[float, ...], row: np.ndarray) -> None:
+    """Evaluate J and M~ of the nominal model at the measured joints ``q`` into a task-model row."""
+    jac = np.asarray(spec.jacobian(q), dtype=float)
+    inertia = np.asarray(spec.task_space_inertia(q), dtype=float)
+    row[T_HAS] = 1.0
+    row[T_QREF:T_QREF + 2] = (q + (0.0,))[:2]
+    row[T_JAC:T_JAC + 4] = np.pad(jac, ((0, 2 - jac.shape[0]), (0, 2 - jac.shape[1]))).ravel()
+    row[T_INERTIA:T_INERTIA + 4] = np.pad(inertia, ((0, 2 - inertia.shape[0]), (0, 2 - inertia.shape[1]))).ravel()
+
+
+@njit(cache=True)
+def _q_stage(lp, ls, n, u):
+    """``Q⁻¹`` per axis from its enable tick on (bumpless start); identity otherwise (in place)."""
+    if lp[L_HAS_Q] == 0.0:
+        return
+    if ls[S_Q_ACTIVE] == 0.0:
+        if ls[S_TICK] < lp[L_Q_TICK]:
+            return
+        for i in range(n):
+            filter_reset(lp, L_Q, ls, Z_Q + MAX_ORDER * i, u[i])
+        ls[S_Q_ACTIVE] = 1.0
+    for i in range(n):
+        u[i] = filter_step(lp, L_Q, ls, Z_Q + MAX_ORDER * i, u[i])
+
+
+@njit(cache=True)
+def _times_inertia(tm, n, u):
+    m = T_INERTIA
+    if n == 1:
+        u[0] = tm[m] * u[0]
+    else:
+        u0 = tm[m] * u[0] + tm[m + 1] * u[1]
+        u[1] = tm[m + 2] * u[0] + tm[m + 3] * u[1]
+        u[0] = u0
+
+
+@njit(cache=True)
+def law_command(lp, ls, tm, n, meas, out):
+    """Tip force (N, base axes) into ``out`` for a measurement row; False (nothing changed) if
+    the task model must first be re-evaluated (``refresh_task_model``) at these joints."""
+    if tm[T_HAS] == 0.0:
+        return False
+    if lp[L_FIXED] == 0.0 and (abs(meas[0] - tm[T_QREF]) > REFRESH_RAD or abs(meas[1] - tm[T_QREF + 1]) > REFRESH_RAD):
+        return False
+    j = T_JAC
+    x, v, x0 = np.empty(2), np.empty(2), np.empty(2)
+    if n == 1:
+        v[0] = tm[j] * meas[1]
+        x[0] = meas[0] + lp[L_WALL_X]
+    else:
+        v[0] = tm[j] * meas[2] + tm[j + 1] * meas[3]
+        v[1] = tm[j + 2] * meas[2] + tm[j + 3] * meas[3]
+        q1, q12 = meas[0], meas[0] + meas[1]
+        x[0] = lp[L_L1] * math.cos(q1) + lp[L_L2] * math.cos(q12)
+        x[1] = lp[L_L1] * math.sin(q1) + lp[L_L2] * math.sin(q12)
+        x0[1] = lp[L_CONTACT_Y]
+    b_d, k_d = lp[L_BD], lp[L_KD]
+    x0[0] = lp[L_WALL_X] + meas[4 * n] / k_d
+    fe = meas[2 * n:3 * n]
+    u = np.empty(n)
+    if lp[L_POSITION] == 0.0:
+        for i in range(n):
+            kxb = 0.0
+            if lp[L_HAS_BASE] != 0.0:
+                kxb = filter_step(lp, L_BASE, ls, Z_BASE + MAX_ORDER * i, meas[3 * n + i])
+            u[i] = fe[i] - b_d * v[i] - k_d * (x[i] - x0[i]) - kxb
+        _times_inertia(tm, n, u)
+        for i in range(n):
+            u[i] *= lp[L_INV_MD]
+        _q_stage(lp, ls, n, u)
+        for i in range(n):
+            out[i] = u[i] - fe[i]
+    else:
+        for i in range(n):
+            u[i] = fe[i]
+        _q_stage(lp, ls, n, u)
+        if ls[S_STARTED] == 0.0:
+            for i in range(n):
+                filter_reset(lp, L_SERVO, ls, Z_SERVO + MAX_ORDER * i, u[i])
+                filter_reset(lp, L_INERTIA, ls, Z_INERTIA + MAX_ORDER * i, u[i])
+            ls[S_STARTED] = 1.0
+        g = np.empty(n)
+        for i in range(n):
+            out[i] = filter_step(lp, L_SERVO, ls, Z_SERVO + MAX_ORDER * i, u[i])
+            g[i] = filter_step(lp, L_INERTIA, ls, Z_INERTIA + MAX_ORDER * i, u[i])
+        _times_inertia(tm, n, g)
+        k_s, b_s = lp[L_KS], lp[L_BS]
+        for i in range(n):
+            out[i] += g[i] - fe[i] + k_s * (x0[i] - x[i]) - b_s * v[i]
+    ls[S_TICK] += 1.0
+    return True
+
+
+@njit(cache=True)
+def law_commands(lp, ls, tm, n, meas, out, need_refresh):
+    """``law_command`` for every row of a batch; rows that need a refresh are flagged and left as they were."""
+    for b in range(meas.shape[0]):
+        need_refresh[b] = not law_command(lp, ls[b], tm[b], n, meas[b], out[b])
+
+
+class LawRuntime:
+    """A law's state for ``num_slots`` independent signal streams, run from Python.
+
+    The batched core keeps its own tables and calls ``law_command`` inside its compiled loop;
+    this is the same runtime for callers that hold measurements instead of a simulation (a
+    baseline's ``command`` and ``predict``).
+    """
+
+    def __init__(self, law: ImpedanceLaw, spec: RigSpec, num_slots: int = 1) -> None:
+        self.law, self.spec, self.num_slots = law, spec, int(num_slots)
+        self.params = law_parameters(law, spec)
+        self.state = np.zeros((self.num_slots, N_LAW_STATE))
+        self.task_model = np.zeros((self.num_slots, N_TASK))
+        for b in range(self.num_slots):
+            self.reset(b)
+
+    def reset(self, slot: int) -> None:
+        """Clear one stream's filter states and tick counter (start of an episode)."""
+        self.state[slot] = 0.0
+        reset_task_model(self.spec, self.task_model[slot])
+
+    def commands(self, meas: np.ndarray) -> np.ndarray:
+        """Tip forces (num_slots, task_dim) for measurement rows (num_slots, >= 4 d + 1)."""
+        n = self.spec.task_dim
+        out, need = np.zeros((self.num_slots, n)), np.zeros(self.num_slots, np.bool_)
+        law_commands(self.params, self.state, self.task_model, n, meas, out, need)
+        for b in np.flatnonzero(need):
+            refresh_task_model(self.spec, tuple(meas[b, :n].tolist()), self.task_model[b])
+            law_commands(self.params, self.state[b:b + 1], self.task_model[b:b + 1], n, meas[b:b + 1], out[b:b + 1],
+                         need[b:b + 1])
+        return out

@@ -1,0 +1,102 @@
+"""Compiled access to MuJoCo for the physics layer: ``mj_step`` and ``MjData`` arrays in numba.
+
+The batched core advances every episode of a batch in one compiled call (``fsmm_gym.core``),
+so MuJoCo is called from numba, not from Python: ``MJ_STEP`` is the C function ``mj_step`` of
+the ``libmujoco`` that the ``mujoco`` package itself loaded, and a slot's arrays (``qpos``,
+``qvel`` ...) are reached through their addresses (``slot_pointers``). Only
+``fsmm_gym.physics`` uses this module.
+
+``mjData.warning[mjWARN_BADQACC].number`` (MuJoCo's own divergence counter) has no array
+view in the bindings; its byte offset follows from the layout of ``struct mjData_`` in
+``mjdata.h`` and is verified against the bindings once at import (``PhysicsBindingError``
+if a MuJoCo release moved it).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import glob
+import os
+
+import mujoco
+import numpy as np
+from numba import carray, njit, types
+from numba.core import cgutils
+from numba.extending import intrinsic
+
+from fsmm_gym.errors import PhysicsBindingError
+
+# columns of a slot's pointer row
+P_MODEL, P_DATA, P_QPOS, P_QVEL, P_QACC, P_QFRC, P_CTRL, P_BADQACC = range(8)
+N_POINTERS = 8
+
+
+def _load_library() -> ctypes.CDLL:
+    folder = os.path.dirname(mujoco.__file__)
+    found = sorted(glob.glob(os.path.join(folder, "libmujoco.so*")) + glob.glob(os.path.join(folder, "libmujoco*.dylib")))
+    if not found:
+        raise PhysicsBindingError(f"no libmujoco shared library beside the mujoco package in {folder}")
+    return ctypes.CDLL(found[0])
+
+
+_LIB = _load_library()
+_STEP_TYPE = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_void_p)
+# passed to compiled code as an argument (not a global), so that cached kernels hold no address
+MJ_STEP = _STEP_TYPE(ctypes.cast(_LIB.mj_step, ctypes.c_void_p).value)
+
+
+def _badqacc_offset() -> int:
+    """Byte offset of ``warning[mjWARN_BADQACC].number`` in ``mjData`` (mjdata.h layout)."""
+    solver_stats = 20 * 200  # mjNISLAND * mjNSOLVER mjSolverStat of 3 doubles + 4 ints (40 bytes)
+    offset = 88 + solver_stats * 40 + 20 * 4 + 20 * 4  # ... solver, solver_niter, solver_nnz
+    offset = (offset + 7) // 8 * 8 + 16  # solver_fwdinv[2] (doubles)
+    return offset + 8 * int(mujoco.mjtWarning.mjWARN_BADQACC) + 4  # mjWarningStat {lastinfo, number}
+
+
+BADQACC_OFFSET = _badqacc_offset()
+
+
+def slot_pointers(model: mujoco.MjModel, data: mujoco.MjData, out: np.ndarray) -> None:
+    """Write the addresses that compiled code needs for one ``(model, data)`` into ``out``."""
+    out[P_MODEL] = model._address
+    out[P_DATA] = data._address
+    out[P_QPOS] = data.qpos.ctypes.data
+    out[P_QVEL] = data.qvel.ctypes.data
+    out[P_QACC] = data.qacc.ctypes.data
+    out[P_QFRC] = data.qfrc_applied.ctypes.data
+    out[P_CTRL] = data.ctrl.ctypes.data
+    out[P_BADQACC] = data._address + BADQACC_OFFSET
+
+
+def _verify_badqacc_offset() -> None:
+    model = mujoco.MjModel.from_xml_string("<mujoco><worldbody/></mujoco>")
+    data = mujoco.MjData(model)
+    stat = data.warning[mujoco.mjtWarning.mjWARN_BADQACC]
+    cell = ctypes.c_int32.from_address(data._address + BADQACC_OFFSET)
+    for probe in (123457, 0):
+        stat.number = probe
+        if cell.value != probe:
+            raise PhysicsBindingError(f"mujoco {mujoco.__version__}: mjData.warning is not at byte {BADQACC_OFFSET - 4 - 8 * int(mujoco.mjtWarning.mjWARN_BADQACC)}; update fsmm_gym.native for this MuJoCo release")
+
+
+_verify_badqacc_offset()
+
+
+@intrinsic
+def _voidptr(typingctx, address):  # noqa: ARG001 (numba's intrinsic signature)
+    def codegen(context, builder, signature, args):  # noqa: ARG001
+        return builder.inttoptr(args[0], cgutils.voidptr_t)
+
+    return types.voidptr(types.int64), codegen
+
+
+@njit(cache=True, inline="always")
+def f64_view(address, n):
+    """The ``n`` doubles at ``address`` as an array (no copy)."""
+    return carray(_voidptr(address), (n,), np.float64)
+
+
+@njit(cache=True, inline="always")
+def i32_at(address):
+    """The int at ``address``."""
+    return carray(_voidptr(address), (1,), np.int32)[0]
