@@ -18,15 +18,19 @@ from typing import Any, Mapping
 import numpy as np
 
 from fsmm_gym.errors import BatchMismatchError, InvalidActionError, InvalidParameterError
-from fsmm_gym.kernel import advance_batch
+from fsmm_gym.kernel import N_OUT, O_CLIPPED, O_DIVERGED, O_REWARD, O_SATURATED, O_TICKS, advance_batch
 from fsmm_gym.law import N_LAW, N_LAW_STATE, N_TASK, ImpedanceLaw, law_parameters, refresh_task_model, reset_task_model
 from fsmm_gym.models import ContactModel
 from fsmm_gym.native import MJ_STEP, N_POINTERS
-from fsmm_gym.observation import ACCEL_SCALE_M_S2, FORCE_SCALE_N, PRIVILEGED_SIZE
-from fsmm_gym.physics import N_STATE, N_WALL, S_DIVERGED, S_FORCE, S_PENETRATION
+from fsmm_gym.observation import PRIVILEGED_SIZE, encode_row
+from fsmm_gym.physics import N_STATE, N_WALL, S_FORCE, S_PENETRATION
 from fsmm_gym.sensors import SensorSuite, measure
-from fsmm_gym.task import ContactTask
+from fsmm_gym.task import COST_TERMS, REWARD_TERMS, ContactTask
 
+STEP_TERMS = (*REWARD_TERMS, "cost", *COST_TERMS)  # in the order of fsmm_gym.task.step_reward
+# the info of every step: readouts after it, then STEP_TERMS (BatchedCore.step_info / slot_info)
+INFO_KEYS = ("time_s", "target_force", "contact_force", "measured_force", "penetration", "base_acceleration",
+             "in_contact", "diverged", "action_clipped", "actuator_saturation_fraction", "commanded_force", *STEP_TERMS)
 MAX_TICKS_PER_STEP = 100_000  # control ticks in one agent step (bounds memory and time per call)
 MAX_SUBSTEPS = 1_000  # physics steps per control tick
 
@@ -78,15 +82,39 @@ class Timing:
 
 @dataclass
 class StepResult:
-    """What one ``BatchedCore.step`` produced, per slot (rows of inactive slots are stale)."""
+    """What one ``BatchedCore.step`` produced, per slot (rows of inactive slots are zero or stale).
 
-    observation: np.ndarray  # (B, obs size) float32
-    reward: np.ndarray  # (B,)
-    terms: dict[str, np.ndarray]  # reward terms, (B,) each
-    diverged: np.ndarray  # (B,) bool
-    action_clipped: np.ndarray  # (B,) int, action components outside [-1, 1]
-    saturation: np.ndarray  # (B,) fraction of the step's ticks with a saturated actuator
-    valid_ticks: np.ndarray  # (B,) ticks recorded in the trace buffers (all but a diverged one)
+    Attributes:
+        observation: (B, obs size) float32 observations after the step.
+        out: (B, ``kernel.N_OUT``) the kernel's step outputs (reward, terms, costs, counters).
+        valid_ticks: (B,) ticks recorded in the core's trace buffers (all but a diverged one).
+    """
+
+    observation: np.ndarray
+    out: np.ndarray
+    valid_ticks: np.ndarray
+
+    @property
+    def reward(self) -> np.ndarray:
+        return self.out[:, O_REWARD]
+
+    @property
+    def diverged(self) -> np.ndarray:
+        return self.out[:, O_DIVERGED] != 0.0
+
+    @property
+    def terms(self) -> dict[str, np.ndarray]:
+        """The reward terms, the cost and the cost terms (``STEP_TERMS``), (B,) each."""
+        return {name: self.out[:, O_REWARD + 1 + i].copy() for i, name in enumerate(STEP_TERMS)}
+
+    @property
+    def action_clipped(self) -> np.ndarray:
+        return self.out[:, O_CLIPPED].astype(np.int64)
+
+    @property
+    def saturation(self) -> np.ndarray:
+        """Fraction of the step's control ticks with a saturated actuator."""
+        return self.out[:, O_SATURATED] / np.maximum(self.out[:, O_TICKS], 1.0)
 
 
 class BatchedCore:
@@ -116,6 +144,8 @@ class BatchedCore:
                                    enabled=bool(sensor_noise))
         self.layout = model.layout()
         self.torque_constants = model.torque_constants()
+        self.task_constants = task.constants(timing.control_dt)
+        self.obs_constants = self.layout.constants()
         self.privileged_observation = bool(privileged_observation)
         self.residual_scale, self.max_command_force = float(residual_scale), float(max_command_force)
         self.action_scale = self.residual_scale if law is not None else self.max_command_force
@@ -137,6 +167,7 @@ class BatchedCore:
         self.commands, self._push, self._noise = np.zeros((B, d)), np.zeros((B, d)), np.zeros((B, T, 2 * d))
         self._no_disturbance = np.zeros((B, T, d))
         self._tick_offsets = np.arange(1, T + 1)
+        self._all = np.ones(B, np.bool_)
 
     def _rows(self, b: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         return self.pointers[b], self.walls[b], self.states[b]
@@ -168,7 +199,8 @@ class BatchedCore:
         d = self.task_dim
         measure(d, self.sensors.constants, self.stds[b], ph.data.qpos[d:], ph.contact_force, ph.data.qacc, target,
                 noise, self.meas[b])
-        self._encode(np.array([b]))
+        encode_row(self.obs_constants, d, self.meas[b], self.privileged[b], self.obs[b])
+        self.measured_force[b] = -self.meas[b, 2 * d]
         return p
 
     def target_force(self, b: int) -> float:
@@ -193,84 +225,56 @@ class BatchedCore:
         a = np.asarray(actions, dtype=np.float64)
         if a.shape != (B, d):
             raise BatchMismatchError(f"actions have shape {a.shape}, expected ({B}, {d}) for {B} slots")
-        act = np.ones(B, np.bool_) if active is None else np.asarray(active, dtype=np.bool_)
-        if not np.all(np.isfinite(a[act])):
+        act = self._all if active is None else np.asarray(active, dtype=np.bool_)
+        if not np.isfinite(a if active is None else a[act]).all():
             raise InvalidActionError(f"action {a[act].tolist()} contains NaN or inf")
-        clipped = np.count_nonzero(np.abs(a) > 1.0, axis=1)
-        a = np.clip(a, -1.0, 1.0)
-        np.multiply(a, self.action_scale, out=self._push)
         if self.sensors.enabled:
-            for b in np.flatnonzero(act):
+            for b in (range(B) if active is None else np.flatnonzero(act)):
                 self._noise[b] = rngs[b].standard_normal((T, 2 * d))
         tick_index = self.ticks[:, None] + self._tick_offsets  # episode tick after each tick of the step
-        self.targets[:] = self.task.target_forces(self.profiles, tick_index * self.timing.control_dt)
-        disturbance = self.task.command_disturbance((tick_index - 1) * self.timing.control_dt, d)
-        progress, ticks_run, saturated = np.zeros(B, np.int64), np.zeros(B, np.int64), np.zeros(B, np.int64)
-        need_refresh, run = np.zeros(B, np.uint8), act
+        dt = self.timing.control_dt
+        self.targets[:] = self.task.target_forces(self.profiles, tick_index * dt)
+        disturbance = self.task.command_disturbance((tick_index - 1) * dt, d)
+        progress, out, need_refresh = np.zeros(B, np.int64), np.zeros((B, N_OUT)), np.zeros(B, np.uint8)
+        run = act
         while True:
             advance_batch(MJ_STEP, self.model.kind, d, self.timing.substeps, self.pointers, self.walls, self.states,
                           self.meas, self.sensors.constants, self.stds, self.law is not None, self.law_params,
-                          self.law_state, self.task_model, self.torque_constants, self._push,
+                          self.law_state, self.task_model, self.torque_constants, self.task_constants,
+                          self.obs_constants, a, self.action_scale,
                           self._no_disturbance if disturbance is None else disturbance, self._noise, self.targets,
-                          run, progress, self.ticks, ticks_run, saturated, need_refresh, self.commands,
-                          self.trace_force, self.trace_accel, self.trace_sat)
+                          run, progress, self.ticks, need_refresh, self._push, self.commands, self.privileged,
+                          self.obs, self.measured_force, out, self.trace_force, self.trace_accel, self.trace_sat)
             if not need_refresh.any():
                 break
             run = need_refresh.astype(np.bool_)
             for b in np.flatnonzero(run):
                 refresh_task_model(self.rig_spec, tuple(self.meas[b, :d].tolist()), self.task_model[b])
             need_refresh[:] = 0
-        diverged = (self.states[:, S_DIVERGED] != 0.0) & act
-        valid = self._tick_offsets[None, :] <= progress[:, None]
-        costs = self.task.step_costs(self.trace_force, self.targets, self.trace_accel, tick_index, valid,
-                                     self.timing.control_dt)
-        n = np.maximum(ticks_run, 1)
-        reward, terms = self.task.reward(costs[0] / n, costs[1] / n, np.mean(a * a, axis=1), costs[2] / n, diverged)
-        self._encode(np.flatnonzero(act & ~diverged))
-        return StepResult(self.obs, reward, terms, diverged, clipped, saturated / n, progress)
-
-    def _encode(self, slots: np.ndarray) -> None:
-        """Observation rows of ``slots`` from their measurement rows (``fsmm_gym.observation``)."""
-        L, d, m = self.layout, self.task_dim, self.meas[slots]
-        q0 = np.asarray(L.joint_origin)
-        parts = [(m[:, :d] - q0) / L.position_scale, m[:, d:2 * d] / L.velocity_scale, m[:, 2 * d:3 * d] / FORCE_SCALE_N,
-                 m[:, 3 * d:4 * d] / ACCEL_SCALE_M_S2, m[:, 4 * d:4 * d + 1] / FORCE_SCALE_N]
-        if self.privileged_observation:
-            parts.append(self.privileged[slots])
-        self.obs[slots] = np.concatenate(parts, axis=1)
-        self.measured_force[slots] = -m[:, 2 * d]
+        return StepResult(self.obs, out, progress)
 
     # -- readouts -----------------------------------------------------------------------------------
     def step_info(self, r: StepResult) -> dict[str, np.ndarray]:
-        """The per-step info of every slot as arrays (B, ...): readouts after the step and its reward terms.
-
-        ``time_s`` and ``target_force`` (N) now; ``contact_force`` (true, N), ``measured_force``
-        (F/T along the wall normal, N), ``penetration`` (m), ``base_acceleration`` (m/s², B x axes),
-        ``in_contact``, ``diverged``, ``action_clipped``, ``actuator_saturation_fraction``,
-        ``commanded_force`` (the tip force commanded at the step's last tick, N), the reward terms.
-        """
-        time_s = self.ticks * self.timing.control_dt
+        """The per-step info (``INFO_KEYS``) of every slot, as arrays (B, ...)."""
+        n = np.maximum(r.out[:, O_TICKS].astype(np.int64), 1)
         force = self.states[:, S_FORCE].copy()
-        return {
-            "time_s": time_s,
-            "target_force": self.task.target_forces(self.profiles, time_s[:, None])[:, 0],
-            "contact_force": force,
-            "measured_force": self.measured_force.copy(),
-            "penetration": self.states[:, S_PENETRATION].copy(),
-            "base_acceleration": np.array([ph.data.qacc[:self.task_dim] for ph in self.physics]),
-            "in_contact": force > 0.0,
-            "diverged": r.diverged.copy(),
-            "action_clipped": r.action_clipped,
-            "actuator_saturation_fraction": r.saturation,
-            "commanded_force": self.commands.copy(),
-            **{k: v.copy() for k, v in r.terms.items()},
-        }
+        return {"time_s": self.ticks * self.timing.control_dt,
+                "target_force": self.targets[np.arange(self.num_slots), n - 1],
+                "contact_force": force, "measured_force": self.measured_force.copy(),
+                "penetration": self.states[:, S_PENETRATION].copy(),
+                "base_acceleration": np.array([ph.data.qacc[:self.task_dim] for ph in self.physics]),
+                "in_contact": force > 0.0, "diverged": r.diverged, "action_clipped": r.action_clipped,
+                "actuator_saturation_fraction": r.saturation, "commanded_force": self.commands.copy(), **r.terms}
 
-
-def info_row(info: Mapping[str, np.ndarray], i: int) -> dict[str, Any]:
-    """Slot ``i`` of a ``step_info`` as plain Python values (vectors as tuples), for one env's info dict."""
-    out: dict[str, Any] = {}
-    for key, value in info.items():
-        v = value[i]
-        out[key] = tuple(v.tolist()) if isinstance(v, np.ndarray) else v.item()
-    return out
+    def slot_info(self, r: StepResult, b: int) -> dict[str, Any]:
+        """The per-step info (``INFO_KEYS``) of slot ``b`` as plain Python values (vectors as tuples)."""
+        o = r.out[b].tolist()
+        ph, n = self.physics[b], max(int(o[O_TICKS]), 1)
+        force = ph.contact_force
+        info = {"time_s": int(self.ticks[b]) * self.timing.control_dt, "target_force": float(self.targets[b, n - 1]),
+                "contact_force": force, "measured_force": float(self.measured_force[b]),
+                "penetration": ph.penetration, "base_acceleration": ph.base_acceleration(), "in_contact": force > 0.0,
+                "diverged": o[O_DIVERGED] != 0.0, "action_clipped": int(o[O_CLIPPED]),
+                "actuator_saturation_fraction": o[O_SATURATED] / n, "commanded_force": tuple(self.commands[b].tolist())}
+        info.update(zip(STEP_TERMS, o[O_REWARD + 1:O_REWARD + 1 + len(STEP_TERMS)]))
+        return info

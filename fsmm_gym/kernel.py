@@ -2,14 +2,17 @@
 
 ``advance_batch`` runs, for every active slot of a batch and every control tick of the step,
 the pieces that the layers below define once: the inner law (``fsmm_gym.law.law_command``),
-the torque map (``torque_map``, here), the physics with its wall (``fsmm_gym.physics.advance``)
-and the sensors (``fsmm_gym.sensors.measure``), and records the true signals of each tick for
-the task (``fsmm_gym.task``) to score. Slots are independent: a slot's numbers never depend on
-the others, so results do not depend on the batch size or on which episodes share a batch.
+the torque map (``torque_map``, here), the physics with its wall (``fsmm_gym.physics.advance``),
+the sensors (``fsmm_gym.sensors.measure``) and the task's per-tick terms
+(``fsmm_gym.task.tick_costs``); at the end of a slot's step it evaluates the task's reward and
+cost (``fsmm_gym.task.step_reward``) and encodes the observation
+(``fsmm_gym.observation.encode_row``). It records the true signals of every tick (the trace).
+Slots are independent: a slot's numbers never depend on the others, so results do not depend
+on the batch size or on which episodes share a batch.
 
 A slot stops early (and the call returns) when its law needs the task-space model evaluated
-at the measured joints (``need_refresh``); the caller evaluates it and calls again, and each
-slot resumes at the tick where it stopped (``progress``).
+at the measured joints (``need_refresh``); the caller evaluates it and calls again, and the
+slot resumes at the tick where it stopped (``progress``); its sums are kept in ``out``.
 """
 
 from __future__ import annotations
@@ -21,8 +24,15 @@ from numba import njit
 
 from fsmm_gym.law import law_command
 from fsmm_gym.native import P_QACC, P_QPOS, f64_view
+from fsmm_gym.observation import encode_row
 from fsmm_gym.physics import MODEL_1D, S_FORCE, advance
 from fsmm_gym.sensors import measure
+from fsmm_gym.task import N_ACCUMULATORS, step_reward, tick_costs
+
+# columns of a slot's step-output row: the task's per-tick sums first (fsmm_gym.task.A_*), then
+O_TICKS, O_SATURATED, O_CLIPPED, O_EFFORT, O_STARTED, O_DIVERGED = range(N_ACCUMULATORS, N_ACCUMULATORS + 6)
+O_REWARD = N_ACCUMULATORS + 6  # then 4 reward terms, cost, 3 cost terms (fsmm_gym.task.step_reward)
+N_OUT = O_REWARD + 9
 
 
 @njit(cache=True)
@@ -50,24 +60,42 @@ def torque_map(kind, force, q, consts, out):
 
 
 @njit(cache=True)
+def _start_step(actions, scale, n, push, out):
+    """Clip the agent's action, count what was clipped, its mean square, and the held force (N)."""
+    clipped, effort = 0.0, 0.0
+    for i in range(n):
+        a = actions[i]
+        if abs(a) > 1.0:
+            clipped += 1.0
+        a = max(-1.0, min(1.0, a))
+        effort += a * a
+        push[i] = a * scale
+    out[O_CLIPPED], out[O_EFFORT], out[O_STARTED] = clipped, effort / n, 1.0
+
+
+@njit(cache=True)
 def advance_batch(mj_step, kind, n, substeps, pointers, walls, states, meas, sensor_consts, stds, has_law,
-                  law_params, law_state, task_model, torque_consts, push, disturbance, noise, targets, active,
-                  progress, ticks, ticks_run, saturated, need_refresh, commands, trace_force, trace_accel,
-                  trace_sat):
+                  law_params, law_state, task_model, torque_consts, task_consts, obs_consts, actions, scale,
+                  disturbance, noise, targets, active, progress, ticks, need_refresh, push, commands, privileged,
+                  obs, measured_force, out, trace_force, trace_accel, trace_sat):
     """Advance every active slot to the end of the step (or to a divergence or a refresh request).
 
-    Per slot ``b``: ``push[b]`` is the agent's force (N), held over the step; ``noise[b, k]``,
-    ``targets[b, k]`` and ``disturbance[b, k]`` belong to tick ``k`` of the step. Writes the
-    measurement row, the tick counters, ``commands[b]`` (the last commanded tip force) and the
-    trace of each completed tick (contact force, base acceleration, actuator saturated).
+    Per slot ``b``: ``actions[b]`` is the agent's normalized action (scaled by ``scale`` N and
+    held over the step); ``noise[b, k]``, ``targets[b, k]`` and ``disturbance[b, k]`` belong to
+    tick ``k`` of the step. ``out[b]`` must be zero at the start of the step; the observation
+    (``obs[b]``) and ``measured_force[b]`` (F/T along the wall normal, N) are updated unless the
+    slot diverged (its last finite observation stays).
     """
     n_ticks = targets.shape[1]
     cmd, tq = np.empty(n), np.empty(n)
     for b in range(pointers.shape[0]):
         if not active[b]:
             continue
+        o, ptr, m = out[b], pointers[b], meas[b]
+        if o[O_STARTED] == 0.0:
+            _start_step(actions[b], scale, n, push[b], o)
         k = progress[b]
-        ptr, m = pointers[b], meas[b]
+        diverged = False
         while k < n_ticks:
             if has_law:
                 if not law_command(law_params, law_state[b], task_model[b], n, m, cmd):
@@ -83,8 +111,8 @@ def advance_batch(mj_step, kind, n, substeps, pointers, walls, states, meas, sen
             sat = torque_map(kind, cmd, m, torque_consts, tq)
             diverged = advance(mj_step, kind, ptr, walls[b], states[b], tq, substeps)
             ticks[b] += 1
-            ticks_run[b] += 1
-            saturated[b] += sat
+            o[O_TICKS] += 1.0
+            o[O_SATURATED] += sat
             if diverged:
                 break
             qacc, qpos = f64_view(ptr[P_QACC], 2 * n), f64_view(ptr[P_QPOS], 2 * n)
@@ -93,6 +121,14 @@ def advance_batch(mj_step, kind, n, substeps, pointers, walls, states, meas, sen
             trace_sat[b, k] = sat
             for i in range(n):
                 trace_accel[b, k, i] = qacc[i]
+            tick_costs(task_consts, force, targets[b, k], qacc, n, ticks[b], o)
             measure(n, sensor_consts, stds[b], qpos[n:], force, qacc, targets[b, k], noise[b, k], m)
             k += 1
         progress[b] = k
+        if need_refresh[b]:
+            continue
+        o[O_DIVERGED] = 1.0 if diverged else 0.0
+        step_reward(task_consts, o, o[O_TICKS], o[O_EFFORT], diverged, o[O_REWARD:O_REWARD + 9])
+        if not diverged:
+            encode_row(obs_consts, n, m, privileged[b], obs[b])
+            measured_force[b] = -m[2 * n]

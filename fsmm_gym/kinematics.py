@@ -15,6 +15,18 @@ import numpy as np
 from fsmm_gym.rig import LAB_ARM, PlanarArmSpec
 
 
+try:  # the LAPACK gufuncs behind np.linalg.solve / inv, without their Python checks (same numbers, 2x faster)
+    from numpy.linalg import _umath_linalg
+
+    def _solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        return _umath_linalg.solve(a, b, signature="dd->d")
+
+    def _inv(a: np.ndarray) -> np.ndarray:
+        return _umath_linalg.inv(a, signature="d->d")
+except (ImportError, AttributeError):  # pragma: no cover (another numpy layout)
+    _solve, _inv = np.linalg.solve, np.linalg.inv
+
+
 class PlanarArm:
     """Two revolute joints about +Z; angles in rad, lengths in m, base frame axes X, Y."""
 
@@ -57,7 +69,7 @@ class PlanarArm:
     def task_space_inertia(self, q1: float, q2: float) -> np.ndarray:
         """The report's M~ = (J M^-1 J^T)^-1 at the tip, kg."""
         jac = self.jacobian(q1, q2)
-        return np.linalg.inv(jac @ np.linalg.solve(self.mass_matrix(q1, q2), jac.T))
+        return _inv(jac @ _solve(self.mass_matrix(q1, q2), jac.T))
 
     def inverse_kinematics(self, x: float, y: float, elbow_sign: float = 1.0) -> tuple[float, float]:
         """Joint angles that put the tip at (x, y); elbow_sign=+1 gives q2 > 0."""

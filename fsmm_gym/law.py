@@ -177,12 +177,11 @@ def reset_task_model(spec: RigSpec, row: np.ndarray) -> None:
 
 def refresh_task_model(spec: RigSpec, q: tuple[float, ...], row: np.ndarray) -> None:
     """Evaluate J and M~ of the nominal model at the measured joints ``q`` into a task-model row."""
-    jac = np.asarray(spec.jacobian(q), dtype=float)
-    inertia = np.asarray(spec.task_space_inertia(q), dtype=float)
     row[T_HAS] = 1.0
-    row[T_QREF:T_QREF + 2] = (q + (0.0,))[:2]
-    row[T_JAC:T_JAC + 4] = np.pad(jac, ((0, 2 - jac.shape[0]), (0, 2 - jac.shape[1]))).ravel()
-    row[T_INERTIA:T_INERTIA + 4] = np.pad(inertia, ((0, 2 - inertia.shape[0]), (0, 2 - inertia.shape[1]))).ravel()
+    row[T_QREF:T_QREF + len(q)] = q
+    for offset, matrix in ((T_JAC, spec.jacobian(q)), (T_INERTIA, spec.task_space_inertia(q))):
+        (a, b), (c, d) = np.asarray(matrix, dtype=float).tolist()
+        row[offset:offset + 4] = (a, b, c, d)
 
 
 @njit(cache=True)

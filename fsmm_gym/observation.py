@@ -26,6 +26,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from fsmm_gym.controller import Measurement
 from fsmm_gym.rig import STANDARD_GRAVITY
@@ -69,6 +70,10 @@ class ObservationLayout:
         a = tuple(x * ACCEL_SCALE_M_S2 for x in o[2 * n + d : 2 * n + 2 * d])
         return Measurement(q, v, f, a, o[2 * n + 2 * d] * FORCE_SCALE_N)
 
+    def constants(self) -> np.ndarray:
+        """The numbers ``encode_row`` needs: position scale, velocity scale, joint origin."""
+        return np.array([self.position_scale, self.velocity_scale, *self.joint_origin])
+
     def decode_batch(self, obs: np.ndarray) -> np.ndarray:
         """Measurement rows (``fsmm_gym.sensors.MeasurementRow`` columns q, q', f, a, F*) of a batch (B, size)."""
         o = np.asarray(obs, dtype=np.float64)
@@ -77,6 +82,20 @@ class ObservationLayout:
                                o[:, n:2 * n] * self.velocity_scale, o[:, 2 * n:2 * n + d] * FORCE_SCALE_N,
                                o[:, 2 * n + d:2 * n + 2 * d] * ACCEL_SCALE_M_S2,
                                o[:, 2 * n + 2 * d:2 * n + 2 * d + 1] * FORCE_SCALE_N], axis=1)
+
+
+@njit(cache=True)
+def encode_row(consts, n, meas, privileged, out):
+    """Encode a measurement row (``fsmm_gym.sensors.MeasurementRow``, ``n`` joints) into ``out``
+    (float32), as ``ObservationLayout.encode`` does, with the privileged block if ``out`` has room."""
+    for i in range(n):
+        out[i] = (meas[i] - consts[2 + i]) / consts[0]
+        out[n + i] = meas[n + i] / consts[1]
+        out[2 * n + i] = meas[2 * n + i] / FORCE_SCALE_N
+        out[3 * n + i] = meas[3 * n + i] / ACCEL_SCALE_M_S2
+    out[4 * n] = meas[4 * n] / FORCE_SCALE_N
+    for j in range(out.shape[0] - (4 * n + 1)):
+        out[4 * n + 1 + j] = privileged[j]
 
 
 def privileged_features(params: dict[str, float], nominal_base_mass: float) -> list[float]:

@@ -11,6 +11,14 @@ Reward of an agent step (the sum of four terms, each averaged over the step's co
 ``-force_weight · mean(min(((F - F*)/F*)², 1))``, ``-vibration_weight · mean(min(|a_b|²/(1 m/s²)², 1))``,
 ``-effort_weight · mean(action²)``, ``-contact_loss_weight · (fraction of ticks out of contact
 after contact_grace_s)``; a diverged step takes the worst value (1) of every per-tick cost.
+
+Cost of an agent step (a constraint-violation signal for safe RL, next to the reward, as
+Safety-Gymnasium's ``info["cost"]``): the fraction of the step's control ticks that violate
+any constraint — contact lost after ``contact_grace_s`` (``cost_contact_loss``), contact force
+above ``cost_force_limit_n`` (``cost_force_limit``), base acceleration above
+``cost_accel_limit_m_s2`` (``cost_base_acceleration``) — and 1 for a diverged step. Each
+constraint's own fraction is reported too. The per-tick terms are compiled (``tick_costs``,
+``step_reward``) because the batched core evaluates them at every tick of every episode.
 """
 
 from __future__ import annotations
@@ -19,6 +27,7 @@ from dataclasses import dataclass
 from typing import Any, Mapping
 
 import numpy as np
+from numba import njit
 
 from fsmm_gym.models import ContactModel
 from fsmm_gym.observation import privileged_features
@@ -28,6 +37,61 @@ from fsmm_gym.randomization import ParameterSpace
 
 VIBRATION_REFERENCE_M_S2 = 1.0  # base acceleration that costs as much as a 100% force error
 REWARD_TERMS = ("reward_force_tracking", "reward_vibration", "reward_residual_effort", "reward_contact_loss")
+COST_TERMS = ("cost_contact_loss", "cost_force_limit", "cost_base_acceleration")
+COST_FORCE_LIMIT_N = 80.0  # twice the largest target of the shipped randomization (40 N)
+COST_ACCEL_LIMIT_M_S2 = 1.0  # the vibration reference: a stable contact stays near 0.05 m/s²
+# the compiled terms' constants (ContactTask.constants)
+K_W_FORCE, K_W_VIB, K_W_EFFORT, K_W_LOST, K_GRACE_TICKS, K_FORCE_LIMIT, K_ACCEL_LIMIT = range(7)
+# per-step sums of the per-tick terms (one row per episode; see tick_costs)
+(A_FORCE, A_VIB, A_LOST, A_COST_FORCE, A_COST_ACCEL, A_COST_ANY) = range(6)
+N_ACCUMULATORS = 6
+
+
+@njit(cache=True)
+def tick_costs(k, force, target, accel, n, tick, acc):
+    """Add one control tick's costs to the step's sums ``acc`` (in tick order, as the reward defines them).
+
+    ``force``, ``target``: true normal force and target after the tick (N); ``accel``: base
+    acceleration (m/s², ``n`` axes); ``tick``: the episode's tick count after it.
+    """
+    err = (force - target) / target
+    acc[A_FORCE] += min(err * err, 1.0)
+    a2 = 0.0
+    for i in range(n):
+        a2 += accel[i] * accel[i]
+    acc[A_VIB] += min(a2 / VIBRATION_REFERENCE_M_S2**2, 1.0)
+    lost = force <= 0.0 and tick > k[K_GRACE_TICKS]
+    over_force = force > k[K_FORCE_LIMIT]
+    over_accel = a2 > k[K_ACCEL_LIMIT] * k[K_ACCEL_LIMIT]
+    if lost:
+        acc[A_LOST] += 1.0
+    if over_force:
+        acc[A_COST_FORCE] += 1.0
+    if over_accel:
+        acc[A_COST_ACCEL] += 1.0
+    if lost or over_force or over_accel:
+        acc[A_COST_ANY] += 1.0
+
+
+@njit(cache=True)
+def step_reward(k, acc, ticks, effort, diverged, out):
+    """Reward terms (``REWARD_TERMS``), cost terms (``COST_TERMS``) and ``cost`` of one step into
+    ``out`` (9 values: reward, 4 reward terms, cost, 3 cost terms); return the reward.
+
+    Each term is the mean of its per-tick value over the step's ticks; a diverged step takes
+    the worst value (1) of every per-tick cost, and its ``cost`` is 1.
+    """
+    fc, vc, lost = acc[A_FORCE] / ticks, acc[A_VIB] / ticks, acc[A_LOST] / ticks
+    if diverged:
+        fc, vc, lost = 1.0, 1.0, 1.0
+    t0, t1, t2, t3 = -k[K_W_FORCE] * fc, -k[K_W_VIB] * vc, -k[K_W_EFFORT] * effort, -k[K_W_LOST] * lost
+    out[0] = t0 + t1 + t2 + t3
+    out[1], out[2], out[3], out[4] = t0, t1, t2, t3
+    out[5] = 1.0 if diverged else acc[A_COST_ANY] / ticks
+    out[6] = 1.0 if diverged else acc[A_LOST] / ticks
+    out[7] = acc[A_COST_FORCE] / ticks
+    out[8] = acc[A_COST_ACCEL] / ticks
+    return out[0]
 
 
 @dataclass(frozen=True)
@@ -51,12 +115,16 @@ class ContactTask:
         weights: Reward weights.
         contact_grace_s: Time after reset before losing contact costs, s.
         initial_gap_m: Gap between the tip and the nominal wall at reset, m.
+        cost_force_limit_n: Contact force above which a tick violates the force constraint, N.
+        cost_accel_limit_m_s2: Base acceleration (norm) above which a tick violates the vibration
+            constraint, m/s².
     """
 
     def __init__(self, model: ContactModel, *, randomize: bool = True,
                  randomization: Mapping[str, Mapping[str, Any]] | None = None, force_step_time_s: float = 1.0,
                  weights: RewardWeights = RewardWeights(), contact_grace_s: float = 0.5,
-                 initial_gap_m: float = 1e-3) -> None:
+                 initial_gap_m: float = 1e-3, cost_force_limit_n: float = COST_FORCE_LIMIT_N,
+                 cost_accel_limit_m_s2: float = COST_ACCEL_LIMIT_M_S2) -> None:
         self.model = model
         self.space = ParameterSpace.shipped(model.randomization_file, randomization)
         self.randomize = bool(randomize)
@@ -64,6 +132,7 @@ class ContactTask:
         self.weights = weights
         self.contact_grace_s = float(contact_grace_s)
         self.initial_gap_m = float(initial_gap_m)
+        self.cost_force_limit_n, self.cost_accel_limit_m_s2 = float(cost_force_limit_n), float(cost_accel_limit_m_s2)
         self.allowed_options = set(self.space.ranges) | set(DERIVED_FROM)
 
     # -- reset ------------------------------------------------------------------------------
@@ -104,32 +173,11 @@ class ContactTask:
         the control ticks that start at ``times_s`` (B, T); None: no disturbance."""
         return None
 
-    def step_costs(self, force: np.ndarray, target: np.ndarray, accel: np.ndarray, ticks: np.ndarray,
-                   valid: np.ndarray, control_dt_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Sums over a step's recorded ticks of the per-tick costs (force, vibration, contact loss).
-
-        Args:
-            force, target: True normal force and target after each tick, N, (B, T).
-            accel: Base acceleration after each tick, m/s², (B, T, axes).
-            ticks: Episode tick count after each tick, (B, T).
-            valid: Which ticks were recorded (not past a divergence), (B, T).
-        """
-        err = (force - target) / np.where(valid, target, 1.0)
-        force_cost = np.minimum(err * err, 1.0)
-        vib_cost = np.minimum((accel * accel).sum(axis=-1) / VIBRATION_REFERENCE_M_S2**2, 1.0)
-        lost = ((force <= 0.0) & (ticks > self.contact_grace_s / control_dt_s)).astype(np.float64)
-        # sequential sums (cumsum), tick by tick as an episode runs them
-        out = [np.cumsum(np.where(valid, c, 0.0), axis=1)[:, -1] for c in (force_cost, vib_cost, lost)]
-        return out[0], out[1], out[2]
-
-    def reward(self, force_cost: np.ndarray, vib_cost: np.ndarray, effort: np.ndarray, lost: np.ndarray,
-               diverged: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-        """Reward and its terms, per episode, from per-tick mean costs of one step."""
+    def constants(self, control_dt_s: float) -> np.ndarray:
+        """The numbers the compiled per-tick terms need (``tick_costs``, ``step_reward``)."""
         w = self.weights
-        worst = np.ones_like(force_cost)
-        force_cost, vib_cost, lost = (np.where(diverged, worst, c) for c in (force_cost, vib_cost, lost))
-        terms = (-w.force * force_cost, -w.vibration * vib_cost, -w.effort * effort, -w.contact_loss * lost)
-        return terms[0] + terms[1] + terms[2] + terms[3], dict(zip(REWARD_TERMS, terms))
+        return np.array([w.force, w.vibration, w.effort, w.contact_loss, self.contact_grace_s / control_dt_s,
+                         self.cost_force_limit_n, self.cost_accel_limit_m_s2])
 
     @staticmethod
     def terminated(diverged: np.ndarray) -> np.ndarray:

@@ -15,7 +15,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from fsmm_gym.core import BatchedCore, Timing, info_row
+from fsmm_gym.core import BatchedCore, Timing
 from fsmm_gym.errors import InvalidActionError, InvalidParameterError
 from fsmm_gym.law import law_of
 from fsmm_gym.models import ContactModel
@@ -133,7 +133,7 @@ class FSMMContactEnv(gym.Env):
         if a.shape != self.action_space.shape:
             raise InvalidActionError(f"action has shape {a.shape}, expected {self.action_space.shape}")
         r = self.core.step(a[None, :], (self.np_random,))
-        info = info_row(self.core.step_info(r), 0)
+        info = self.core.slot_info(r, 0)
         if self.record_trace:
             info["trace"] = self._trace(int(r.valid_ticks[0]))
         return r.observation[0].copy(), float(r.reward[0]), info["diverged"], False, info

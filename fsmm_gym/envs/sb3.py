@@ -19,7 +19,6 @@ from stable_baselines3.common.vec_env import VecEnv
 
 from fsmm_gym import EPISODE_STEPS
 from fsmm_gym.envs.base import make_core, require
-from fsmm_gym.core import info_row
 
 
 class FSMMVecEnv(VecEnv):
@@ -71,8 +70,7 @@ class FSMMVecEnv(VecEnv):
         self._elapsed += 1
         truncated = self._elapsed >= self.max_episode_steps
         dones = r.diverged | truncated
-        info = core.step_info(r)
-        infos = [info_row(info, i) for i in range(self.num_envs)]
+        infos = [core.slot_info(r, i) for i in range(self.num_envs)]
         obs = core.obs.copy()
         for i in np.flatnonzero(dones):
             infos[i]["terminal_observation"] = obs[i].copy()

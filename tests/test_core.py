@@ -1,0 +1,178 @@
+"""The batched core and its faces: bit-identical to the per-episode envs, independent of the batch,
+a native Gymnasium vector env with NEXT_STEP autoreset, an SB3 VecEnv, named errors."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import fsmm_gym
+from fsmm_gym.baselines import load_baseline
+from fsmm_gym.errors import BatchMismatchError, ControllerMismatchError, InvalidActionError
+from fsmm_gym.evaluation.rollout import lockstep_rollouts
+from fsmm_gym.evaluation.suites import EpisodeSpec
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "scripts"))
+from record_reference_trajectories import CASES, record  # noqa: E402
+
+
+@pytest.mark.parametrize("case", CASES, ids=[c[0] for c in CASES])
+def test_trajectories_are_bit_identical_to_the_per_episode_envs(case):
+    """Observations, rewards, infos and traces equal, bit for bit, those of fsmm_gym 0.1.0's per-episode
+    Python envs (recorded in tests/data/reference_trajectories.npz by scripts/record_reference_trajectories.py)."""
+    label, *args = case
+    reference = np.load(ROOT / "tests" / "data" / "reference_trajectories.npz")
+    for key, value in record(*args).items():
+        expected = reference[f"{label}/{key}"]
+        assert value.shape == expected.shape and np.array_equal(value, expected), f"{label}/{key}"
+
+
+def _episodes(n: int, seed: int = 40, **options) -> list[EpisodeSpec]:
+    return [EpisodeSpec("t", "p", i, seed + i, dict(options)) for i in range(n)]
+
+
+@pytest.mark.parametrize("baseline", ["robust_force_fig4_7", "position_fig4_8"])
+def test_an_episode_does_not_depend_on_its_batch(baseline):
+    """The same episode alone, and third in a batch of five others, gives the same trace."""
+    kwargs = {"controller": load_baseline(baseline)}
+    policy = _NoisyPolicy()
+    episodes = _episodes(5)
+    batch = lockstep_rollouts("FSMMContact-v0", kwargs, episodes, policy)
+    alone = lockstep_rollouts("FSMMContact-v0", kwargs, episodes[2:3], policy)[0]
+    for field in ("contact_force", "base_acceleration", "target_force", "actuator_saturated"):
+        assert np.array_equal(getattr(batch[2][1], field), getattr(alone[1], field)), field
+    assert batch[2][0] == alone[0]
+
+
+class _NoisyPolicy:
+    """A deterministic policy whose action depends only on each observation row."""
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        obs = np.asarray(observation, dtype=np.float64)
+        return np.tanh(np.stack([obs[:, 4] + 0.3 * obs[:, 8], 0.5 * obs[:, 1]], axis=1)).astype(np.float32), state
+
+
+def test_lockstep_rollout_equals_single_env_rollout():
+    ep = _episodes(1, seed=77)[0]
+    (params, trace), = lockstep_rollouts("FSMMContact-v0", {"controller": load_baseline("robust_force_fig4_7")},
+                                         [ep], _NoisyPolicy())
+    env = gym.make("FSMMContact-v0", controller=load_baseline("robust_force_fig4_7"), record_trace=True)
+    obs, info = env.reset(seed=ep.seed)
+    forces, done = [], False
+    while not done:
+        action, _ = _NoisyPolicy().predict(obs[None, :])
+        obs, _, terminated, truncated, step_info = env.step(action[0])
+        forces += step_info["trace"]["contact_force"]
+        done = terminated or truncated
+    assert info["params"] == params and np.array_equal(forces, trace.contact_force)
+
+
+@pytest.mark.parametrize("env_id", fsmm_gym.ENV_IDS)
+def test_vector_env_is_n_single_envs_with_next_step_autoreset(env_id):
+    n, controller = 3, ("robust_force_fig4_7" if env_id == "FSMMContact-v0" else "robust_force_1d")
+    venv = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point",
+                        controller=load_baseline(controller), max_episode_steps=20)
+    assert venv.metadata["autoreset_mode"] == gym.vector.AutoresetMode.NEXT_STEP
+    singles = [gym.make(env_id, controller=load_baseline(controller), max_episode_steps=20) for _ in range(n)]
+    obs, _ = venv.reset(seed=9)
+    assert np.array_equal(obs, np.stack([e.reset(seed=9 + i)[0] for i, e in enumerate(singles)]))
+    rng = np.random.default_rng(0)
+    for t in range(21):
+        actions = rng.uniform(-1, 1, venv.action_space.shape).astype(np.float32)
+        obs, reward, terminated, truncated, info = venv.step(actions)
+        if t < 20:
+            for i, env in enumerate(singles):
+                o, r, te, tr, inf = env.step(actions[i])
+                assert np.array_equal(o, obs[i]) and r == reward[i] and te == terminated[i] and tr == truncated[i]
+                assert inf["contact_force"] == info["contact_force"][i] and inf["cost"] == info["cost"][i]
+        else:  # the step after truncation resets every sub-env, ignoring the actions
+            assert not truncated.any() and not terminated.any() and np.all(reward == 0.0)
+            assert np.array_equal(obs, np.stack([e.reset()[0] for e in singles]))
+
+
+def test_sb3_vec_env_resets_at_once_and_reports_the_terminal_observation():
+    from fsmm_gym.envs.sb3 import FSMMVecEnv
+
+    venv = FSMMVecEnv("FSMMContact-v0", num_envs=2, max_episode_steps=5, controller=load_baseline("robust_force_fig4_7"))
+    venv.seed(3)
+    obs = venv.reset()
+    single = gym.make("FSMMContact-v0", controller=load_baseline("robust_force_fig4_7"), max_episode_steps=5)
+    o, _ = single.reset(seed=4)
+    assert np.array_equal(obs[1], o)
+    for t in range(5):
+        obs, rewards, dones, infos = venv.step(np.zeros((2, 2), np.float32))
+        o, r, _, truncated, _ = single.step(np.zeros(2, np.float32))
+        assert rewards[1] == np.float32(r)
+    assert dones.all() and truncated and all(i["TimeLimit.truncated"] for i in infos)
+    assert np.array_equal(infos[1]["terminal_observation"], o)
+    assert not np.array_equal(obs[1], o)  # already the next episode's first observation
+
+
+def test_ppo_learns_through_the_sb3_vec_env():
+    from stable_baselines3 import PPO
+
+    from fsmm_gym.envs.sb3 import FSMMVecEnv
+
+    venv = FSMMVecEnv("FSMMContact-v0", num_envs=4, controller=load_baseline("robust_force_fig4_7"))
+    model = PPO("MlpPolicy", venv, n_steps=32, batch_size=64, n_epochs=1, seed=0, device="cpu")
+    model.learn(256)
+    assert model.num_timesteps == 256
+
+
+def test_one_controller_object_serves_several_envs():
+    """The envs run the controller's law with their own states: sharing the object changes nothing."""
+    shared = load_baseline("robust_force_fig4_7")
+    a, b = (gym.make("FSMMContact-v0", controller=shared) for _ in range(2))
+    c = gym.make("FSMMContact-v0", controller=load_baseline("robust_force_fig4_7"))
+    for env in (a, b, c):
+        env.reset(seed=5)
+    for _ in range(30):
+        action = np.full(2, 0.3, np.float32)
+        ra, rb, rc = (env.step(action)[1] for env in (a, b, c))
+        assert ra == rb == rc
+
+
+def test_a_controller_that_cannot_run_batched_is_refused():
+    class PerTick:
+        def bind(self, spec):
+            pass
+
+        def reset(self):
+            pass
+
+        def command(self, measurement):
+            return (0.0, 0.0)
+
+    with pytest.raises(ControllerMismatchError, match="law"):
+        gym.make("FSMMContact-v0", controller=PerTick())
+
+
+def test_mismatched_batches_raise_named_errors():
+    venv = gym.make_vec("FSMMContact-v0", num_envs=2, vectorization_mode="vector_entry_point")
+    venv.reset(seed=0)
+    with pytest.raises(InvalidActionError):
+        venv.step(np.zeros((3, 2), np.float32))
+    core = venv.unwrapped.core
+    with pytest.raises(BatchMismatchError):
+        core.step(np.zeros((1, 2)), [None])
+
+
+@pytest.mark.parametrize("algo, model", [("sac", "models/sac_robust_force_validated/seed0/model.zip"),
+                                         ("ppo", "models/ppo_robust_force/seed0/model.zip")])
+def test_mlp_actor_is_batch_invariant_and_is_the_sb3_actor(algo, model):
+    from fsmm_gym.evaluation.entries import load_sb3_model, model_path
+    from fsmm_gym.evaluation.policies import MLPActor
+
+    env = gym.make("FSMMContact-v0", controller=load_baseline("robust_force_fig4_7"))
+    sb3_model = load_sb3_model(algo, model_path(model), env)
+    actor = MLPActor.from_sb3(sb3_model)
+    obs = np.random.default_rng(0).normal(0.0, 1.0, (64, 9)).astype(np.float32)
+    batch = actor.predict(obs)[0]
+    assert np.array_equal(batch, np.stack([actor.predict(o)[0] for o in obs]))
+    assert np.array_equal(batch[:7], actor.predict(obs[:7])[0])
+    np.testing.assert_allclose(batch, sb3_model.predict(obs, deterministic=True)[0], atol=2e-6)
