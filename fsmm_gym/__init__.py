@@ -5,19 +5,45 @@ Importing the package registers the environments with Gymnasium:
 * ``FSMMContact-v0``: the 2-DOF lab rig of the report (Table 4.1) against a wall;
 * ``FSMMContact1D-v0``: the 1-DOF contact model of the report (Fig 3.2).
 
+Compiled code (numba) is cached in a folder named by a hash of the sources of every compiled
+module (``COMPILED_MODULES``): numba's own cache tracks only the file of each function, not the
+files of the functions it calls, so an edited physics or law would otherwise run stale.
+
 It also routes MuJoCo's warnings (for example "Nan, Inf or huge value in QACC") to the
 ``fsmm_gym.mujoco`` logger instead of MuJoCo's default, which appends them to
 ``MUJOCO_LOG.TXT`` in the working directory.
 """
 
+import hashlib
 import logging
+import os
+from pathlib import Path
 
 import mujoco
+import numba
 from gymnasium.envs.registration import register
 
 __version__ = "0.1.0"
 
 EPISODE_STEPS = 300  # 3 s at the default 100 Hz agent rate
+
+# every module with compiled (numba) functions, relative to this folder
+COMPILED_MODULES = ("native.py", "physics.py", "sensors.py", "discrete.py", "law.py", "observation.py", "task.py",
+                    "kernel.py", "evaluation/policies.py")
+
+
+def _compiled_cache_dir() -> str:
+    here = Path(__file__).resolve().parent
+    digest = hashlib.sha256()
+    for name in COMPILED_MODULES:
+        digest.update(name.encode() + b"\0" + (here / name).read_bytes())
+    digest.update(f"{numba.__version__} {mujoco.__version__}".encode())
+    root = os.environ.get("NUMBA_CACHE_DIR") or os.path.join(
+        os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"), "fsmm_gym", "numba")
+    return os.path.join(root, digest.hexdigest()[:16])
+
+
+numba.config.CACHE_DIR = _compiled_cache_dir()
 
 register(id="FSMMContact-v0", entry_point="fsmm_gym.envs.contact_v0:FSMMContactRigEnv",
          vector_entry_point="fsmm_gym.envs.contact_v0:FSMMContactRigVectorEnv", max_episode_steps=EPISODE_STEPS)

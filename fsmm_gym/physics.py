@@ -30,16 +30,18 @@ from fsmm_gym.native import (
 )
 from fsmm_gym.rig import CONTACT_JOINT_ANGLES_RAD, LAB_ARM
 
-# A state faster than this (m/s or rad/s) is treated as a diverged simulation.
+# A state faster than this (m/s or rad/s; any DOF, or the tip) is treated as a diverged simulation,
+# and so is a base displaced by more than RUNAWAY_BASE_DISPLACEMENT (m; the springs hold it to mm).
 RUNAWAY_VELOCITY = 50.0
+RUNAWAY_BASE_DISPLACEMENT = 0.5
 # The wall spring-damper is integrated explicitly (semi-implicit Euler): a mass m on it is
 # stable only while (w h)^2 + 2 (b/m) h < 4, w^2 = k/m, h the physics timestep.
 EXPLICIT_STABILITY_LIMIT = 4.0
 
 MODEL_1D, MODEL_RIG = 0, 1  # the ``kind`` of compiled code
 # columns of a slot's wall row and state row
-W_X, W_STIFFNESS, W_DAMPING, W_INTEGRABLE = range(4)
-N_WALL = 4
+W_X, W_STIFFNESS, W_DAMPING, W_INTEGRABLE, W_BASE_INTEGRABLE = range(5)
+N_WALL = 5
 S_FORCE, S_PENETRATION, S_DIVERGED = range(3)
 N_STATE = 3
 _L1, _L2 = LAB_ARM.link_lengths_m
@@ -47,10 +49,25 @@ _X_1D = 0.05  # tip X of the 1-DOF model at ee_x = 0, m
 
 
 @njit(cache=True)
+def _runaway(kind, qpos, qvel):
+    """Whether any DOF moves faster than RUNAWAY_VELOCITY or the base left its springs (or NaN)."""
+    n_base = 1 if kind == MODEL_1D else 2
+    for i in range(qvel.shape[0]):
+        if not -RUNAWAY_VELOCITY < qvel[i] < RUNAWAY_VELOCITY:
+            return True
+    for i in range(n_base):
+        if not -RUNAWAY_BASE_DISPLACEMENT < qpos[i] < RUNAWAY_BASE_DISPLACEMENT:
+            return True
+    return False
+
+
+@njit(cache=True)
 def contact_update(kind, ptr, wall, state):
     """Set ``qfrc_applied`` to the wall force at the current state; False if diverged."""
     n = 2 if kind == MODEL_1D else 4
     qpos, qvel, qfrc = f64_view(ptr[P_QPOS], n), f64_view(ptr[P_QVEL], n), f64_view(ptr[P_QFRC], n)
+    if wall[W_BASE_INTEGRABLE] == 0.0 or _runaway(kind, qpos, qvel):
+        return False
     integrable = wall[W_INTEGRABLE] != 0.0
     if kind == MODEL_1D:
         v = qvel[0] + qvel[1]
@@ -155,8 +172,9 @@ class ContactPhysics(ABC):
         self.pointers, self.wall, self.state = rows
         self._cache_views()
         self.wall[W_X] = self.nominal_wall_x
-        self.wall[W_INTEGRABLE] = 1.0
+        self.wall[W_INTEGRABLE] = self.wall[W_BASE_INTEGRABLE] = 1.0
         self.wall_stability_index = 0.0  # (w h)^2 + 2 (b/m) h of the wall at reset
+        self.base_stability_index = 0.0  # (w h)^2 of the stiffest base mode at reset
 
     def _cache_views(self) -> None:
         m = self.model
@@ -206,6 +224,25 @@ class ContactPhysics(ABC):
         k_w, b_w = self.wall[W_STIFFNESS], self.wall[W_DAMPING]
         self.wall_stability_index = float((k_w / m_wall) * h * h + 2.0 * (b_w / m_wall) * h)
         self.wall[W_INTEGRABLE] = float(self.wall_stability_index < EXPLICIT_STABILITY_LIMIT)
+        self.base_stability_index = self._base_stability_index()
+        self.wall[W_BASE_INTEGRABLE] = float(self.base_stability_index < EXPLICIT_STABILITY_LIMIT)
+
+    def _base_stability_index(self) -> float:
+        """``(w h)^2`` of each base spring with the mass it sees, ``1/(M^-1)_dd`` (arm free), largest.
+
+        MuJoCo's Euler integrator treats joint damping implicitly but springs explicitly, so a
+        base mode with ``(w h)^2 >= 4`` cannot be integrated: the episode then ends as diverged
+        at its first step, as for a wall the timestep cannot hold.
+        """
+        m, d, h = self.model, self.data, self.model.opt.timestep
+        worst = 0.0
+        for dof in self._base_dofs:
+            unit, x = np.zeros(m.nv), np.zeros(m.nv)
+            unit[dof] = 1.0
+            mujoco.mj_solveM(m, d, x.reshape(1, -1), unit.reshape(1, -1))
+            k = float(m.jnt_stiffness[m.dof_jntid[dof]])
+            worst = max(worst, k * x[dof] * h * h)
+        return worst
 
     def wall_effective_mass(self) -> float:
         """Mass the wall sees at the current pose, 1 / (J M^-1 J^T) along X, kg."""

@@ -176,3 +176,34 @@ def test_mlp_actor_is_batch_invariant_and_is_the_sb3_actor(algo, model):
     assert np.array_equal(batch, np.stack([actor.predict(o)[0] for o in obs]))
     assert np.array_equal(batch[:7], actor.predict(obs[:7])[0])
     np.testing.assert_allclose(batch, sb3_model.predict(obs, deterministic=True)[0], atol=2e-6)
+
+
+def test_every_compiled_module_keys_the_compiled_cache():
+    """numba caches a function by its own file only; the cache folder is keyed by all compiled sources."""
+    package = ROOT / "fsmm_gym"
+    compiled = {str(p.relative_to(package)) for p in package.rglob("*.py") if "@njit" in p.read_text()}
+    assert compiled <= set(fsmm_gym.COMPILED_MODULES)
+
+
+@pytest.mark.parametrize("env_id, controller", [("FSMMContact1D-v0", "force_1d"), ("FSMMContact-v0", None)])
+def test_a_runaway_base_ends_the_episode_as_diverged(env_id, controller):
+    """A 1 g base thrown around by the actuator's reaction (FSMMContact1D-v0) swung at hundreds of m/s
+    unflagged when only the tip velocity was checked; every DOF is checked now."""
+    env = gym.make(env_id, controller=load_baseline(controller) if controller else None)
+    env.reset(seed=0, options={"base_mass": 1e-3})
+    for _ in range(300):
+        obs, _, terminated, _, info = env.step(np.ones(env.action_space.shape, np.float32))
+        qvel = env.unwrapped.physics.data.qvel
+        assert terminated or (np.all(np.abs(qvel) < 50.0) and np.all(np.abs(obs) < 1e4))
+        if terminated:
+            assert info["diverged"] and info["cost"] == 1.0
+            break
+
+
+def test_a_base_spring_the_timestep_cannot_integrate_diverges_at_once():
+    env = gym.make("FSMMContact-v0")
+    env.reset(seed=0, options={"base_mass": 1e-3, "base_natural_frequency_hz": 900.0})
+    assert env.unwrapped.physics.base_stability_index >= 4.0
+    assert env.step(np.zeros(2, np.float32))[2]
+    env.reset(seed=0)
+    assert env.unwrapped.physics.base_stability_index < 0.01

@@ -19,7 +19,7 @@ from fsmm_gym.core import BatchedCore, Timing
 from fsmm_gym.errors import InvalidActionError, InvalidParameterError
 from fsmm_gym.law import law_of
 from fsmm_gym.models import ContactModel
-from fsmm_gym.task import REWARD_TERMS, ContactTask, RewardWeights
+from fsmm_gym.task import COST_ACCEL_LIMIT_M_S2, COST_FORCE_LIMIT_N, REWARD_TERMS, ContactTask, RewardWeights
 
 __all__ = ["FSMMContactEnv", "REWARD_TERMS", "make_core", "require"]
 
@@ -51,7 +51,9 @@ def make_core(model: ContactModel, num_slots: int, *, agent_frequency_hz: float 
               privileged_observation: bool = False, controller: Any = None, residual_scale: float = 20.0,
               max_command_force: float = 100.0, force_weight: float = 1.0, vibration_weight: float = 1.0,
               effort_weight: float = 0.01, contact_loss_weight: float = 1.0, contact_grace_s: float = 0.5,
-              initial_gap_m: float = 1e-3, task: Callable[..., ContactTask] | None = None) -> BatchedCore:
+              initial_gap_m: float = 1e-3, cost_force_limit_n: float = COST_FORCE_LIMIT_N,
+              cost_accel_limit_m_s2: float = COST_ACCEL_LIMIT_M_S2,
+              task: Callable[..., ContactTask] | None = None) -> BatchedCore:
     """Validate the env kwargs (see the env docstrings) and build a core of ``num_slots`` slots.
 
     Raises:
@@ -69,7 +71,9 @@ def make_core(model: ContactModel, num_slots: int, *, agent_frequency_hz: float 
     require("task", task, task is None or callable(task), "must be a ContactTask class or factory, or None")
     task = (task or ContactTask)(model, randomize=_flag("randomize", randomize), randomization=randomization,
                        force_step_time_s=_number("force_step_time_s", force_step_time_s), weights=weights,
-                       contact_grace_s=_number("contact_grace_s", contact_grace_s), initial_gap_m=gap)
+                       contact_grace_s=_number("contact_grace_s", contact_grace_s), initial_gap_m=gap,
+                       cost_force_limit_n=_number("cost_force_limit_n", cost_force_limit_n, positive=True),
+                       cost_accel_limit_m_s2=_number("cost_accel_limit_m_s2", cost_accel_limit_m_s2, positive=True))
     max_force = _number("max_command_force", max_command_force, positive=True)
     law = None
     if controller is not None:

@@ -15,10 +15,20 @@ COMMON_SECTIONS = """
 
     A diverged step takes the worst value (1) of every per-tick cost.
 
+    ## Cost (constraint violations, for safe RL)
+    ``info["cost"]`` is the fraction of the step's control ticks that violate any constraint, 1
+    for a diverged step (Safety-Gymnasium's convention: a per-step cost beside the reward);
+    each constraint's own fraction is reported too:
+
+    * ``cost_contact_loss``: out of contact after ``contact_grace_s``;
+    * ``cost_force_limit``: true contact force above ``cost_force_limit_n`` (80 N);
+    * ``cost_base_acceleration``: base acceleration above ``cost_accel_limit_m_s2`` (1 m/s²).
+
     ## Episode End
-    * Termination: the simulation diverges (NaN, MuJoCo's bad-acceleration warning, or a
-      velocity above 50 m/s or rad/s); ``info["diverged"]`` is then True and the observation is
-      the last finite one.
+    * Termination: the simulation diverges (NaN, MuJoCo's bad-acceleration warning, any DOF
+      or the tip faster than 50 m/s or rad/s, the base more than 0.5 m off its springs' origin,
+      or a wall or base spring that the explicit integration cannot hold, checked at reset);
+      ``info["diverged"]`` is then True and the observation is the last finite one.
     * Truncation: the TimeLimit wrapper after ``max_episode_steps`` (300 steps = 3 s at the
       default 100 Hz; pass ``max_episode_steps`` to ``gym.make`` with another agent rate).
 
@@ -37,8 +47,10 @@ COMMON_SECTIONS = """
     ``contact_force`` (true, N), ``measured_force`` (F/T, N, along the wall normal),
     ``penetration`` (m), ``base_acceleration`` (m/s²), ``in_contact``, the four reward terms,
     ``diverged``, ``action_clipped`` (components outside [-1, 1], clipped),
-    ``actuator_saturation_fraction``, ``time_s``, ``target_force``; with ``record_trace=True``
-    also ``trace``: per control tick lists of contact force, base acceleration, target force.
+    ``actuator_saturation_fraction``, ``commanded_force`` (the tip force commanded at the step's
+    last control tick, N), ``time_s``, ``target_force``, ``cost`` and its terms; with
+    ``record_trace=True`` also ``trace``: per control tick lists of contact force, base
+    acceleration, target force, actuator saturation.
 
     ## Arguments
     ``agent_frequency_hz`` (100), ``control_frequency_hz`` (1000, zero-order hold),
@@ -46,8 +58,12 @@ COMMON_SECTIONS = """
     ``force_step_time_s`` (1.0), ``randomize`` (True; False gives the nominal rig),
     ``randomization`` (overrides of config entries, e.g. ``{"wall_stiffness": {"low": 1e4}}``),
     ``sensor_noise`` (True), ``privileged_observation`` (False), ``controller`` (None; an
-    inner controller of ``fsmm_gym.controller.Controller``), ``residual_scale`` (20 N),
+    inner controller of ``fsmm_gym.controller.Controller``, which states its law; one object
+    may serve many envs: each runs the law with its own state), ``residual_scale`` (20 N),
     ``max_command_force`` (100 N), ``force_weight`` (1), ``vibration_weight`` (1),
     ``effort_weight`` (0.01), ``contact_loss_weight`` (1), ``contact_grace_s`` (0.5),
-    ``initial_gap_m`` (0.001), ``record_trace`` (False).
+    ``initial_gap_m`` (0.001), ``cost_force_limit_n`` (80), ``cost_accel_limit_m_s2`` (1),
+    ``task`` (None: ``fsmm_gym.task.ContactTask``; a subclass or factory for another task),
+    ``record_trace`` (False). ``gym.make_vec(id, num_envs=N, vectorization_mode="vector_entry_point")``
+    runs N episodes in one batched core (``fsmm_gym.envs.vector``).
 """
