@@ -6,6 +6,7 @@ seed and budget::
     algo: sac                         # must equal --algo
     env_id: FSMMContact-v0            # gym id; its suite is the evaluation suite's env
     env_kwargs: {residual_scale: 20.0}
+    n_envs: 8                         # episodes stepped together (fsmm_gym.envs.sb3.FSMMVecEnv); 1: one env
     n_timesteps: 300000               # default of --timesteps
     eval_suite: quick                 # name or YAML path of a fsmm_gym.evaluation suite
     eval_freq: 10000                  # env steps between evaluations (0: none)
@@ -38,7 +39,7 @@ BASES: dict[str, str | None] = {  # CLI name -> configs/baselines config (None: 
     "robust_position": "robust_position_fig4_9",
     "none": None,
 }
-TOP_LEVEL_KEYS = {"algo", "env_id", "env_kwargs", "n_timesteps", "eval_suite", "eval_freq", "checkpoint_freq",
+TOP_LEVEL_KEYS = {"algo", "env_id", "env_kwargs", "n_envs", "n_timesteps", "eval_suite", "eval_freq", "checkpoint_freq",
                   "keep_checkpoints", "torch_threads", "policy", "policy_kwargs", "hyperparams"}
 POLICY_KWARGS_KEYS = {"net_arch", "activation_fn", "log_std_init", "ortho_init", "n_critics",
                       "share_features_extractor", "use_expln", "full_std"}
@@ -84,6 +85,7 @@ class AgentConfig:
     algo: str
     env_id: str = "FSMMContact-v0"
     env_kwargs: dict[str, Any] = field(default_factory=dict)
+    n_envs: int = 1
     n_timesteps: int = 100_000
     eval_suite: str = "quick"
     eval_freq: int = 10_000
@@ -145,7 +147,7 @@ def load_agent_config(path: str | Path | None, algo: str) -> AgentConfig:
     check_keys(data, TOP_LEVEL_KEYS, src)
     if data.get("algo") != algo:
         raise ConfigFileError(src, "algo", f"is {data.get('algo')!r} but the run asks for {algo!r}")
-    for key, minimum in (("n_timesteps", 1), ("eval_freq", 0), ("checkpoint_freq", 0), ("keep_checkpoints", 1),
+    for key, minimum in (("n_envs", 1), ("n_timesteps", 1), ("eval_freq", 0), ("checkpoint_freq", 0), ("keep_checkpoints", 1),
                          ("torch_threads", 1)):
         _positive_int(data, key, src, minimum)
     for key in ("env_kwargs", "policy_kwargs", "hyperparams"):
@@ -162,7 +164,7 @@ def load_agent_config(path: str | Path | None, algo: str) -> AgentConfig:
     check_keys(policy_kwargs, POLICY_KWARGS_KEYS, src, "policy_kwargs")
     if "activation_fn" in policy_kwargs and policy_kwargs["activation_fn"] not in ACTIVATIONS:
         raise ConfigFileError(src, "policy_kwargs.activation_fn", f"must be one of {ACTIVATIONS}")
-    top = {k: data[k] for k in ("env_id", "n_timesteps", "eval_suite", "eval_freq", "checkpoint_freq",
+    top = {k: data[k] for k in ("env_id", "n_envs", "n_timesteps", "eval_suite", "eval_freq", "checkpoint_freq",
                                 "keep_checkpoints", "torch_threads", "policy") if k in data}
     return AgentConfig(path=src, text=path.read_text(), algo=algo, env_kwargs=env_kwargs,
                        policy_kwargs=policy_kwargs, hyperparams=hyperparams, **top)

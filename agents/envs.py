@@ -39,52 +39,38 @@ EPISODE_KEYS = (
     "base_acc_rms",  # RMS of the base-acceleration norm after the step, m/s^2
     "saturation",  # mean fraction of control ticks with a saturated actuator
     "contact_lost_steps",  # agent steps after the step time with zero contact force
-) + tuple(f"ep_{t}" for t in REWARD_TERMS)  # per-term episode return (sum over steps)
+) + tuple(f"ep_{t}" for t in ("cost", *REWARD_TERMS))  # episode sum of the cost and of each reward term
 INFO_KEYWORDS = EPISODE_KEYS
 
 
-class EpisodeStatsWrapper(gym.Wrapper):
-    """Add ``EPISODE_KEYS`` to the info of each episode's last step.
+class EpisodeStats:
+    """Per-episode aggregates (``EPISODE_KEYS``) of one episode, from its step infos."""
 
-    Wrap it around the env made by ``gym.make`` (outside the TimeLimit, so that it sees
-    truncations) and inside ``Monitor``.
-    """
-
-    def __init__(self, env: gym.Env) -> None:
-        super().__init__(env)
-        self._reset_stats()
-
-    def _reset_stats(self) -> None:
+    def __init__(self, step_time_s: float) -> None:
+        self.step_time_s = float(step_time_s)
         self._sq_err: list[float] = []
         self._acc_sq: list[float] = []
         self._sat: list[float] = []
-        self._terms = dict.fromkeys(REWARD_TERMS, 0.0)
+        self._terms = dict.fromkeys(("cost", *REWARD_TERMS), 0.0)
         self._max_force = 0.0
         self._lost = 0
 
-    def reset(self, **kwargs: Any):
-        self._reset_stats()
-        return self.env.reset(**kwargs)
-
-    def step(self, action):
-        obs, reward, terminated, truncated, info = self.env.step(action)
-        step_time = float(getattr(self.env.unwrapped, "force_step_time_s", 0.0))
+    def update(self, info: dict[str, Any]) -> None:
+        """Add one step's info."""
         t, force, target = info["time_s"], info["contact_force"], info["target_force"]
-        for term in REWARD_TERMS:
+        for term in self._terms:
             self._terms[term] += float(info[term])
         self._sat.append(float(info["actuator_saturation_fraction"]))
         if math.isfinite(force):
             self._max_force = max(self._max_force, force)
-        if t >= step_time:
+        if t >= self.step_time_s:
             self._acc_sq.append(float(np.sum(np.square(info["base_acceleration"]))))
             self._lost += int(force <= 0.0)
-        if t >= step_time + FORCE_ERROR_DELAY_S and target > 0:
+        if t >= self.step_time_s + FORCE_ERROR_DELAY_S and target > 0:
             self._sq_err.append(((force - target) / target) ** 2)
-        if terminated or truncated:
-            info.update(self._summary(info))
-        return obs, reward, terminated, truncated, info
 
-    def _summary(self, info: dict[str, Any]) -> dict[str, Any]:
+    def summary(self, info: dict[str, Any]) -> dict[str, Any]:
+        """The aggregates at the episode's last step (``info``)."""
         diverged = bool(info["diverged"])
         err = math.sqrt(float(np.mean(self._sq_err))) if self._sq_err else FORCE_ERROR_REL_WORST
         out: dict[str, Any] = {
@@ -98,6 +84,29 @@ class EpisodeStatsWrapper(gym.Wrapper):
         }
         out.update({f"ep_{t}": v for t, v in self._terms.items()})
         return out
+
+
+class EpisodeStatsWrapper(gym.Wrapper):
+    """Add ``EPISODE_KEYS`` to the info of each episode's last step.
+
+    Wrap it around the env made by ``gym.make`` (outside the TimeLimit, so that it sees
+    truncations) and inside ``Monitor``.
+    """
+
+    def __init__(self, env: gym.Env) -> None:
+        super().__init__(env)
+        self._stats = EpisodeStats(self.env.unwrapped.force_step_time_s)
+
+    def reset(self, **kwargs: Any):
+        self._stats = EpisodeStats(self.env.unwrapped.force_step_time_s)
+        return self.env.reset(**kwargs)
+
+    def step(self, action):
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        self._stats.update(info)
+        if terminated or truncated:
+            info.update(self._stats.summary(info))
+        return obs, reward, terminated, truncated, info
 
 
 def make_controller(baseline: str | None):
@@ -128,6 +137,26 @@ def make_env(env_id: str, baseline: str | None, env_kwargs: dict[str, Any] | Non
     env = EpisodeStatsWrapper(env)
     return Monitor(env, filename=None if monitor_path is None else str(monitor_path),
                    info_keywords=INFO_KEYWORDS, override_existing=not append_monitor)
+
+
+def make_vec_env(env_id: str, baseline: str | None, env_kwargs: dict[str, Any] | None, n_envs: int,
+                 monitor_path: str | Path | None = None, append_monitor: bool = False):
+    """The training env with ``n_envs`` episodes in one batched core (``fsmm_gym.envs.sb3.FSMMVecEnv``),
+    with the same episode statistics and Monitor CSV as ``make_env``."""
+    from stable_baselines3.common.monitor import ResultsWriter
+    from stable_baselines3.common.vec_env import VecMonitor
+
+    from fsmm_gym.envs.sb3 import FSMMVecEnv
+
+    from .vec import VecEpisodeStats
+
+    venv = VecEpisodeStats(FSMMVecEnv(env_id, n_envs, controller=make_controller(baseline), **dict(env_kwargs or {})))
+    monitor = VecMonitor(venv, info_keywords=INFO_KEYWORDS)
+    if monitor_path is not None:
+        monitor.results_writer = ResultsWriter(str(monitor_path), header={"t_start": monitor.t_start,
+                                                                          "env_id": env_id},
+                                               extra_keys=INFO_KEYWORDS, override_existing=not append_monitor)
+    return monitor
 
 
 def make_residual_env(baseline: str | None = "robust_force_fig4_7", base_env_id: str = "FSMMContact-v0",

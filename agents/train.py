@@ -165,7 +165,7 @@ def train(algo: str, base: str = "robust_force", timesteps: int | None = None, s
     from fsmm_gym.evaluation.suites import load_suite
 
     from .callbacks import AtomicCheckpointCallback, EpisodeInfoCallback, SuiteEvalCallback, best_record, load_history
-    from .envs import make_env
+    from .envs import make_env, make_vec_env
 
     cfg = load_agent_config(config, algo)
     cls = sb3_class(algo)
@@ -191,12 +191,21 @@ def train(algo: str, base: str = "robust_force", timesteps: int | None = None, s
 
     remove_temporaries(paths.root)
     start = _resume_step(paths) if resume else None
+
+    def make(monitor: Path, append_monitor: bool = False):
+        if cfg.n_envs == 1:
+            return make_env(cfg.env_id, baseline, cfg.env_kwargs, monitor, append_monitor=append_monitor)
+        return make_vec_env(cfg.env_id, baseline, cfg.env_kwargs, cfg.n_envs, monitor, append_monitor=append_monitor)
+
+    def episodes_logged() -> int:
+        return len(env.get_episode_lengths()) if cfg.n_envs == 1 else int(env.episode_count)
+
     state: dict[str, Any] = {"wall_time_s": 0.0, "sessions": [], "resumed_from": [], "monitor_episodes": 0}
     if start is not None:
         model_file, _, state_file = checkpoint_files(paths.checkpoints, start)
         state = read_json(state_file)
         truncate_monitor(paths.monitor, int(state["monitor_episodes"]))
-        env = make_env(cfg.env_id, baseline, cfg.env_kwargs, paths.monitor, append_monitor=True)
+        env = make(paths.monitor, append_monitor=True)
         model = _load_checkpoint(cls, paths, start, env, seed)
         state["resumed_from"] = list(state.get("resumed_from", [])) + [str(model_file)]
         history = load_history(paths.history, up_to_step=start)
@@ -206,7 +215,7 @@ def train(algo: str, base: str = "robust_force", timesteps: int | None = None, s
             print(f"no checkpoint in {paths.checkpoints}: starting a fresh run")
         paths.root.mkdir(parents=True, exist_ok=True)
         atomic_write_json(paths.run_json, {**identity, "config_file": cfg.source, "created_utc": _now()})
-        env = make_env(cfg.env_id, baseline, cfg.env_kwargs, paths.monitor)
+        env = make(paths.monitor)
         model = cls(cfg.policy, env, seed=seed, device="cpu", verbose=verbose,
                     tensorboard_log=str(paths.tensorboard), **cfg.sb3_kwargs())
         history = []
@@ -217,7 +226,7 @@ def train(algo: str, base: str = "robust_force", timesteps: int | None = None, s
 
     def checkpoint_state() -> dict[str, Any]:
         return {"step": int(model.num_timesteps), "wall_time_s": state["wall_time_s"] + time.perf_counter() - t0,
-                "monitor_episodes": int(state["monitor_episodes"]) + len(env.get_episode_lengths()),
+                "monitor_episodes": int(state["monitor_episodes"]) + episodes_logged(),
                 "sessions": state["sessions"] + [{**session, "to_step": int(model.num_timesteps)}],
                 "resumed_from": state["resumed_from"]}
 
@@ -244,7 +253,8 @@ def train(algo: str, base: str = "robust_force", timesteps: int | None = None, s
     if evaluator is not None and (not evaluator.history or evaluator.history[-1].step != model.num_timesteps):
         evaluator.evaluate_now()
     learn_wall = time.perf_counter() - t0
-    residual_scale = float(env.unwrapped.residual_scale) if baseline else None
+    scale = env.unwrapped.residual_scale if cfg.n_envs == 1 else env.get_attr("residual_scale")[0]
+    residual_scale = float(scale) if baseline else None
     eval_wall = evaluator.eval_wall_s if evaluator is not None else 0.0
     env.close()
 
