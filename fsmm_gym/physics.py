@@ -15,8 +15,10 @@ slot's numbers live in three small arrays (``ContactPhysics.pointers``, ``.wall`
 
 from __future__ import annotations
 
+import copy
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
+from functools import lru_cache
 from importlib import resources
 from math import cos, sin
 
@@ -140,12 +142,17 @@ class PhysicsParameters:
     ee_mass: float | None = None  # kg, 1-DOF model only
 
 
-def load_model(asset: str, timestep_s: float) -> mujoco.MjModel:
-    """Compile ``fsmm_gym/assets/<asset>`` with the given physics timestep."""
+@lru_cache(maxsize=8)
+def _compiled(asset: str, timestep_s: float) -> mujoco.MjModel:
     xml = resources.files("fsmm_gym").joinpath("assets", asset).read_text()
     model = mujoco.MjModel.from_xml_string(xml)
     model.opt.timestep = timestep_s
     return model
+
+
+def load_model(asset: str, timestep_s: float) -> mujoco.MjModel:
+    """``fsmm_gym/assets/<asset>`` with the given physics timestep: a copy of it compiled once."""
+    return copy.deepcopy(_compiled(asset, float(timestep_s)))
 
 
 class ContactPhysics(ABC):

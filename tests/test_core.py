@@ -57,19 +57,30 @@ class _NoisyPolicy:
         return np.tanh(np.stack([obs[:, 4] + 0.3 * obs[:, 8], 0.5 * obs[:, 1]], axis=1)).astype(np.float32), state
 
 
-def test_lockstep_rollout_equals_single_env_rollout():
-    ep = _episodes(1, seed=77)[0]
-    (params, trace), = lockstep_rollouts("FSMMContact-v0", {"controller": load_baseline("robust_force_fig4_7")},
-                                         [ep], _NoisyPolicy())
-    env = gym.make("FSMMContact-v0", controller=load_baseline("robust_force_fig4_7"), record_trace=True)
-    obs, info = env.reset(seed=ep.seed)
-    forces, done = [], False
+class _PushPolicy:
+    """Always the largest action (drives a 1 g base of the 1-D model to a divergence)."""
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        return np.ones((np.asarray(observation).shape[0], 1), np.float32), state
+
+
+@pytest.mark.parametrize("env_id, baseline, options, policy", [
+    ("FSMMContact-v0", "robust_force_fig4_7", {}, _NoisyPolicy()),
+    ("FSMMContact1D-v0", "force_1d", {"base_mass": 1e-3}, _PushPolicy()),  # diverges
+])
+def test_lockstep_rollout_equals_single_env_rollout(env_id, baseline, options, policy):
+    ep = EpisodeSpec("t", "p", 0, 77, options)
+    (params, trace), = lockstep_rollouts(env_id, {"controller": load_baseline(baseline)}, [ep], policy)
+    env = gym.make(env_id, controller=load_baseline(baseline), record_trace=True)
+    obs, info = env.reset(seed=ep.seed, options=options)
+    forces, done, terminated = [], False, False
     while not done:
-        action, _ = _NoisyPolicy().predict(obs[None, :])
+        action, _ = policy.predict(obs[None, :])
         obs, _, terminated, truncated, step_info = env.step(action[0])
         forces += step_info["trace"]["contact_force"]
         done = terminated or truncated
     assert info["params"] == params and np.array_equal(forces, trace.contact_force)
+    assert trace.diverged == terminated == bool(options)
 
 
 @pytest.mark.parametrize("env_id", fsmm_gym.ENV_IDS)

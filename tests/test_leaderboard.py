@@ -69,9 +69,13 @@ def test_leaderboard_cli_writes_outputs_and_resumes(tiny_suite, tmp_path, capsys
 
 
 def test_predicted_ranges_come_from_the_analysis():
-    assert predicted_unstable_ranges(load_entry("robust_force_fig4_7"), "FSMMContact-v0") == []
-    (low, high), = predicted_unstable_ranges(load_entry("force_fig4_5"), "FSMMContact-v0")
+    sampled, one_dof = predicted_unstable_ranges(load_entry("robust_force_fig4_7"), "FSMMContact-v0")
+    assert one_dof == [] and all(low > 1e6 for low, _ in sampled)  # only beyond the suites' walls
+    sampled, one_dof = predicted_unstable_ranges(load_entry("force_fig4_5"), "FSMMContact-v0")
+    (low, high), = one_dof
     assert 1e4 < low < 5e4 and high >= 1e6
+    # the rig model puts the critical stiffness where the simulation does (17.9 kN/m, results/theory/)
+    assert 1.5e4 < sampled[0][0] < 2.2e4 and sampled[0][1] < 2e5
 
 
 def test_unknown_entry_and_suite_fail_with_clear_errors(tmp_path, capsys):

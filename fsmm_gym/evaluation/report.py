@@ -34,7 +34,8 @@ class EntryResult:
     member_stability: dict[str, float]
     sweep: list[tuple[float, bool]]  # (wall stiffness N/m, stable), members pooled: all stable
     medians: dict[str, float | None]  # settling_time_s is None when the median episode did not settle
-    predicted_unstable: list[tuple[float, float]] | None
+    predicted_unstable: list[tuple[float, float]] | None  # sampled linear model of the rig
+    predicted_unstable_1d: list[tuple[float, float]] | None = None  # the report's 1-D approximation
 
 
 def _wall(record: dict[str, Any]) -> float:
@@ -42,7 +43,8 @@ def _wall(record: dict[str, Any]) -> float:
 
 
 def summarize(entry: Entry, records: list[dict[str, Any]],
-              predicted_unstable: list[tuple[float, float]] | None = None) -> EntryResult:
+              predicted: tuple[list[tuple[float, float]] | None, list[tuple[float, float]] | None] = (None, None),
+              ) -> EntryResult:
     metrics = [EpisodeMetrics.from_dict(r["metrics"]) for r in records]
     summary = summarize_entry(entry.name, metrics, [_wall(r) for r in records])
     members: dict[str, list[EpisodeMetrics]] = {}
@@ -58,7 +60,7 @@ def summarize(entry: Entry, records: list[dict[str, Any]],
                for name in ("overshoot_pct", "base_acc_rms_m_s2", "saturation_fraction")}
     medians["settling_time_s"] = median_settling_time(metrics)
     medians["contact_losses_mean"] = float(np.mean([m.contact_losses for m in metrics]))
-    return EntryResult(entry, summary, member_iqm, member_stab, sorted(sweep.items()), medians, predicted_unstable)
+    return EntryResult(entry, summary, member_iqm, member_stab, sorted(sweep.items()), medians, *predicted)
 
 
 def median_settling_time(metrics: list[EpisodeMetrics]) -> float | None:
@@ -133,12 +135,15 @@ def markdown(results: list[EntryResult], suite: Suite, elapsed_s: float | None =
                      f"{row['seed_iqm_mean_std']} | {decades} | {_seconds(row['median_settling_time_s'])} | "
                      f"{row['median_base_acc_rms_m_s2']:.3f} |")
     lines += ["", "## Wall-stiffness sweep (nominal rig)", "",
-              "Measured: sweep stiffnesses (N/m) at which the episode was not stable. Predicted: the unstable "
-              "ranges of the 1-D contact model of the rig (fsmm_gym.analysis) for analytical entries.", "",
-              "| entry | measured unstable at | predicted unstable ranges |", "|---|---|---|"]
+              "Measured: sweep stiffnesses (N/m) at which the episode was not stable. Predicted, for analytical "
+              "entries: the unstable ranges of the sampled linear model of the nominal rig as the env runs it "
+              "(fsmm_gym.evaluation.prediction), and of the report's 1-D approximation (continuous T(s)).", "",
+              "| entry | measured unstable at | predicted: sampled rig model | predicted: report's 1-D model |",
+              "|---|---|---|---|"]
     for r in ranked(results):
         bad = [f"{k:.3g}" for k, ok in r.sweep if not ok]
-        lines.append(f"| {r.entry.name} | {', '.join(bad) or 'none'} | {_ranges(r.predicted_unstable)} |")
+        lines.append(f"| {r.entry.name} | {', '.join(bad) or 'none'} | {_ranges(r.predicted_unstable)} | "
+                     f"{_ranges(r.predicted_unstable_1d)} |")
     if elapsed_s is not None:
         lines += ["", f"Wall time of this run: {elapsed_s:.0f} s."]
     return "\n".join(lines) + "\n"
@@ -191,8 +196,8 @@ def write_reports(results: list[EntryResult], records: list[dict[str, Any]], sui
     configs = [r.entry.config() | {"source": r.entry.source} for r in ranked(results)]
     doc = {"suite": suite.to_dict(), "entries": configs, "ranking_rule": RANKING_RULE, "rows": rows,
            "summaries": [r.summary.to_dict() for r in ranked(results)],
-           "sweep": {r.entry.name: {"measured": r.sweep, "predicted_unstable": r.predicted_unstable}
-                     for r in ranked(results)},
+           "sweep": {r.entry.name: {"measured": r.sweep, "predicted_unstable": r.predicted_unstable,
+                                    "predicted_unstable_1d": r.predicted_unstable_1d} for r in ranked(results)},
            "config_hash": stable_hash([suite.to_dict()["hash"], configs]), **provenance()}
     paths = {"md": out / "leaderboard.md", "csv": out / "leaderboard.csv", "json": out / "leaderboard.json",
              "episodes": out / "episodes.csv"}

@@ -15,7 +15,7 @@ ignored.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from typing import Any
 
 import gymnasium as gym
@@ -65,40 +65,32 @@ def _run(core: BatchedCore, episodes: Sequence[EpisodeSpec], policy: Any,
     B, T, d = core.num_slots, core.timing.ticks_per_step, core.task_dim
     rngs = [seeding.np_random(ep.seed)[0] for ep in episodes]
     params = [dict(core.reset_slot(b, rngs[b], ep.options)) for b, ep in enumerate(episodes)]
-    n_max = max_steps * T
-    force, target = np.zeros((B, n_max)), np.zeros((B, n_max))
-    accel, sat = np.zeros((B, n_max, d)), np.zeros((B, n_max), np.bool_)
-    filled, diverged = np.zeros(B, np.int64), np.zeros(B, np.bool_)
+    # one block of T ticks per agent step; a slot's last block is cut at its divergence
+    force, target = np.zeros((max_steps, B, T)), np.zeros((max_steps, B, T))
+    accel, sat = np.zeros((max_steps, B, T, d)), np.zeros((max_steps, B, T), np.bool_)
+    steps, last_valid, diverged = np.zeros(B, np.int64), np.full(B, T, np.int64), np.zeros(B, np.bool_)
     active, state = np.ones(B, np.bool_), None
     episode_start = np.ones(B, np.bool_)
-    for _ in range(max_steps):
+    for step in range(max_steps):
         actions, state = policy.predict(core.obs.copy(), state=state, episode_start=episode_start, deterministic=True)
         episode_start = np.zeros(B, np.bool_)
         r = core.step(np.asarray(actions, dtype=np.float64).reshape(B, d), rngs, active)
-        for b in np.flatnonzero(active):
-            v, n = int(r.valid_ticks[b]), int(filled[b])
-            force[b, n:n + v], target[b, n:n + v] = core.trace_force[b, :v], core.targets[b, :v]
-            accel[b, n:n + v], sat[b, n:n + v] = core.trace_accel[b, :v], core.trace_sat[b, :v]
-            filled[b] = n + v
-        diverged |= r.diverged
-        active &= ~r.diverged
+        force[step], target[step], accel[step], sat[step] = core.trace_force, core.targets, core.trace_accel, core.trace_sat
+        steps[active] += 1
+        ended = r.diverged & active
+        last_valid[ended] = r.valid_ticks[ended]
+        diverged |= ended
+        active &= ~ended
         if not active.any():
             break
     dt, step_time = core.timing.control_dt, core.task.force_step_time_s
     out = []
     for b in range(B):
-        n = int(filled[b])
-        out.append((params[b], EpisodeTrace(time_s=np.arange(1, n + 1) * dt, contact_force=force[b, :n],
-                                            target_force=target[b, :n], base_acceleration=accel[b, :n],
-                                            actuator_saturated=sat[b, :n], diverged=bool(diverged[b]),
-                                            control_dt_s=dt, step_time_s=step_time)))
+        n = int((steps[b] - 1) * T + last_valid[b])
+        rows = slice(0, int(steps[b]))
+        out.append((params[b], EpisodeTrace(
+            time_s=np.arange(1, n + 1) * dt, contact_force=force[rows, b].reshape(-1)[:n],
+            target_force=target[rows, b].reshape(-1)[:n], base_acceleration=accel[rows, b].reshape(-1, d)[:n],
+            actuator_saturated=sat[rows, b].reshape(-1)[:n], diverged=bool(diverged[b]),
+            control_dt_s=dt, step_time_s=step_time)))
     return out
-
-
-def policy_for(make_policy: Callable[[gym.Env], Any], env_id: str, env_kwargs: dict[str, Any]) -> Any:
-    """A policy made from a single env of ``env_id`` (for its spaces and ``rig_spec``)."""
-    env = gym.make(env_id, **env_kwargs)
-    try:
-        return make_policy(env)
-    finally:
-        env.close()
