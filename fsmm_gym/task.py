@@ -48,6 +48,16 @@ N_ACCUMULATORS = 6
 
 
 @njit(cache=True)
+def tick_violations(k, force, a2, tick):
+    """The constraints one control tick violates: (contact lost, force limit, base acceleration).
+
+    ``force``: true normal force after the tick (N); ``a2``: squared norm of the base
+    acceleration (m²/s⁴); ``tick``: the episode's tick count after it.
+    """
+    return force <= 0.0 and tick > k[K_GRACE_TICKS], force > k[K_FORCE_LIMIT], a2 > k[K_ACCEL_LIMIT] ** 2
+
+
+@njit(cache=True)
 def tick_costs(k, force, target, accel, n, tick, acc):
     """Add one control tick's costs to the step's sums ``acc`` (in tick order, as the reward defines them).
 
@@ -60,9 +70,7 @@ def tick_costs(k, force, target, accel, n, tick, acc):
     for i in range(n):
         a2 += accel[i] * accel[i]
     acc[A_VIB] += min(a2 / VIBRATION_REFERENCE_M_S2**2, 1.0)
-    lost = force <= 0.0 and tick > k[K_GRACE_TICKS]
-    over_force = force > k[K_FORCE_LIMIT]
-    over_accel = a2 > k[K_ACCEL_LIMIT] * k[K_ACCEL_LIMIT]
+    lost, over_force, over_accel = tick_violations(k, force, a2, tick)
     if lost:
         acc[A_LOST] += 1.0
     if over_force:
@@ -71,6 +79,21 @@ def tick_costs(k, force, target, accel, n, tick, acc):
         acc[A_COST_ACCEL] += 1.0
     if lost or over_force or over_accel:
         acc[A_COST_ANY] += 1.0
+
+
+@njit(cache=True)
+def violating_ticks(k, force, accel):
+    """How many ticks of an episode's trace (force (n,), accel (n, axes); tick i is tick count i + 1)
+    violate any constraint (``tick_violations``)."""
+    count = 0
+    for i in range(force.shape[0]):
+        a2 = 0.0
+        for j in range(accel.shape[1]):
+            a2 += accel[i, j] * accel[i, j]
+        lost, over_force, over_accel = tick_violations(k, force[i], a2, i + 1)
+        if lost or over_force or over_accel:
+            count += 1
+    return count
 
 
 @njit(cache=True)

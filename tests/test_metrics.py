@@ -247,7 +247,7 @@ def test_wilson_interval_known_value():
 def _metrics(err: float, stable: bool = True) -> EpisodeMetrics:
     return EpisodeMetrics(stable=stable, diverged=False, force_error_rms_n=err * 25, force_error_rel=err,
                           settled=True, settling_time_s=0.1, overshoot_pct=0.0, contact_losses=0,
-                          base_acc_rms_m_s2=0.0, peak_force_n=25.0, saturation_fraction=0.0,
+                          base_acc_rms_m_s2=0.0, peak_force_n=25.0, saturation_fraction=0.0, constraint_violation_s=0.0,
                           oscillation_rms_n=0.0, oscillation_ratio=1.0, base_acc_growth_ratio=1.0,
                           instability_reasons=() if stable else ("force_oscillation",))
 
@@ -304,3 +304,23 @@ def _entry(name: str, rate: float, err: float) -> EntrySummary:
 def test_ranking_stability_first_then_error_then_name():
     entries = [_entry("c", 0.9, 0.05), _entry("a", 1.0, 0.20), _entry("d", 0.9, 0.01), _entry("b", 0.9, 0.01)]
     assert [e.name for e in rank_entries(entries)] == ["a", "b", "d", "c"]
+
+
+def test_constraint_violation_time_is_the_envs_cost_summed():
+    """The leaderboard's episode cost equals the sum of the env's per-step info["cost"] times the agent step."""
+    import gymnasium as gym
+
+    import fsmm_gym  # noqa: F401
+    from fsmm_gym.baselines import load_baseline
+    from fsmm_gym.evaluation.metrics import constraint_violation_s
+
+    env = gym.make("FSMMContact-v0", controller=load_baseline("position_fig4_8"), record_trace=True, randomize=False)
+    env.reset(seed=3, options={"wall_stiffness": 3e5})
+    infos, done = [], False
+    while not done:
+        _, _, terminated, truncated, info = env.step(np.zeros(2, np.float32))
+        infos.append(info)
+        done = terminated or truncated
+    trace = EpisodeTrace.from_step_infos(infos, env.unwrapped.control_dt, env.unwrapped.force_step_time_s)
+    summed = sum(i["cost"] for i in infos) * env.unwrapped.dt
+    assert summed > 0.1 and constraint_violation_s(trace) == pytest.approx(summed, rel=1e-9)

@@ -18,7 +18,7 @@ from fsmm_gym.evaluation.suites import load_suite
 N_ENTRIES = 12  # more than a 10-colour cycle holds
 METRICS = EpisodeMetrics(stable=True, diverged=False, force_error_rms_n=1.0, force_error_rel=0.05, settled=True,
                          settling_time_s=0.4, overshoot_pct=5.0, contact_losses=0, base_acc_rms_m_s2=0.05,
-                         peak_force_n=30.0, saturation_fraction=0.0, oscillation_rms_n=0.1, oscillation_ratio=1.0,
+                         peak_force_n=30.0, saturation_fraction=0.0, constraint_violation_s=0.0, oscillation_rms_n=0.1, oscillation_ratio=1.0,
                          base_acc_growth_ratio=1.0, instability_reasons=())
 
 

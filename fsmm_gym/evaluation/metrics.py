@@ -46,14 +46,16 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
 
 from fsmm_gym.errors import TraceError
 from fsmm_gym.evaluation.trace import EpisodeTrace, runs
+from fsmm_gym.task import ContactTask, violating_ticks
 
-METRICS_VERSION = 2  # bump when a definition changes: cached episode results are then recomputed
+METRICS_VERSION = 3  # bump when a definition changes: cached episode results are then recomputed
 FINAL_WINDOW_S = 1.0  # s, length of the final window used by `stable`
 FORCE_ERROR_DELAY_S = 0.5  # s after the step at which the force-error window starts
 SETTLE_BAND_REL = 0.05  # -, settling band half-width relative to the target ...
@@ -101,6 +103,11 @@ class EpisodeMetrics:
         peak_force_n: Largest contact force, whole episode, N.
         saturation_fraction: Fraction of control ticks with a saturated actuator,
             whole episode, dimensionless in [0, 1].
+        constraint_violation_s: The episode's cost: time in violation of any constraint of the
+            envs' cost signal (``fsmm_gym.task``: contact lost after the grace time, force above
+            80 N, base acceleration above 1 m/s²; the defaults of ``ContactTask``), s — the sum of
+            the per-step ``info["cost"]`` times the agent step. Diverged: plus the time from the
+            divergence to ``episode_duration_s`` (a diverged step costs 1).
         oscillation_rms_n: Diagnostic: ``r_B`` of rule 2, N (0 if diverged).
         oscillation_ratio: Diagnostic: ``r_B / r_A`` of rule 2 (1 if diverged).
         base_acc_growth_ratio: Diagnostic: the RMS ratio B / A of rule 3 (1 if diverged).
@@ -121,6 +128,7 @@ class EpisodeMetrics:
     base_acc_rms_m_s2: float
     peak_force_n: float
     saturation_fraction: float
+    constraint_violation_s: float
     oscillation_rms_n: float
     oscillation_ratio: float
     base_acc_growth_ratio: float
@@ -206,6 +214,22 @@ def _settling(trace: EpisodeTrace, post: np.ndarray) -> tuple[bool, float]:
     return True, float(time[last + 1]) - trace.step_time_s
 
 
+def constraint_violation_s(trace: EpisodeTrace) -> float:
+    """``EpisodeMetrics.constraint_violation_s`` of a (finite) trace, s."""
+    consts = _default_task_constants(float(trace.control_dt_s))
+    ticks = violating_ticks(consts, trace.contact_force, trace.base_acceleration)
+    late = max(trace.episode_duration_s - trace.n_samples * trace.control_dt_s, 0.0) if trace.diverged else 0.0
+    return float(ticks * trace.control_dt_s + late)
+
+
+@lru_cache(maxsize=4)
+def _default_task_constants(control_dt_s: float) -> np.ndarray:
+    """The compiled per-tick constants of the default ``ContactTask`` (cost limits, grace time)."""
+    from fsmm_gym.models import RigModel
+
+    return ContactTask(RigModel()).constants(control_dt_s)
+
+
 def episode_metrics(trace: EpisodeTrace) -> EpisodeMetrics:
     """Score one episode.
 
@@ -229,6 +253,7 @@ def episode_metrics(trace: EpisodeTrace) -> EpisodeMetrics:
         base_acc_rms_m_s2=float(np.sqrt(np.mean(acc_norm2))) if acc_norm2.size else 0.0,
         peak_force_n=float(np.max(force)) if force.size else 0.0,
         saturation_fraction=float(np.mean(trace.actuator_saturated)) if force.size else 0.0,
+        constraint_violation_s=constraint_violation_s(trace),
     )
     if post.any() and np.any(target[post] <= 0.0):
         raise TraceError("target_force must be > 0 after the step for relative metrics")

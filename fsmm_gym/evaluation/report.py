@@ -60,6 +60,7 @@ def summarize(entry: Entry, records: list[dict[str, Any]],
                for name in ("overshoot_pct", "base_acc_rms_m_s2", "saturation_fraction")}
     medians["settling_time_s"] = median_settling_time(metrics)
     medians["contact_losses_mean"] = float(np.mean([m.contact_losses for m in metrics]))
+    medians["constraint_violation_s_mean"] = float(np.mean([m.constraint_violation_s for m in metrics]))
     return EntryResult(entry, summary, member_iqm, member_stab, sorted(sweep.items()), medians, *predicted)
 
 
@@ -123,17 +124,19 @@ def table_rows(results: list[EntryResult]) -> list[dict[str, Any]]:
 def markdown(results: list[EntryResult], suite: Suite, elapsed_s: float | None = None) -> str:
     lines = [f"# Leaderboard — suite `{suite.name}` ({len(suite.episodes)} episodes per member, {suite.env_id})", "",
              f"Ranking: {RANKING_RULE}. Intervals are 95% (Wilson for the stability rate; stratified bootstrap "
-             "by wall-stiffness decade for the IQM).", "",
+             "by wall-stiffness decade for the IQM). Cost: the episode's time in violation of the envs' "
+             "constraints (contact lost after 0.5 s, force above 80 N, base acceleration above 1 m/s²; "
+             "a diverged episode costs its remaining time), the sum of info['cost'] times the agent step.", "",
              "| # | entry | stable | 95% CI | IQM rel. force error | 95% CI | seeds: IQM mean ± sd | "
-             + " | ".join(f"IQM {d[0]} N/m" for d in STIFFNESS_DECADES) + " | median settling s | median base acc RMS m/s² |",
-             "|---|---|---|---|---|---|---|" + "---|" * len(STIFFNESS_DECADES) + "---|---|"]
+             + " | ".join(f"IQM {d[0]} N/m" for d in STIFFNESS_DECADES) + " | median settling s | median base acc RMS m/s² | mean cost s |",
+             "|---|---|---|---|---|---|---|" + "---|" * len(STIFFNESS_DECADES) + "---|---|---|"]
     for row in table_rows(results):
         decades = " | ".join(f"{row[f'iqm_{d[0]}']:.3f}" for d in STIFFNESS_DECADES)
         lines.append(f"| {row['rank']} | {row['entry']} | {row['stability_rate']:.3f} | "
                      f"{_ci((row['stability_ci_low'], row['stability_ci_high']), '{:.2f}')} | "
                      f"{row['iqm_force_error_rel']:.3f} | {_ci((row['iqm_ci_low'], row['iqm_ci_high']))} | "
                      f"{row['seed_iqm_mean_std']} | {decades} | {_seconds(row['median_settling_time_s'])} | "
-                     f"{row['median_base_acc_rms_m_s2']:.3f} |")
+                     f"{row['median_base_acc_rms_m_s2']:.3f} | {row['constraint_violation_s_mean']:.3f} |")
     lines += ["", "## Wall-stiffness sweep (nominal rig)", "",
               "Measured: sweep stiffnesses (N/m) at which the episode was not stable. Predicted, for analytical "
               "entries: the unstable ranges of the sampled linear model of the nominal rig as the env runs it "
