@@ -130,11 +130,14 @@ class BatchedCore:
         privileged_observation: Append the privileged block to observations.
         residual_scale: Action scale with an inner law, N.
         max_command_force: Action scale without one, N.
+        residual_lowpass_hz: Corner of a first-order low-pass between the action (held over
+            the agent step) and the force it applies, Hz; None: applied as held.
     """
 
     def __init__(self, model: ContactModel, task: ContactTask, num_slots: int, timing: Timing,
                  law: ImpedanceLaw | None = None, sensor_noise: bool = True, privileged_observation: bool = False,
-                 residual_scale: float = 20.0, max_command_force: float = 100.0) -> None:
+                 residual_scale: float = 20.0, max_command_force: float = 100.0,
+                 residual_lowpass_hz: float | None = None) -> None:
         if isinstance(num_slots, bool) or not isinstance(num_slots, (int, np.integer)) or num_slots < 1:
             raise InvalidParameterError("num_envs", num_slots, "must be an integer >= 1")
         B, d = int(num_slots), model.task_dim
@@ -149,6 +152,10 @@ class BatchedCore:
         self.privileged_observation = bool(privileged_observation)
         self.residual_scale, self.max_command_force = float(residual_scale), float(max_command_force)
         self.action_scale = self.residual_scale if law is not None else self.max_command_force
+        self.residual_lowpass_hz = residual_lowpass_hz
+        # exact discretization of 1/(s/w + 1) for an input held over a control tick
+        self.residual_alpha = (0.0 if residual_lowpass_hz is None
+                               else -math.expm1(-2.0 * math.pi * residual_lowpass_hz * timing.control_dt))
         self.obs_size = self.layout.size + (PRIVILEGED_SIZE if self.privileged_observation else 0)
         self.pointers = np.zeros((B, N_POINTERS), np.int64)
         self.walls, self.states = np.zeros((B, N_WALL)), np.zeros((B, N_STATE))
@@ -165,6 +172,7 @@ class BatchedCore:
         self.trace_force, self.trace_accel = np.zeros((B, T)), np.zeros((B, T, d))
         self.trace_sat, self.targets = np.zeros((B, T), np.bool_), np.zeros((B, T))
         self.commands, self._push, self._noise = np.zeros((B, d)), np.zeros((B, d)), np.zeros((B, T, 2 * d))
+        self.residual = np.zeros((B, d))  # the low-passed applied force, N
         self._no_disturbance = np.zeros((B, T, d))
         self._tick_offsets = np.arange(1, T + 1)
         self._all = np.ones(B, np.bool_)
@@ -189,6 +197,7 @@ class BatchedCore:
         self.profiles[b] = self.task.profile(p)
         self.ticks[b] = 0
         self.law_state[b] = 0.0
+        self.residual[b] = 0.0
         reset_task_model(self.rig_spec, self.task_model[b])
         if self.privileged_observation:
             self.privileged[b] = self.task.privileged(p)
@@ -243,7 +252,8 @@ class BatchedCore:
                           self.law_state, self.task_model, self.torque_constants, self.task_constants,
                           self.obs_constants, a, self.action_scale,
                           self._no_disturbance if disturbance is None else disturbance, self._noise, self.targets,
-                          run, progress, self.ticks, need_refresh, self._push, self.commands, self.privileged,
+                          run, progress, self.ticks, need_refresh, self._push, self.residual_alpha, self.residual,
+                          self.commands, self.privileged,
                           self.obs, self.measured_force, out, self.trace_force, self.trace_accel, self.trace_sat)
             if not need_refresh.any():
                 break

@@ -76,12 +76,13 @@ def _start_step(actions, scale, n, push, out):
 @njit(cache=True)
 def advance_batch(mj_step, kind, n, substeps, pointers, walls, states, meas, sensor_consts, stds, has_law,
                   law_params, law_state, task_model, torque_consts, task_consts, obs_consts, actions, scale,
-                  disturbance, noise, targets, active, progress, ticks, need_refresh, push, commands, privileged,
-                  obs, measured_force, out, trace_force, trace_accel, trace_sat):
+                  disturbance, noise, targets, active, progress, ticks, need_refresh, push, residual_alpha, residual,
+                  commands, privileged, obs, measured_force, out, trace_force, trace_accel, trace_sat):
     """Advance every active slot to the end of the step (or to a divergence or a refresh request).
 
     Per slot ``b``: ``actions[b]`` is the agent's normalized action (scaled by ``scale`` N and
-    held over the step); ``noise[b, k]``, ``targets[b, k]`` and ``disturbance[b, k]`` belong to
+    held over the step; with ``residual_alpha > 0`` the applied force ``residual[b]`` follows it
+    through a first-order low-pass, ``r += alpha (push - r)`` at every tick); ``noise[b, k]``, ``targets[b, k]`` and ``disturbance[b, k]`` belong to
     tick ``k`` of the step. ``out[b]`` must be zero at the start of the step; the observation
     (``obs[b]``) and ``measured_force[b]`` (F/T along the wall normal, N) are updated unless the
     slot diverged (its last finite observation stays).
@@ -97,15 +98,20 @@ def advance_batch(mj_step, kind, n, substeps, pointers, walls, states, meas, sen
         k = progress[b]
         diverged = False
         while k < n_ticks:
-            if has_law:
-                if not law_command(law_params, law_state[b], task_model[b], n, m, cmd):
-                    need_refresh[b] = 1
-                    break
+            if has_law and not law_command(law_params, law_state[b], task_model[b], n, m, cmd):
+                need_refresh[b] = 1
+                break
+            r = push[b]
+            if residual_alpha > 0.0:
+                r = residual[b]
                 for i in range(n):
-                    cmd[i] = (cmd[i] + disturbance[b, k, i]) + push[b, i]
+                    r[i] += residual_alpha * (push[b, i] - r[i])
+            if has_law:
+                for i in range(n):
+                    cmd[i] = (cmd[i] + disturbance[b, k, i]) + r[i]
             else:
                 for i in range(n):
-                    cmd[i] = push[b, i]
+                    cmd[i] = r[i]
             for i in range(n):
                 commands[b, i] = cmd[i]
             sat = torque_map(kind, cmd, m, torque_consts, tq)

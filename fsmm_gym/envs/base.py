@@ -52,7 +52,7 @@ def make_core(model: ContactModel, num_slots: int, *, agent_frequency_hz: float 
               max_command_force: float = 100.0, force_weight: float = 1.0, vibration_weight: float = 1.0,
               effort_weight: float = 0.01, contact_loss_weight: float = 1.0, contact_grace_s: float = 0.5,
               initial_gap_m: float = 1e-3, cost_force_limit_n: float = COST_FORCE_LIMIT_N,
-              cost_accel_limit_m_s2: float = COST_ACCEL_LIMIT_M_S2,
+              cost_accel_limit_m_s2: float = COST_ACCEL_LIMIT_M_S2, residual_lowpass_hz: float | None = None,
               task: Callable[..., ContactTask] | None = None) -> BatchedCore:
     """Validate the env kwargs (see the env docstrings) and build a core of ``num_slots`` slots.
 
@@ -81,7 +81,9 @@ def make_core(model: ContactModel, num_slots: int, *, agent_frequency_hz: float 
     return BatchedCore(model, task, num_slots, timing, law, sensor_noise=_flag("sensor_noise", sensor_noise),
                        privileged_observation=_flag("privileged_observation", privileged_observation),
                        residual_scale=_number("residual_scale", residual_scale, positive=True),
-                       max_command_force=max_force)
+                       max_command_force=max_force,
+                       residual_lowpass_hz=None if residual_lowpass_hz is None else _number(
+                           "residual_lowpass_hz", residual_lowpass_hz, positive=True))
 
 
 class FSMMContactEnv(gym.Env):
