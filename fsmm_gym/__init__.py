@@ -7,12 +7,19 @@ Importing the package registers the environments with Gymnasium:
 
 It also routes MuJoCo's warnings (for example "Nan, Inf or huge value in QACC") to the
 ``fsmm_gym.mujoco`` logger instead of MuJoCo's default, which appends them to
-``MUJOCO_LOG.TXT`` in the working directory.
+``MUJOCO_LOG.TXT`` in the working directory. On Linux without a display it sets
+``MUJOCO_GL=egl`` (unless set) before importing MuJoCo, so that ``render_mode="rgb_array"``
+renders offscreen (``fsmm_gym.rendering``).
 """
 
 import logging
+import os
+import sys
 
-import mujoco
+if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+    os.environ.setdefault("MUJOCO_GL", "egl")  # read by mujoco at import: headless rendering
+
+import mujoco  # noqa: E402  (after MUJOCO_GL)
 from gymnasium.envs.registration import register
 
 __version__ = "0.1.0"

@@ -165,3 +165,11 @@ class PhysicsBindingError(FSMMError, RuntimeError):
 
 class BatchMismatchError(FSMMError, ValueError):
     """Arrays handed to the batched core do not match its batch size or layout; the message says which."""
+
+
+class RenderingUnavailableError(FSMMError, RuntimeError):
+    """A render mode cannot run here: no display for ``"human"``, or no OpenGL context offscreen.
+
+    The message names the mode and what to do (for headless Linux: ``MUJOCO_GL=egl``, set
+    before ``mujoco`` is first imported).
+    """

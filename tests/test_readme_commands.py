@@ -25,6 +25,7 @@ from fsmm_gym.cli import build_parser, main
 ROOT = Path(__file__).resolve().parents[1]
 README = (ROOT / "README.md").read_text()
 OUTPUT_OPTIONS = ("--out", "--runs-dir")
+FILE_OPTIONS = ("--video",)  # an output file, moved into the temporary folder under its own name
 TINY_BUDGET = {"--timesteps": "64"}  # replaces the shown value
 TINY_EXTRA = {"train": ["--eval-freq", "0", "--checkpoint-freq", "0", "--no-progress"],
               "leaderboard": ["--no-progress"]}
@@ -87,6 +88,8 @@ def tiny(command: str, tmp_path: Path) -> list[str]:
     for i, arg in enumerate(argv[:-1]):
         if arg in OUTPUT_OPTIONS:
             argv[i + 1] = str(tmp_path / arg.lstrip("-"))
+        elif arg in FILE_OPTIONS:
+            argv[i + 1] = str(tmp_path / Path(argv[i + 1]).name)
         elif arg in TINY_BUDGET:
             argv[i + 1] = TINY_BUDGET[arg]
     defaults = vars(build_parser().parse_args(argv))

@@ -9,8 +9,13 @@
   <option timestep="0.0005" integrator="Euler">
     <flag contact="disable"/>
   </option>
+  <visual>
+    <global offwidth="1280" offheight="1280"/>
+  </visual>
   <worldbody>
     <light name="key_light" pos="0 -1 2" dir="0 1 -2"/>
+    <!-- render_mode's default camera: fixed in the world, looking down on base, end-effector and wall -->
+    <camera name="overview" pos="-0.05 -0.26 0.55" xyaxes="1 0 0 0 0.87 0.5"/>
     <geom name="floor" type="plane" size="1 1 0.05" rgba="0.85 0.85 0.85 1" contype="0" conaffinity="0"/>
     <body name="wall" pos="0.05 0 0.1">
       <geom name="wall_surface" type="box" pos="0.01 0 0" size="0.01 0.15 0.1" rgba="0.6 0.4 0.3 1" contype="0" conaffinity="0"/>

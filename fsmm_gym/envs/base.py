@@ -19,6 +19,7 @@ from fsmm_gym.core import BatchedCore, Timing, info_row
 from fsmm_gym.errors import InvalidActionError, InvalidParameterError
 from fsmm_gym.law import law_of
 from fsmm_gym.models import ContactModel
+from fsmm_gym.rendering import DEFAULT_SIZE, RENDER_MODES, SlotRenderer
 from fsmm_gym.task import REWARD_TERMS, ContactTask, RewardWeights
 
 __all__ = ["FSMMContactEnv", "REWARD_TERMS", "make_core", "require"]
@@ -83,15 +84,21 @@ def make_core(model: ContactModel, num_slots: int, *, agent_frequency_hz: float 
 class FSMMContactEnv(gym.Env):
     """Base class; see ``FSMMContact1DEnv`` / ``FSMMContactRigEnv`` for the documented envs."""
 
-    metadata = {"render_modes": []}
+    # render_fps is the agent rate: 100 at the default agent_frequency_hz, set per instance from dt
+    metadata = {"render_modes": list(RENDER_MODES), "render_fps": 100}
     model: ContactModel
 
-    def __init__(self, *, record_trace: bool = False, render_mode: str | None = None, **kwargs: Any) -> None:
-        require("render_mode", render_mode, render_mode is None, "this env has no render modes")
+    def __init__(self, *, record_trace: bool = False, render_mode: str | None = None, width: int = DEFAULT_SIZE,
+                 height: int = DEFAULT_SIZE, camera_name: str | None = None, **kwargs: Any) -> None:
+        require("render_mode", render_mode, render_mode is None or render_mode in RENDER_MODES,
+                f"must be None or one of {RENDER_MODES}")
         self.record_trace = _flag("record_trace", record_trace)
         self.render_mode = render_mode
         self.controller = kwargs.get("controller")
         self.core = make_core(self.model, 1, **kwargs)
+        self.metadata = {**self.metadata, "render_fps": int(round(1.0 / self.dt))}
+        self._renderer = (SlotRenderer(render_mode, self.physics.model, width, height, camera_name)
+                          if render_mode is not None else None)
         d = self.core.task_dim
         self.action_space = spaces.Box(-1.0, 1.0, shape=(d,), dtype=np.float32)
         self.observation_space = spaces.Box(-np.inf, np.inf, shape=(self.core.obs_size,), dtype=np.float32)
@@ -137,6 +144,27 @@ class FSMMContactEnv(gym.Env):
         if self.record_trace:
             info["trace"] = self._trace(int(r.valid_ticks[0]))
         return r.observation[0].copy(), float(r.reward[0]), info["diverged"], False, info
+
+    def render(self):
+        """The current frame in ``render_mode`` (``fsmm_gym.rendering``): RGB (height, width, 3) uint8,
+        depth (height, width) float32 in metres, or None for ``"human"`` (the viewer window is
+        updated; call ``render()`` after each step). The wall reddens and an arrow grows with the
+        contact force. Without a render mode it warns and returns None, as Gymnasium's envs do.
+
+        Raises:
+            RenderingUnavailableError: No OpenGL context (headless Linux: ``MUJOCO_GL=egl``) or no display.
+        """
+        if self._renderer is None:
+            gym.logger.warn("render() called without a render_mode; make the env with render_mode='rgb_array', "
+                            "'depth_array' or 'human'")
+            return None
+        return self._renderer.render(self.physics, self.core.target_force(0))
+
+    def close(self) -> None:
+        """Free the renderer (OpenGL context or viewer window)."""
+        if self._renderer is not None:
+            self._renderer.close()
+        super().close()
 
     def _trace(self, n: int) -> dict[str, list]:
         core = self.core
