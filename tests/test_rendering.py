@@ -127,3 +127,26 @@ def test_demo_video_writes_an_mp4(tmp_path, capsys):
 
     meta = next(imageio_ffmpeg.read_frames(str(out)))
     assert meta["size"] == (480, 480) and meta["fps"] == 25.0 and 2.9 < meta["duration"] < 3.2
+
+
+def test_best_and_worst_follow_the_ranking_rule():
+    from fsmm_gym.evaluation.videos import best_and_worst
+
+    def record(key, stable, error):
+        return {"key": key, "member": "single", "metrics": {"stable": stable, "force_error_rel": error}}
+
+    records = [record("a", True, 0.2), record("b", False, 0.05), record("c", True, 0.1), record("d", True, 0.9)]
+    best, worst = best_and_worst(records)
+    assert best["key"] == "c" and worst["key"] == "b"  # unstable ranks below any stable episode
+
+
+@pytest.mark.timeout(300)
+def test_leaderboard_videos_writes_best_and_worst_episode_of_each_entry(tmp_path):
+    env = gym.make("FSMMContact-v0", render_mode="rgb_array", **SMALL)
+    env.reset(seed=0)
+    _render(env)
+    out = tmp_path / "lb"
+    assert main(["leaderboard", "--suite", "quick", "--entries", "robust_force_fig4_7", "--out", str(out),
+                 "--videos", "--no-progress", "--no-plots", "--workers", "1"]) == 0
+    for label in ("best", "worst"):
+        assert (out / "videos" / f"robust_force_fig4_7-{label}.mp4").stat().st_size > 1000

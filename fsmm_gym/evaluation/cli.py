@@ -23,6 +23,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--workers", type=int, default=None, help="worker processes (default: number of cores)")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     p.add_argument("--no-plots", action="store_true", help="skip the figures")
+    p.add_argument("--videos", action="store_true",
+                   help="also write a short video of each entry's best and worst episode to --out/videos/ "
+                        "(needs the video extra and offscreen OpenGL: MUJOCO_GL=egl on headless Linux)")
     p.set_defaults(func=run)
 
 
@@ -49,9 +52,13 @@ def run(args: argparse.Namespace) -> int:
                 load_sb3_model(entry.algo or "", model_path(m), env)
             env.close()
     check_writable_dir(args.out)
+    if args.videos:
+        from fsmm_gym.evaluation.videos import check_video_output
+
+        check_video_output(suite.env_id)
     workers = args.workers if args.workers is not None else default_workers()
     t0 = time.perf_counter()
     text = build_leaderboard(entries, suite, Path(args.out), workers, progress=not args.no_progress,
-                             plots_on=not args.no_plots, started=t0)
+                             plots_on=not args.no_plots, started=t0, videos_on=args.videos)
     print(text)
     return 0

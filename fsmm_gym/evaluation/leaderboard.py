@@ -11,6 +11,7 @@ from fsmm_gym.evaluation.prediction import predicted_unstable_ranges
 from fsmm_gym.evaluation.report import EntryResult, markdown, ranked, summarize, write_reports
 from fsmm_gym.evaluation.runner import evaluate, run_episode
 from fsmm_gym.evaluation.suites import Suite
+from fsmm_gym.evaluation.videos import write_entry_videos
 
 
 def _example_episode(results: list[EntryResult], suite: Suite):
@@ -24,14 +25,21 @@ def _example_episode(results: list[EntryResult], suite: Suite):
 
 
 def build_leaderboard(entries: list[Entry], suite: Suite, out: Path, workers: int, progress: bool = True,
-                      plots_on: bool = True, started: float | None = None) -> str:
-    """Run and write everything; return the Markdown table."""
+                      plots_on: bool = True, started: float | None = None, videos_on: bool = False) -> str:
+    """Run and write everything; return the Markdown table.
+
+    With ``videos_on``, also write each entry's best and worst episode as a video under
+    ``out/videos/`` (``fsmm_gym.evaluation.videos``).
+    """
     started = time.perf_counter() if started is None else started
     records = evaluate(entries, suite, out, workers, progress)
     by_entry = {e.name: [r for r in records if r["entry"] == e.name] for e in entries}
     results = [summarize(e, by_entry[e.name], predicted_unstable_ranges(e, suite.env_id)) for e in entries]
     if plots_on:
         _write_plots(results, by_entry, suite, out)
+    if videos_on:
+        for entry in entries:
+            write_entry_videos(entry, by_entry[entry.name], suite, out / "videos")
     elapsed = time.perf_counter() - started
     write_reports(results, records, suite, out, elapsed)
     return markdown(results, suite, elapsed)
