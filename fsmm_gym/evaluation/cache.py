@@ -58,11 +58,14 @@ def baseline_file(name_or_path: str) -> Path:
 
 
 def policy_file(policy: str) -> Path | None:
-    """The source file of a ``"module:factory"`` policy's module, or None if it is not found.
+    """The source file of a ``"module:factory"`` policy's module (or of a ``"file.py:factory"``
+    policy), or None if it is not found.
 
     The module itself is not imported (its parent packages are).
     """
-    module = policy.partition(":")[0]
+    module = policy.rpartition(":")[0]
+    if module.endswith(".py"):
+        return Path(module)
     try:
         spec = importlib.util.find_spec(module)
     except (ImportError, ValueError):

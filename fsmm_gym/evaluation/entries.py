@@ -7,8 +7,23 @@ deterministic) -> (action, state)`` interface, one of:
 * ``kind: baseline`` — the baseline alone (the policy's residual is zero);
 * ``kind: sb3`` — stable-baselines3 model files (``algo: sac|ppo``, ``models:`` one path
   per training seed, relative to the ``agents/`` folder), acting on top of ``baseline``;
-* ``kind: policy`` — any object with ``predict``, made by ``policy: "module:factory"``,
-  called with the env.
+* ``kind: policy`` — any object with ``predict``, made by ``policy: "module:factory"`` (an
+  importable module) or ``policy: "path/to/my_policy.py:factory"`` (a file; a relative path is
+  relative to the entry YAML's folder), called as ``factory(env, **policy_kwargs)`` with a single
+  env of the suite (for its spaces and ``env.unwrapped.rig_spec``); optional on top of ``baseline``.
+  The module or file, and that the factory is callable, are checked when the entry is loaded,
+  before any worker starts (``ConfigFileError`` naming the file and the field otherwise).
+
+The leaderboard calls ``predict(obs, state, episode_start, deterministic=True)`` once per agent
+step (100 Hz by default) with a **batch**: ``obs`` of shape (n, obs_dim), ``episode_start`` of
+shape (n,) (True at each episode's first step), and expects actions of shape (n, act_dim) in
+[-1, 1] (``fsmm_gym.evaluation.rollout``); videos call it with n = 1. The observation is
+scaled (``fsmm_gym.observation``: joint angles / 0.05 rad from the contact pose, rates / 0.5
+rad/s, F/T force / 50 N — the wall's force on the tip, so pressing reads negative along X —,
+base acceleration / 1.7 g, target / 50 N); ``env.unwrapped.rig_spec.observation_layout
+.decode_batch(obs)`` gives the SI rows (q, q', f, a, F*) back. An action is a tip force in
+[-1, 1], scaled by ``max_command_force`` (100 N) without a baseline or by ``residual_scale``
+(20 N) on top of one.
 
 Example::
 
@@ -20,7 +35,11 @@ Example::
 
 from __future__ import annotations
 
+import hashlib
 import importlib
+import importlib.util
+import sys
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -36,7 +55,7 @@ from fsmm_gym.evaluation.suites import stable_hash
 
 KINDS = ("baseline", "sb3", "policy")
 SB3_ALGOS = ("sac", "ppo")
-_KEYS = {"name", "kind", "baseline", "algo", "models", "policy", "env_kwargs", "description"}
+_KEYS = {"name", "kind", "baseline", "algo", "models", "policy", "policy_kwargs", "env_kwargs", "description"}
 
 
 @dataclass(frozen=True)
@@ -46,7 +65,8 @@ class Entry:
     baseline: str | None = None
     algo: str | None = None
     models: tuple[str, ...] = ()
-    policy: str | None = None
+    policy: str | None = None  # "module:factory" or "/absolute/path/file.py:factory"
+    policy_kwargs: dict[str, Any] = field(default_factory=dict)
     env_kwargs: dict[str, Any] = field(default_factory=dict)
     description: str = ""
     source: str = ""
@@ -54,7 +74,8 @@ class Entry:
     def config(self) -> dict[str, Any]:
         """The entry as data (what the config hash covers)."""
         return {"name": self.name, "kind": self.kind, "baseline": self.baseline, "algo": self.algo,
-                "models": list(self.models), "policy": self.policy, "env_kwargs": self.env_kwargs}
+                "models": list(self.models), "policy": self.policy, "policy_kwargs": self.policy_kwargs,
+                "env_kwargs": self.env_kwargs}
 
     @property
     def config_hash(self) -> str:
@@ -83,10 +104,62 @@ class Entry:
         if self.kind == "baseline":
             return ZeroPolicy(env.action_space)
         if self.kind == "policy":
-            module, _, attr = str(self.policy).partition(":")
-            return getattr(importlib.import_module(module), attr)(env)
+            return policy_factory(str(self.policy))(env, **self.policy_kwargs)
         model = load_sb3_model(self.algo or "", model_path(self.models[self.members.index(member)]), env)
         return MLPActor.from_sb3(model)
+
+
+def policy_factory(policy: str) -> Callable[..., Any]:
+    """The factory named by ``"module:factory"`` or ``"path/to/file.py:factory"`` (imported once per process).
+
+    Raises:
+        ImportError: The module or file is not found (``ModuleNotFoundError``, ``FileNotFoundError``
+            is re-raised as ``ImportError``) — or any error its code raises while importing.
+        AttributeError: It has no callable ``factory``.
+    """
+    target, _, attr = policy.rpartition(":")
+    if target.endswith(".py"):
+        path = Path(target)
+        name = f"fsmm_policy_{path.stem}_{hashlib.sha256(str(path).encode()).hexdigest()[:8]}"
+        module = sys.modules.get(name)
+        if module is None:
+            if not path.is_file():
+                raise ImportError(f"policy file {str(path)!r} not found")
+            spec = importlib.util.spec_from_file_location(name, path)
+            module = importlib.util.module_from_spec(spec)  # type: ignore[arg-type]
+            sys.modules[name] = module
+            try:
+                spec.loader.exec_module(module)  # type: ignore[union-attr]
+            except BaseException:
+                del sys.modules[name]
+                raise
+    else:
+        module = importlib.import_module(target)
+    factory = getattr(module, attr, None)
+    if not callable(factory):
+        raise AttributeError(f"{target} has no callable {attr!r}")
+    return factory
+
+
+def _checked_policy(data: dict[str, Any], src: str, folder: Path) -> str:
+    """A policy spec with its file path made absolute, after importing it (see ``policy_factory``)."""
+    policy = data.get("policy")
+    target, _, attr = str(policy).rpartition(":")
+    if not isinstance(policy, str) or not target or not attr.isidentifier():
+        raise ConfigFileError(src, "policy", f"expected 'module:factory' or 'path/to/file.py:factory', got {policy!r}")
+    if target.endswith(".py"):
+        path = Path(target).expanduser()
+        target = str(path if path.is_absolute() else (folder / path).resolve())
+    try:
+        policy_factory(f"{target}:{attr}")
+    except ModuleNotFoundError as exc:
+        raise ConfigFileError(src, "policy", f"module {target!r} not found ({exc}); put it on PYTHONPATH or give "
+                                             f"a file path 'path/to/file.py:{attr}'") from None
+    except AttributeError as exc:
+        raise ConfigFileError(src, "policy", str(exc)) from None
+    except Exception as exc:  # the user's module failed while importing (SyntaxError, ImportError, ...)
+        raise ConfigFileError(src, "policy", f"importing {target} failed: {type(exc).__name__}: {exc}") from None
+    return f"{target}:{attr}"
 
 
 def model_path(path: str) -> Path:
@@ -138,13 +211,17 @@ def load_entry(name_or_path: str | Path) -> Entry:
             raise ConfigFileError(src, "algo", f"must be one of {SB3_ALGOS}")
         if not isinstance(data.get("models"), list) or not data["models"]:
             raise ConfigFileError(src, "models", "a non-empty list of model files is required")
-    if kind == "policy" and ":" not in str(data.get("policy", "")):
-        raise ConfigFileError(src, "policy", "expected 'module:factory'")
+    policy = _checked_policy(data, src, path.parent) if kind == "policy" else data.get("policy")
+    policy_kwargs = data.get("policy_kwargs") or {}
+    if not isinstance(policy_kwargs, dict) or not all(isinstance(k, str) and k.isidentifier() for k in policy_kwargs):
+        raise ConfigFileError(src, "policy_kwargs", f"expected a mapping of keyword arguments, got {policy_kwargs!r}")
+    if policy_kwargs and kind != "policy":
+        raise ConfigFileError(src, "policy_kwargs", f"only a kind: policy entry takes policy_kwargs, not kind: {kind}")
     if not isinstance(data.get("env_kwargs") or {}, dict):
         raise ConfigFileError(src, "env_kwargs", "expected a mapping")
     source = f"configs/entries/{path.name}" if path.parent == config_path("entries") else src
     return Entry(name=name, kind=kind, baseline=data.get("baseline"), algo=data.get("algo"),
-                 models=tuple(data.get("models") or ()), policy=data.get("policy"),
+                 models=tuple(data.get("models") or ()), policy=policy, policy_kwargs=dict(policy_kwargs),
                  env_kwargs=dict(data.get("env_kwargs") or {}), description=str(data.get("description", "")),
                  source=source)
 
