@@ -50,4 +50,10 @@ COMMON_SECTIONS = """
     ``max_command_force`` (100 N), ``force_weight`` (1), ``vibration_weight`` (1),
     ``effort_weight`` (0.01), ``contact_loss_weight`` (1), ``contact_grace_s`` (0.5),
     ``initial_gap_m`` (0.001), ``record_trace`` (False).
+
+    ## Rendering
+    ``render_mode`` (None, ``"rgb_array"``, ``"depth_array"`` or ``"human"``), ``width`` and
+    ``height`` (480 px), ``camera_name`` (``"overview"``); ``metadata["render_fps"]`` is the
+    agent rate. The wall reddens and an arrow grows with the contact force
+    (``fsmm_gym.rendering``; headless Linux: ``MUJOCO_GL=egl``).
 """
