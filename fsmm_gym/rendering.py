@@ -13,8 +13,8 @@ Offscreen rendering (``"rgb_array"``, ``"depth_array"``) uses ``mujoco.Renderer`
 first frame. MuJoCo picks its OpenGL backend from ``MUJOCO_GL`` when it is first imported; on a
 Linux machine without a display ``import fsmm_gym`` sets ``MUJOCO_GL=egl`` unless it is set
 already (``osmesa`` also works where it is installed). ``"human"`` opens
-``mujoco.viewer.launch_passive`` and needs a display; each ``render()`` call shows the current
-state.
+``mujoco.viewer.launch_passive`` at the first ``render()`` and needs a display (else
+``RenderingUnavailableError``); each ``render()`` call shows the current state.
 """
 
 from __future__ import annotations
@@ -44,6 +44,15 @@ def has_display() -> bool:
     return not sys.platform.startswith("linux") or bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
+def available_render_modes() -> tuple[str, ...]:
+    """The modes that can work on this machine: ``RENDER_MODES``, less ``"human"`` without a display.
+
+    This is what the envs declare in ``metadata["render_modes"]`` (Gymnasium's env checker renders
+    every declared mode).
+    """
+    return RENDER_MODES if has_display() else tuple(m for m in RENDER_MODES if m != "human")
+
+
 def _size(name: str, value: object) -> int:
     ok = isinstance(value, (int, np.integer)) and not isinstance(value, bool) and 0 < int(value) <= 4096
     if not ok:
@@ -64,7 +73,9 @@ class SlotRenderer:
     Raises:
         InvalidParameterError: For an unknown mode or camera, or a size that is not a
             positive integer up to 4096.
-        RenderingUnavailableError: For ``"human"`` without a display.
+
+    Nothing is opened before the first ``render``, as in Gymnasium's MuJoCo envs (whose
+    checker makes an env of every declared mode).
     """
 
     def __init__(self, mode: str, model: mujoco.MjModel, width: int = DEFAULT_SIZE, height: int = DEFAULT_SIZE,
@@ -77,10 +88,6 @@ class SlotRenderer:
         if self.camera < 0:
             cameras = [model.camera(i).name for i in range(model.ncam)]
             raise InvalidParameterError("camera_name", camera_name, f"not a camera of this model; cameras: {cameras}")
-        if mode == "human" and not has_display():
-            raise RenderingUnavailableError(
-                "render_mode='human' needs a display (DISPLAY or WAYLAND_DISPLAY is not set); "
-                "use render_mode='rgb_array' (offscreen, MUJOCO_GL=egl) instead")
         self._renderer: mujoco.Renderer | None = None
         self._viewer = None
         self._model: mujoco.MjModel | None = None
@@ -92,6 +99,9 @@ class SlotRenderer:
         Args:
             physics: The slot (its ``model`` must be the one this renderer was made for).
             reference_force: Contact force at which the wall is drawn fully red, N (> 0).
+
+        Raises:
+            RenderingUnavailableError: No OpenGL context offscreen, or ``"human"`` without a display.
         """
         colour = self._wall_colour(physics, reference_force)
         if self.mode == "human":
@@ -142,6 +152,11 @@ class SlotRenderer:
     def _show(self, physics: ContactPhysics, colour: np.ndarray) -> None:
         if self._viewer is None:
             import mujoco.viewer
+
+            if not has_display():
+                raise RenderingUnavailableError(
+                    "render_mode='human' needs a display (DISPLAY or WAYLAND_DISPLAY is not set); "
+                    "use render_mode='rgb_array' (offscreen, MUJOCO_GL=egl) instead")
 
             try:
                 self._viewer = mujoco.viewer.launch_passive(physics.model, physics.data)

@@ -18,6 +18,7 @@ import pytest  # noqa: E402
 import fsmm_gym  # noqa: E402,F401
 from fsmm_gym.baselines import load_baseline  # noqa: E402
 from fsmm_gym.cli import main  # noqa: E402
+from fsmm_gym.envs.contact_v0 import FSMMContactRigEnv  # noqa: E402
 from fsmm_gym.errors import InvalidParameterError, RenderingUnavailableError  # noqa: E402
 
 SMALL = {"width": 96, "height": 64}
@@ -90,11 +91,17 @@ def test_bad_render_kwargs_are_named(kwargs, name):
 
 
 def test_human_mode_without_a_display_is_a_named_error(monkeypatch):
+    from fsmm_gym.rendering import available_render_modes
+
     monkeypatch.delenv("DISPLAY", raising=False)
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
     monkeypatch.setattr("sys.platform", "linux")
+    assert available_render_modes() == ("rgb_array", "depth_array")  # what the envs declare here
+    # (gym.make would wrap an env without "human" in Gymnasium's HumanRendering of its rgb frames)
+    env = FSMMContactRigEnv(render_mode="human")  # opens nothing yet
+    env.reset(seed=0)
     with pytest.raises(RenderingUnavailableError, match="display"):
-        gym.make("FSMMContact-v0", render_mode="human")
+        env.render()
 
 
 def test_render_without_a_render_mode_warns_and_returns_none():

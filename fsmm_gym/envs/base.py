@@ -19,7 +19,7 @@ from fsmm_gym.core import BatchedCore, Timing, info_row
 from fsmm_gym.errors import InvalidActionError, InvalidParameterError
 from fsmm_gym.law import law_of
 from fsmm_gym.models import ContactModel
-from fsmm_gym.rendering import DEFAULT_SIZE, RENDER_MODES, SlotRenderer
+from fsmm_gym.rendering import DEFAULT_SIZE, RENDER_MODES, SlotRenderer, available_render_modes
 from fsmm_gym.task import REWARD_TERMS, ContactTask, RewardWeights
 
 __all__ = ["FSMMContactEnv", "REWARD_TERMS", "make_core", "require"]
@@ -84,8 +84,8 @@ def make_core(model: ContactModel, num_slots: int, *, agent_frequency_hz: float 
 class FSMMContactEnv(gym.Env):
     """Base class; see ``FSMMContact1DEnv`` / ``FSMMContactRigEnv`` for the documented envs."""
 
-    # render_fps is the agent rate: 100 at the default agent_frequency_hz, set per instance from dt
-    metadata = {"render_modes": list(RENDER_MODES), "render_fps": 100}
+    # "human" is declared only where a display exists; render_fps is the agent rate (set per instance from dt)
+    metadata = {"render_modes": list(available_render_modes()), "render_fps": 100}
     model: ContactModel
 
     def __init__(self, *, record_trace: bool = False, render_mode: str | None = None, width: int = DEFAULT_SIZE,
