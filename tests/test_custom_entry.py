@@ -119,3 +119,14 @@ def test_the_readme_pi_policy_takes_batches_and_resets_rows(tmp_path):
     later, _ = policy.predict(obs, episode_start=np.array([True, False]))
     assert first.shape == (2, 2) and 0 < first[0, 0] == later[0, 0] < later[1, 0]
     assert layout.decode_batch(obs)[0, 8] == pytest.approx(20.0)
+
+
+def test_a_policy_files_source_is_in_the_fingerprint(tmp_path):
+    from fsmm_gym.evaluation.cache import entry_fingerprint
+
+    source = tmp_path / "constant.py"
+    source.write_text(POLICY)
+    entry = load_entry(_entry(tmp_path, "constant.py:make"))
+    before = entry_fingerprint(entry)
+    source.write_text(POLICY + "# edited\n")
+    assert entry_fingerprint(entry) != before
