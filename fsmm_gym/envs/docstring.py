@@ -63,7 +63,14 @@ COMMON_SECTIONS = """
     ``max_command_force`` (100 N), ``force_weight`` (1), ``vibration_weight`` (1),
     ``effort_weight`` (0.01), ``contact_loss_weight`` (1), ``contact_grace_s`` (0.5),
     ``initial_gap_m`` (0.001), ``cost_force_limit_n`` (80), ``cost_accel_limit_m_s2`` (1),
-    ``task`` (None: ``fsmm_gym.task.ContactTask``; a subclass or factory for another task),
-    ``record_trace`` (False). ``gym.make_vec(id, num_envs=N, vectorization_mode="vector_entry_point")``
-    runs N episodes in one batched core (``fsmm_gym.envs.vector``).
+    ``residual_lowpass_hz`` (None), ``task`` (None: ``fsmm_gym.task.ContactTask``; a subclass or
+    factory for another task), ``record_trace`` (False).
+    ``gym.make_vec(id, num_envs=N, vectorization_mode="vector_entry_point")`` runs N episodes in
+    one batched core (``fsmm_gym.envs.vector``).
+
+    ## Rendering
+    ``render_mode`` (None, ``"rgb_array"``, ``"depth_array"`` or ``"human"``), ``width`` and
+    ``height`` (480 px), ``camera_name`` (``"overview"``); ``metadata["render_fps"]`` is the
+    agent rate. The wall reddens and an arrow grows with the contact force
+    (``fsmm_gym.rendering``; headless Linux: ``MUJOCO_GL=egl``).
 """
