@@ -288,3 +288,15 @@ class BatchedCore:
                 "actuator_saturation_fraction": o[O_SATURATED] / n, "commanded_force": tuple(self.commands[b].tolist())}
         info.update(zip(STEP_TERMS, o[O_REWARD + 1:O_REWARD + 1 + len(STEP_TERMS)]))
         return info
+
+
+def compile_kernels() -> None:
+    """Compile (or load from numba's cache) the core's kernels by stepping a tiny batch once."""
+    from fsmm_gym.law import FORCE_BASED
+    from fsmm_gym.models import RigModel
+
+    model = RigModel()
+    timing = Timing()
+    core = BatchedCore(model, ContactTask(model), 1, timing, ImpedanceLaw(FORCE_BASED, 1.0, 1.0, 1.0))
+    core.reset_slot(0, np.random.default_rng(0))
+    core.step(np.zeros((1, model.task_dim)), [np.random.default_rng(0)])

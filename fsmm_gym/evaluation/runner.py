@@ -25,6 +25,7 @@ from typing import Any
 
 from tqdm import tqdm
 
+from fsmm_gym.core import compile_kernels
 from fsmm_gym.evaluation.cache import entry_fingerprint, read_record, write_record
 from fsmm_gym.evaluation.entries import Entry
 from fsmm_gym.evaluation.metrics import episode_metrics
@@ -116,6 +117,7 @@ def evaluate(entries: list[Entry], suite: Suite, out_dir: str | Path, workers: i
                 records[Path(path)] = record
             bar.update(len(job[1]))
     else:
+        compile_kernels()  # once here, so that the workers load the compiled code from the cache
         with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"),
                                  initializer=_init_worker) as pool:
             futures = {pool.submit(_run_and_store, *job): job for job in jobs}
