@@ -14,7 +14,10 @@ where ``m_tip`` is the nominal effective mass of the tip along the wall normal a
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
+
+import numpy as np
 
 from fsmm_gym.errors import ConflictingParametersError, InvalidParameterError, UnknownParameterError
 
@@ -31,11 +34,20 @@ class ParameterInfo:
     high: float = math.inf
 
     def validate(self, value: object) -> float:
-        """Return ``value`` as float, or raise InvalidParameterError saying why not."""
+        """Return ``value`` as float, or raise InvalidParameterError saying why not.
+
+        A number or a numeric string (YAML 1.1 reads ``1.0e3`` as one) is accepted; a bool
+        (``True`` would silently read as 1.0), a complex number or an integer too large for a
+        float is not.
+        """
+        if isinstance(value, (bool, np.bool_)):
+            raise InvalidParameterError(self.name, value, "must be a real number, not a bool")
         try:
             x = float(value)  # type: ignore[arg-type]
         except (TypeError, ValueError):
             raise InvalidParameterError(self.name, value, "must be a real number") from None
+        except OverflowError:
+            raise InvalidParameterError(self.name, value, "must be finite (too large for a float)") from None
         if not math.isfinite(x):
             raise InvalidParameterError(self.name, value, "must be finite")
         too_low = x < self.low if self.low_inclusive else x <= self.low
@@ -79,12 +91,27 @@ DERIVED_FROM = {
 }
 
 
-def validate_options(options: dict[str, object], allowed: set[str]) -> dict[str, float]:
-    """Check names, values and conflicts of ``reset(options=...)`` parameter pins."""
+def validate_options(options: Mapping[str, object], allowed: set[str]) -> dict[str, float]:
+    """Check names, values and conflicts of ``reset(options=...)`` parameter pins.
+
+    Args:
+        options: Parameter name -> value.
+        allowed: The names the env accepts (``ContactTask.allowed_options``).
+
+    Returns:
+        The pinned values as floats.
+
+    Raises:
+        InvalidParameterError: ``options`` is not a mapping, or a value is out of its domain.
+        UnknownParameterError: A name is not in ``allowed``.
+        ConflictingParametersError: A derived parameter and its primary are both pinned.
+    """
+    if not isinstance(options, Mapping):
+        raise InvalidParameterError("options", options, "must be a mapping of parameter names to values")
     pinned: dict[str, float] = {}
     for name, value in options.items():
-        if name not in allowed:
-            raise UnknownParameterError(name, sorted(allowed), where="reset option")
+        if not isinstance(name, str) or name not in allowed:
+            raise UnknownParameterError(str(name), sorted(allowed), where="reset option")
         pinned[name] = PARAMETERS[name].validate(value)
     for derived, primary in DERIVED_FROM.items():
         if derived in pinned and primary in pinned:

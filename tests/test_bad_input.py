@@ -193,3 +193,16 @@ def test_errors_are_standard_exception_types():
     """Callers that catch ValueError / KeyError still catch ours."""
     assert issubclass(InvalidParameterError, ValueError) and issubclass(InvalidActionError, ValueError)
     assert issubclass(UnknownParameterError, KeyError) and issubclass(ConfigFileError, ValueError)
+
+
+@pytest.mark.parametrize("value", [True, np.bool_(False), 10**400, 1j])
+def test_bool_huge_or_complex_option_is_named(env, value):
+    with pytest.raises(InvalidParameterError, match="wall_stiffness"):
+        env.reset(options={"wall_stiffness": value})
+
+
+@pytest.mark.parametrize("env_id", fsmm_gym.ENV_IDS)
+@pytest.mark.parametrize("value", [10**400, True])
+def test_bool_or_huge_randomization_bound_is_named(env_id, value):
+    with pytest.raises(InvalidParameterError, match="wall_stiffness"):
+        gym.make(env_id, randomization={"wall_stiffness": {"high": value}})

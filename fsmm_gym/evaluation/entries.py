@@ -133,15 +133,19 @@ def load_entry(name_or_path: str | Path) -> Entry:
         raise ConfigFileError(src, "kind", f"must be one of {KINDS}, got {kind!r}")
     if kind == "baseline" and not data.get("baseline"):
         raise ConfigFileError(src, "baseline", "a baseline entry names its configs/baselines config")
+    if data.get("baseline") is not None and not isinstance(data["baseline"], str):
+        raise ConfigFileError(src, "baseline", f"expected a configs/baselines name or path, got {data['baseline']!r}")
     if kind == "sb3":
         if data.get("algo") not in SB3_ALGOS:
             raise ConfigFileError(src, "algo", f"must be one of {SB3_ALGOS}")
-        if not isinstance(data.get("models"), list) or not data["models"]:
-            raise ConfigFileError(src, "models", "a non-empty list of model files is required")
-    if kind == "policy" and ":" not in str(data.get("policy", "")):
+        models = data.get("models")
+        if not isinstance(models, list) or not models or not all(isinstance(m, str) and m for m in models):
+            raise ConfigFileError(src, "models", "a non-empty list of model file paths is required")
+    if kind == "policy" and not (isinstance(data.get("policy"), str) and ":" in data["policy"]):
         raise ConfigFileError(src, "policy", "expected 'module:factory'")
-    if not isinstance(data.get("env_kwargs") or {}, dict):
-        raise ConfigFileError(src, "env_kwargs", "expected a mapping")
+    env_kwargs = data.get("env_kwargs") or {}
+    if not isinstance(env_kwargs, dict) or not all(isinstance(k, str) for k in env_kwargs):
+        raise ConfigFileError(src, "env_kwargs", "expected a mapping with kwarg names as keys")
     source = f"configs/entries/{path.name}" if path.parent == config_path("entries") else src
     return Entry(name=name, kind=kind, baseline=data.get("baseline"), algo=data.get("algo"),
                  models=tuple(data.get("models") or ()), policy=data.get("policy"),

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -73,13 +74,41 @@ class Suite:
                 "hash": stable_hash([e.__dict__ for e in self.episodes])}
 
 
+def _integer(value: Any, low: int, path: str, field: str) -> int:
+    """``value`` if it is an int >= ``low`` (not a bool, which YAML's ``true`` gives), else ConfigFileError."""
+    if isinstance(value, bool) or not isinstance(value, int) or value < low:
+        raise ConfigFileError(path, field, f"must be an integer >= {low}, got {value!r}")
+    return value
+
+
+def _mapping(spec: dict[str, Any], key: str, path: str, field: str) -> dict[str, Any]:
+    """``spec[key]`` as a dict with string keys (absent or null: empty), else ConfigFileError."""
+    value = spec.get(key) or {}
+    if not isinstance(value, dict) or not all(isinstance(k, str) for k in value):
+        raise ConfigFileError(path, field, f"expected a mapping with names as keys, got {value!r}")
+    return dict(value)
+
+
+def _positive(grid: dict[str, Any], key: str, path: str, field: str) -> float:
+    """``grid[key]`` as a finite float > 0 (a log-spaced sweep end), else ConfigFileError."""
+    value = grid.get(key)
+    try:
+        x = float(value) if not isinstance(value, bool) else math.nan
+    except (TypeError, ValueError, OverflowError):
+        x = math.nan
+    if not (math.isfinite(x) and x > 0):
+        raise ConfigFileError(path, f"{field}.{key}", f"must be a finite number > 0 (log-spaced), got {value!r}")
+    return x
+
+
 def _expand_part(suite: str, part: str, spec: dict[str, Any], path: str) -> list[EpisodeSpec]:
     check_name(part, path, f"parts.{part}")  # part names go into the episodes' file names
     check_keys(spec, _PART_KEYS, path, where=f"parts.{part}")
-    if "seed" not in spec or not isinstance(spec["seed"], int):
+    if "seed" not in spec:
         raise ConfigFileError(path, f"parts.{part}.seed", "an integer seed is required")
-    env_kwargs = dict(spec.get("env_kwargs") or {})
-    options = dict(spec.get("options") or {})
+    seed = _integer(spec["seed"], 0, path, f"parts.{part}.seed")
+    env_kwargs = _mapping(spec, "env_kwargs", path, f"parts.{part}.env_kwargs")
+    options = _mapping(spec, "options", path, f"parts.{part}.options")
     if "sweep" in spec:
         if "episodes" in spec:
             raise ConfigFileError(path, f"parts.{part}", "give either 'episodes' or 'sweep', not both")
@@ -87,17 +116,17 @@ def _expand_part(suite: str, part: str, spec: dict[str, Any], path: str) -> list
         if not isinstance(sweep, dict) or len(sweep) != 1:
             raise ConfigFileError(path, f"parts.{part}.sweep", "expected one parameter name with start/stop/num")
         (name, grid), = sweep.items()
-        check_keys(grid, _SWEEP_KEYS, path, where=f"parts.{part}.sweep.{name}")
-        try:
-            values = np.logspace(np.log10(float(grid["start"])), np.log10(float(grid["stop"])), int(grid["num"]))
-        except (KeyError, TypeError, ValueError) as exc:
-            raise ConfigFileError(path, f"parts.{part}.sweep.{name}", f"needs numeric start, stop, num ({exc})") from None
-        return [EpisodeSpec(suite, part, i, spec["seed"] + i, {**options, name: float(v)}, env_kwargs)
+        field = f"parts.{part}.sweep.{name}"
+        if not isinstance(name, str) or not isinstance(grid, dict):
+            raise ConfigFileError(path, field, "expected a parameter name mapped to {start, stop, num}")
+        check_keys(grid, _SWEEP_KEYS, path, where=field)
+        start, stop = _positive(grid, "start", path, field), _positive(grid, "stop", path, field)
+        num = _integer(grid.get("num"), 1, path, f"{field}.num")
+        values = np.logspace(np.log10(start), np.log10(stop), num)
+        return [EpisodeSpec(suite, part, i, seed + i, {**options, name: float(v)}, env_kwargs)
                 for i, v in enumerate(values)]
-    n = spec.get("episodes")
-    if not isinstance(n, int) or n < 1:
-        raise ConfigFileError(path, f"parts.{part}.episodes", "must be a positive integer")
-    return [EpisodeSpec(suite, part, i, spec["seed"] + i, options, env_kwargs) for i in range(n)]
+    n = _integer(spec.get("episodes"), 1, path, f"parts.{part}.episodes")
+    return [EpisodeSpec(suite, part, i, seed + i, options, env_kwargs) for i in range(n)]
 
 
 def load_suite(name_or_path: str | Path) -> Suite:
