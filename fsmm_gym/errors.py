@@ -165,3 +165,17 @@ class PhysicsBindingError(FSMMError, RuntimeError):
 
 class BatchMismatchError(FSMMError, ValueError):
     """Arrays handed to the batched core do not match its batch size or layout; the message says which."""
+
+
+class RunInputError(FSMMError, ValueError):
+    """An input of a leaderboard run is invalid: found before its first episode runs.
+
+    Args:
+        where: What holds the bad input (for example ``"suite s.yaml, part randomized, episode 199"``).
+        reason: The underlying error's message (which value and why).
+    """
+
+    def __init__(self, where: str, reason: str) -> None:
+        self.where = where
+        self.reason = reason
+        super().__init__(f"{where}: {reason}")

@@ -8,7 +8,10 @@
   task group: ``scipy.stats.bootstrap`` gets each stratum as a separate sample
   (``paired=False``), so every resample redraws each stratum's episodes from that stratum
   only and keeps its size. The default strata are the wall-stiffness decades.
-* The same, per wall-stiffness decade (``STIFFNESS_DECADES``; empty decades are left out).
+* The same, per wall-stiffness decade (``stiffness_decades``: the shipped suites' 1e3-1e6 N/m,
+  ``STIFFNESS_DECADES``, widened to every decade a suite's walls reach, so that an
+  out-of-distribution suite with walls up to 3e6 N/m gets a ``1e6-1e7`` band; empty decades
+  are left out).
 
 Every interval uses a fixed seed, so results are reproducible to the last digit.
 """
@@ -119,22 +122,44 @@ def stratified_bootstrap_ci(
     return float(res.confidence_interval.low), float(res.confidence_interval.high)
 
 
-def stiffness_decade(wall_stiffness: float) -> str:
-    """Label of the ``STIFFNESS_DECADES`` entry holding ``wall_stiffness`` (N/m).
+Decades = tuple[tuple[str, float, float], ...]
 
-    Each decade is ``[low, high)`` except the last, ``[1e5, 1e6]``.
+
+def stiffness_decades(wall_stiffness: Iterable[float]) -> Decades:
+    """The decades of ``STIFFNESS_DECADES``, widened to span every wall in ``wall_stiffness`` (N/m).
+
+    A wall within ``_EDGE_RTOL`` of a decade edge (loguniform round-off) does not open a
+    new decade. Labels read ``1eA-1eB``.
 
     Raises:
-        InvalidParameterError: Outside [1e3, 1e6] N/m.
+        InvalidParameterError: A wall that is not a finite number > 0.
+    """
+    low, high = round(math.log10(STIFFNESS_DECADES[0][1])), round(math.log10(STIFFNESS_DECADES[-1][2]))
+    tol = math.log10(1 + _EDGE_RTOL)
+    for k in wall_stiffness:
+        x = float(k)
+        if not (math.isfinite(x) and x > 0):
+            raise InvalidParameterError("wall_stiffness", k, "must be a finite number > 0 N/m")
+        low, high = min(low, math.floor(math.log10(x) + tol)), max(high, math.ceil(math.log10(x) - tol))
+    return tuple((f"1e{e}-1e{e + 1}", 10.0 ** e, 10.0 ** (e + 1)) for e in range(low, high))
+
+
+def stiffness_decade(wall_stiffness: float, decades: Decades = STIFFNESS_DECADES) -> str:
+    """Label of the entry of ``decades`` holding ``wall_stiffness`` (N/m).
+
+    Each decade is ``[low, high)`` except the last, which is closed (``[1e5, 1e6]`` by default).
+
+    Raises:
+        InvalidParameterError: Outside the span of ``decades`` ([1e3, 1e6] N/m by default).
     """
     k = float(wall_stiffness)
-    lo, hi = STIFFNESS_DECADES[0][1], STIFFNESS_DECADES[-1][2]
+    lo, hi = decades[0][1], decades[-1][2]
     if not (math.isfinite(k) and lo * (1 - _EDGE_RTOL) <= k <= hi * (1 + _EDGE_RTOL)):
         raise InvalidParameterError("wall_stiffness", wall_stiffness, f"must lie in [{lo:g}, {hi:g}] N/m")
-    for label, _, high in STIFFNESS_DECADES[:-1]:
+    for label, _, high in decades[:-1]:
         if k < high:
             return label
-    return STIFFNESS_DECADES[-1][0]
+    return decades[-1][0]
 
 
 @dataclass(frozen=True)
@@ -175,12 +200,14 @@ class EntrySummary:
     Attributes:
         name: Entry (controller or agent) name.
         overall: Aggregates over every episode.
-        by_decade: Aggregates per ``STIFFNESS_DECADES`` label with at least one episode.
+        by_decade: Aggregates per label of ``decades`` with at least one episode.
+        decades: The wall-stiffness decades of the summary (``stiffness_decades``).
     """
 
     name: str
     overall: GroupSummary
     by_decade: dict[str, GroupSummary]
+    decades: Decades = STIFFNESS_DECADES
 
     @property
     def stability_rate(self) -> float:
@@ -215,6 +242,7 @@ def summarize_entry(
     wall_stiffness: Sequence[float],
     strata: Sequence[str] | None = None,
     *,
+    decades: Decades | None = None,
     confidence_level: float = CONFIDENCE_LEVEL,
     n_resamples: int = N_RESAMPLES,
     seed: int = BOOTSTRAP_SEED,
@@ -224,9 +252,11 @@ def summarize_entry(
     Args:
         name: Entry name.
         metrics: One ``EpisodeMetrics`` per episode.
-        wall_stiffness: The episodes' wall stiffness, N/m, in [1e3, 1e6].
+        wall_stiffness: The episodes' wall stiffness, N/m.
         strata: Task-group label of each episode for the bootstrap (for example the suite
             part); default: the wall-stiffness decade.
+        decades: The wall-stiffness decades (the same for every entry of a leaderboard);
+            default: ``stiffness_decades(wall_stiffness)``.
         confidence_level: Two-sided level of the intervals.
         n_resamples: Bootstrap resamples.
         seed: Bootstrap seed (the same for every group).
@@ -236,7 +266,7 @@ def summarize_entry(
 
     Raises:
         InvalidParameterError: No episodes, or ``wall_stiffness``/``strata`` not one per
-            episode, or a stiffness outside [1e3, 1e6] N/m.
+            episode, or a stiffness outside ``decades``.
     """
     n = len(metrics)
     if n == 0:
@@ -245,15 +275,16 @@ def summarize_entry(
         raise InvalidParameterError("wall_stiffness", len(wall_stiffness), f"must have one value per episode ({n})")
     if strata is not None and len(strata) != n:
         raise InvalidParameterError("strata", len(strata), f"must have one label per episode ({n})")
-    decades = [stiffness_decade(k) for k in wall_stiffness]
-    labels = [str(s) for s in strata] if strata is not None else decades
+    decades = stiffness_decades(wall_stiffness) if decades is None else decades
+    of_episode = [stiffness_decade(k, decades) for k in wall_stiffness]
+    labels = [str(s) for s in strata] if strata is not None else of_episode
     kw = dict(confidence_level=confidence_level, n_resamples=n_resamples, seed=seed)
     by_decade = {}
-    for label, _, _ in STIFFNESS_DECADES:
-        idx = [i for i, d in enumerate(decades) if d == label]
+    for label, _, _ in decades:
+        idx = [i for i, d in enumerate(of_episode) if d == label]
         if idx:
             by_decade[label] = _group([metrics[i] for i in idx], [labels[i] for i in idx], **kw)
-    return EntrySummary(name=name, overall=_group(metrics, labels, **kw), by_decade=by_decade)
+    return EntrySummary(name=name, overall=_group(metrics, labels, **kw), by_decade=by_decade, decades=decades)
 
 
 def rank_entries(summaries: Iterable[EntrySummary]) -> list[EntrySummary]:

@@ -6,7 +6,9 @@ import time
 from pathlib import Path
 
 from fsmm_gym.evaluation import plots
+from fsmm_gym.evaluation.aggregate import stiffness_decades
 from fsmm_gym.evaluation.entries import Entry
+from fsmm_gym.evaluation.preflight import check_run
 from fsmm_gym.evaluation.prediction import predicted_unstable_ranges
 from fsmm_gym.evaluation.report import EntryResult, markdown, ranked, summarize, write_reports
 from fsmm_gym.evaluation.runner import evaluate, run_episode
@@ -25,11 +27,20 @@ def _example_episode(results: list[EntryResult], suite: Suite):
 
 def build_leaderboard(entries: list[Entry], suite: Suite, out: Path, workers: int, progress: bool = True,
                       plots_on: bool = True, started: float | None = None) -> str:
-    """Run and write everything; return the Markdown table."""
+    """Check every input (``fsmm_gym.evaluation.preflight``), run and write everything; return the Markdown table.
+
+    The wall-stiffness decades of the tables span every wall of the suite's episodes (of all
+    entries), so every entry has the same columns.
+
+    Raises:
+        RunInputError: An env kwarg or episode option is invalid; nothing has run or been written.
+    """
     started = time.perf_counter() if started is None else started
+    check_run(entries, suite)
     records = evaluate(entries, suite, out, workers, progress)
+    decades = stiffness_decades(float(r["params"]["wall_stiffness"]) for r in records)
     by_entry = {e.name: [r for r in records if r["entry"] == e.name] for e in entries}
-    results = [summarize(e, by_entry[e.name], predicted_unstable_ranges(e, suite.env_id)) for e in entries]
+    results = [summarize(e, by_entry[e.name], predicted_unstable_ranges(e, suite.env_id), decades) for e in entries]
     if plots_on:
         _write_plots(results, by_entry, suite, out)
     elapsed = time.perf_counter() - started

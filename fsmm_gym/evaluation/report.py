@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from fsmm_gym.evaluation.aggregate import STIFFNESS_DECADES, EntrySummary, iqm, rank_entries, summarize_entry
+from fsmm_gym.evaluation.aggregate import Decades, EntrySummary, iqm, rank_entries, summarize_entry
 from fsmm_gym.evaluation.entries import Entry
 from fsmm_gym.evaluation.metrics import EpisodeMetrics
 from fsmm_gym.evaluation.suites import Suite, stable_hash
@@ -42,9 +42,15 @@ def _wall(record: dict[str, Any]) -> float:
 
 
 def summarize(entry: Entry, records: list[dict[str, Any]],
-              predicted_unstable: list[tuple[float, float]] | None = None) -> EntryResult:
+              predicted_unstable: list[tuple[float, float]] | None = None,
+              decades: Decades | None = None) -> EntryResult:
+    """One entry's result from its episode records.
+
+    ``decades``: the leaderboard's wall-stiffness bands, the same for every entry (default:
+    those of this entry's walls, ``fsmm_gym.evaluation.aggregate.stiffness_decades``).
+    """
     metrics = [EpisodeMetrics.from_dict(r["metrics"]) for r in records]
-    summary = summarize_entry(entry.name, metrics, [_wall(r) for r in records])
+    summary = summarize_entry(entry.name, metrics, [_wall(r) for r in records], decades=decades)
     members: dict[str, list[EpisodeMetrics]] = {}
     for r, m in zip(records, metrics):
         members.setdefault(r["member"], []).append(m)
@@ -109,7 +115,7 @@ def table_rows(results: list[EntryResult]) -> list[dict[str, Any]]:
                "iqm_force_error_rel": o.iqm_force_error_rel,
                "iqm_ci_low": o.iqm_force_error_rel_ci[0], "iqm_ci_high": o.iqm_force_error_rel_ci[1],
                "seed_iqm_mean_std": _spread(r.member_iqm), "seed_stability_mean_std": _spread(r.member_stability)}
-        for label, _, _ in STIFFNESS_DECADES:
+        for label, _, _ in r.summary.decades:
             g = r.summary.by_decade.get(label)
             row[f"iqm_{label}"] = g.iqm_force_error_rel if g else float("nan")
             row[f"stable_{label}"] = g.stability_rate if g else float("nan")
@@ -119,18 +125,19 @@ def table_rows(results: list[EntryResult]) -> list[dict[str, Any]]:
 
 
 def markdown(results: list[EntryResult], suite: Suite, elapsed_s: float | None = None) -> str:
+    decades = results[0].summary.decades
     lines = [f"# Leaderboard — suite `{suite.name}` ({len(suite.episodes)} episodes per member, {suite.env_id})", "",
              f"Ranking: {RANKING_RULE}. Intervals are 95% (Wilson for the stability rate; stratified bootstrap "
              "by wall-stiffness decade for the IQM).", "",
              "| # | entry | stable | 95% CI | IQM rel. force error | 95% CI | seeds: IQM mean ± sd | "
-             + " | ".join(f"IQM {d[0]} N/m" for d in STIFFNESS_DECADES) + " | median settling s | median base acc RMS m/s² |",
-             "|---|---|---|---|---|---|---|" + "---|" * len(STIFFNESS_DECADES) + "---|---|"]
+             + " | ".join(f"IQM {d[0]} N/m" for d in decades) + " | median settling s | median base acc RMS m/s² |",
+             "|---|---|---|---|---|---|---|" + "---|" * len(decades) + "---|---|"]
     for row in table_rows(results):
-        decades = " | ".join(f"{row[f'iqm_{d[0]}']:.3f}" for d in STIFFNESS_DECADES)
+        per_decade = " | ".join(f"{row[f'iqm_{d[0]}']:.3f}" for d in decades)
         lines.append(f"| {row['rank']} | {row['entry']} | {row['stability_rate']:.3f} | "
                      f"{_ci((row['stability_ci_low'], row['stability_ci_high']), '{:.2f}')} | "
                      f"{row['iqm_force_error_rel']:.3f} | {_ci((row['iqm_ci_low'], row['iqm_ci_high']))} | "
-                     f"{row['seed_iqm_mean_std']} | {decades} | {_seconds(row['median_settling_time_s'])} | "
+                     f"{row['seed_iqm_mean_std']} | {per_decade} | {_seconds(row['median_settling_time_s'])} | "
                      f"{row['median_base_acc_rms_m_s2']:.3f} |")
     lines += ["", "## Wall-stiffness sweep (nominal rig)", "",
               "Measured: sweep stiffnesses (N/m) at which the episode was not stable. Predicted: the unstable "
