@@ -295,8 +295,9 @@ def _run(rng: np.random.Generator, tally: Tally, env: gym.Env, what: dict[str, A
         bounds = None if info.get("diverged") else _beyond_bounds(env, obs)
         if bounds is not None:
             tally.undetected_divergences += 1
-            tally.divergence_groups[_signature(what, bounds)] += 1
-            tally.example("undetected_divergence", {**what, "time_s": info.get("time_s"), **bounds})
+            group = _signature(what, bounds)
+            tally.divergence_groups[group] += 1
+            tally.example(f"undetected divergence ({group})", {**what, "time_s": info.get("time_s"), **bounds}, keep=1)
         ready = not (terminated or truncated)
 
 
