@@ -173,3 +173,17 @@ class RenderingUnavailableError(FSMMError, RuntimeError):
     The message names the mode and what to do (for headless Linux: ``MUJOCO_GL=egl``, set
     before ``mujoco`` is first imported).
     """
+
+
+class RunInputError(FSMMError, ValueError):
+    """An input of a leaderboard run is invalid: found before its first episode runs.
+
+    Args:
+        where: What holds the bad input (for example ``"suite s.yaml, part randomized, episode 199"``).
+        reason: The underlying error's message (which value and why).
+    """
+
+    def __init__(self, where: str, reason: str) -> None:
+        self.where = where
+        self.reason = reason
+        super().__init__(f"{where}: {reason}")

@@ -206,19 +206,23 @@ def load_entry(name_or_path: str | Path) -> Entry:
         raise ConfigFileError(src, "kind", f"must be one of {KINDS}, got {kind!r}")
     if kind == "baseline" and not data.get("baseline"):
         raise ConfigFileError(src, "baseline", "a baseline entry names its configs/baselines config")
+    if data.get("baseline") is not None and not isinstance(data["baseline"], str):
+        raise ConfigFileError(src, "baseline", f"expected a configs/baselines name or path, got {data['baseline']!r}")
     if kind == "sb3":
         if data.get("algo") not in SB3_ALGOS:
             raise ConfigFileError(src, "algo", f"must be one of {SB3_ALGOS}")
-        if not isinstance(data.get("models"), list) or not data["models"]:
-            raise ConfigFileError(src, "models", "a non-empty list of model files is required")
+        models = data.get("models")
+        if not isinstance(models, list) or not models or not all(isinstance(m, str) and m for m in models):
+            raise ConfigFileError(src, "models", "a non-empty list of model file paths is required")
     policy = _checked_policy(data, src, path.parent) if kind == "policy" else data.get("policy")
     policy_kwargs = data.get("policy_kwargs") or {}
     if not isinstance(policy_kwargs, dict) or not all(isinstance(k, str) and k.isidentifier() for k in policy_kwargs):
         raise ConfigFileError(src, "policy_kwargs", f"expected a mapping of keyword arguments, got {policy_kwargs!r}")
     if policy_kwargs and kind != "policy":
         raise ConfigFileError(src, "policy_kwargs", f"only a kind: policy entry takes policy_kwargs, not kind: {kind}")
-    if not isinstance(data.get("env_kwargs") or {}, dict):
-        raise ConfigFileError(src, "env_kwargs", "expected a mapping")
+    env_kwargs = data.get("env_kwargs") or {}
+    if not isinstance(env_kwargs, dict) or not all(isinstance(k, str) for k in env_kwargs):
+        raise ConfigFileError(src, "env_kwargs", "expected a mapping with kwarg names as keys")
     source = f"configs/entries/{path.name}" if path.parent == config_path("entries") else src
     return Entry(name=name, kind=kind, baseline=data.get("baseline"), algo=data.get("algo"),
                  models=tuple(data.get("models") or ()), policy=policy, policy_kwargs=dict(policy_kwargs),
