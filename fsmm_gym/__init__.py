@@ -51,10 +51,15 @@ def _compiled_cache_dir() -> str:
 
 numba.config.CACHE_DIR = _compiled_cache_dir()
 
+# Gymnasium's passive env checker is off: the envs pass gymnasium's and SB3's full check_env in
+# the tests, and the passive checker turns the first step after a reset that raised (bad input,
+# a named error) into a TypeError of its own.
 register(id="FSMMContact-v0", entry_point="fsmm_gym.envs.contact_v0:FSMMContactRigEnv",
-         vector_entry_point="fsmm_gym.envs.contact_v0:FSMMContactRigVectorEnv", max_episode_steps=EPISODE_STEPS)
+         vector_entry_point="fsmm_gym.envs.contact_v0:FSMMContactRigVectorEnv", max_episode_steps=EPISODE_STEPS,
+         disable_env_checker=True)
 register(id="FSMMContact1D-v0", entry_point="fsmm_gym.envs.contact_1d_v0:FSMMContact1DEnv",
-         vector_entry_point="fsmm_gym.envs.contact_1d_v0:FSMMContact1DVectorEnv", max_episode_steps=EPISODE_STEPS)
+         vector_entry_point="fsmm_gym.envs.contact_1d_v0:FSMMContact1DVectorEnv", max_episode_steps=EPISODE_STEPS,
+         disable_env_checker=True)
 
 ENV_IDS = ("FSMMContact-v0", "FSMMContact1D-v0")
 

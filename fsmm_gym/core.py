@@ -33,6 +33,7 @@ INFO_KEYS = ("time_s", "target_force", "contact_force", "measured_force", "penet
              "in_contact", "diverged", "action_clipped", "actuator_saturation_fraction", "commanded_force", *STEP_TERMS)
 MAX_TICKS_PER_STEP = 100_000  # control ticks in one agent step (bounds memory and time per call)
 MAX_SUBSTEPS = 1_000  # physics steps per control tick
+MAX_PHYSICS_STEPS_PER_STEP = 100_000  # physics steps per agent step (the defaults: 20)
 
 
 @dataclass(frozen=True)
@@ -46,7 +47,10 @@ class Timing:
     def __post_init__(self) -> None:
         for name in ("agent_frequency_hz", "control_frequency_hz", "physics_timestep_s"):
             value = getattr(self, name)
-            ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value) and value > 0
+            try:
+                ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value) and value > 0
+            except OverflowError:
+                ok = False
             if not ok:
                 raise InvalidParameterError(name, value, "must be a finite number > 0")
         ticks = self.control_frequency_hz / self.agent_frequency_hz
@@ -62,6 +66,11 @@ class Timing:
             raise InvalidParameterError("physics_timestep_s", self.physics_timestep_s,
                                         f"must divide the control period 1/{self.control_frequency_hz} s into "
                                         f"at most {MAX_SUBSTEPS} steps")
+        if round(ticks) * round(substeps) > MAX_PHYSICS_STEPS_PER_STEP:
+            raise InvalidParameterError("agent_frequency_hz", self.agent_frequency_hz,
+                                        f"gives {round(ticks) * round(substeps)} physics steps per agent step with "
+                                        f"physics_timestep_s={self.physics_timestep_s}; at most "
+                                        f"{MAX_PHYSICS_STEPS_PER_STEP} (about 0.2 s of computing per step)")
 
     @property
     def ticks_per_step(self) -> int:

@@ -208,10 +208,6 @@ def test_bool_or_huge_randomization_bound_is_named(env_id, value):
         gym.make(env_id, randomization={"wall_stiffness": {"high": value}})
 
 
-@pytest.mark.xfail(strict=True, raises=TypeError, reason=(
-    "gymnasium 1.4 PassiveEnvChecker (on by default in gym.make): when the first reset raises, its "
-    "_previous_data stays None and the first step raises TypeError (passive_env_checker.py:233); "
-    "fsmm_gym/__init__.py could register the envs with disable_env_checker=True (the envs check their own input)"))
 @pytest.mark.parametrize("env_id", fsmm_gym.ENV_IDS)
 def test_a_refused_first_reset_leaves_the_made_env_usable(env_id):
     env = gym.make(env_id)

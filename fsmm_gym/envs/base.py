@@ -7,6 +7,7 @@ face (single env, vector env, SB3 ``VecEnv``) and builds the ``fsmm_gym.core.Bat
 
 from __future__ import annotations
 
+import inspect
 import math
 from collections.abc import Callable, Mapping
 from typing import Any
@@ -16,13 +17,13 @@ import numpy as np
 from gymnasium import spaces
 
 from fsmm_gym.core import BatchedCore, Timing
-from fsmm_gym.errors import InvalidActionError, InvalidParameterError
+from fsmm_gym.errors import InvalidActionError, InvalidParameterError, UnknownParameterError
 from fsmm_gym.law import law_of
 from fsmm_gym.models import ContactModel
 from fsmm_gym.rendering import DEFAULT_SIZE, RENDER_MODES, SlotRenderer, available_render_modes
 from fsmm_gym.task import COST_ACCEL_LIMIT_M_S2, COST_FORCE_LIMIT_N, REWARD_TERMS, ContactTask, RewardWeights
 
-__all__ = ["FSMMContactEnv", "REWARD_TERMS", "make_core", "require"]
+__all__ = ["FSMMContactEnv", "REWARD_TERMS", "as_action", "make_core", "require"]
 
 
 def require(name: str, value: Any, ok: bool, reason: str) -> None:
@@ -34,7 +35,10 @@ def require(name: str, value: Any, ok: bool, reason: str) -> None:
 def _number(name: str, value: Any, low: float = 0.0, *, positive: bool = False) -> float:
     ok = isinstance(value, (int, float, np.floating, np.integer)) and not isinstance(value, (bool, np.bool_))
     require(name, value, ok, "must be a real number")
-    x = float(value)
+    try:
+        x = float(value)
+    except OverflowError:
+        raise InvalidParameterError(name, value, "is too large for a float") from None
     require(name, value, math.isfinite(x) and (x > low if positive else x >= low),
             f"must be finite and {'>' if positive else '>='} {low}")
     return x
@@ -54,13 +58,17 @@ def make_core(model: ContactModel, num_slots: int, *, agent_frequency_hz: float 
               effort_weight: float = 0.01, contact_loss_weight: float = 1.0, contact_grace_s: float = 0.5,
               initial_gap_m: float = 1e-3, cost_force_limit_n: float = COST_FORCE_LIMIT_N,
               cost_accel_limit_m_s2: float = COST_ACCEL_LIMIT_M_S2, residual_lowpass_hz: float | None = None,
-              task: Callable[..., ContactTask] | None = None) -> BatchedCore:
+              task: Callable[..., ContactTask] | None = None, **unknown: Any) -> BatchedCore:
     """Validate the env kwargs (see the env docstrings) and build a core of ``num_slots`` slots.
 
     Raises:
+        UnknownParameterError: For a kwarg that is not one of these.
         InvalidParameterError: For a kwarg of the wrong type or out of its domain.
         ControllerMismatchError: For a controller that cannot run in the batched core.
     """
+    if unknown:
+        known = [n for n in inspect.signature(make_core).parameters if n not in ("model", "num_slots", "unknown")]
+        raise UnknownParameterError(next(iter(unknown)), known, where="env kwarg")
     timing = Timing(agent_frequency_hz, control_frequency_hz, physics_timestep_s)
     weights = RewardWeights(*(_number(n, v) for n, v in (
         ("force_weight", force_weight), ("vibration_weight", vibration_weight), ("effort_weight", effort_weight),
@@ -85,6 +93,17 @@ def make_core(model: ContactModel, num_slots: int, *, agent_frequency_hz: float 
                        max_command_force=max_force,
                        residual_lowpass_hz=None if residual_lowpass_hz is None else _number(
                            "residual_lowpass_hz", residual_lowpass_hz, positive=True))
+
+
+def as_action(action: Any) -> np.ndarray:
+    """``action`` as a float64 array, or InvalidActionError if it is not an array of real numbers."""
+    try:
+        raw = np.asarray(action)
+        if raw.dtype.kind not in "biuf":
+            raise TypeError(raw.dtype)
+        return raw.astype(np.float64)
+    except (TypeError, ValueError, OverflowError):
+        raise InvalidActionError(f"action {action!r} is not an array of real numbers") from None
 
 
 class FSMMContactEnv(gym.Env):
@@ -132,6 +151,8 @@ class FSMMContactEnv(gym.Env):
 
     # -- episode ------------------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        require("seed", seed, seed is None or (isinstance(seed, (int, np.integer)) and not isinstance(seed, bool)
+                                               and seed >= 0), "must be None or an integer >= 0")
         super().reset(seed=seed)
         require("options", options, options is None or isinstance(options, Mapping),
                 "must be a mapping of parameter names to values")
@@ -139,10 +160,7 @@ class FSMMContactEnv(gym.Env):
         return self.core.obs[0].copy(), {"params": dict(p), "time_s": 0.0, "target_force": self.core.target_force(0)}
 
     def step(self, action):
-        try:
-            a = np.asarray(action, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise InvalidActionError(f"action {action!r} is not an array of numbers") from None
+        a = as_action(action)
         if a.shape != self.action_space.shape:
             raise InvalidActionError(f"action has shape {a.shape}, expected {self.action_space.shape}")
         r = self.core.step(a[None, :], (self.np_random,))

@@ -20,7 +20,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from fsmm_gym import EPISODE_STEPS
-from fsmm_gym.envs.base import require
+from fsmm_gym.envs.base import as_action, require
 from fsmm_gym.errors import InvalidActionError
 from fsmm_gym.models import ContactModel
 
@@ -87,10 +87,7 @@ class FSMMContactVectorEnv(VectorEnv):
         return self.core.reset_slot(int(i), self._rngs[i], self._options)
 
     def step(self, actions):
-        try:
-            a = np.asarray(actions, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise InvalidActionError(f"actions {actions!r} are not an array of numbers") from None
+        a = as_action(actions)
         if a.shape != self.action_space.shape:
             raise InvalidActionError(f"actions have shape {a.shape}, expected {self.action_space.shape}")
         resetting = self._autoreset.copy()
