@@ -165,3 +165,34 @@ class PhysicsBindingError(FSMMError, RuntimeError):
 
 class BatchMismatchError(FSMMError, ValueError):
     """Arrays handed to the batched core do not match its batch size or layout; the message says which."""
+
+
+class ClusterUnreachableError(FSMMError, ConnectionError):
+    """A Ray cluster address (``--address``) cannot be reached or joined.
+
+    Args:
+        address: The address that was given (``host:port``, ``ray://host:port`` or ``auto``).
+        reason: Why it cannot be used (the connection's or Ray's message).
+    """
+
+    def __init__(self, address: str, reason: str) -> None:
+        self.address = address
+        self.reason = reason
+        super().__init__(f"--address {address!r}: cannot join a Ray cluster there: {reason}")
+
+
+class ClusterMismatchError(FSMMError, RuntimeError):
+    """A Ray worker runs other simulation sources than the driver, so its episodes would differ.
+
+    Args:
+        node: The worker node's IP address.
+        expected: The driver's ``simulation_hash()``.
+        got: The worker's.
+    """
+
+    def __init__(self, node: str, expected: str, got: str) -> None:
+        self.node = node
+        self.expected = expected
+        self.got = got
+        super().__init__(f"Ray worker on {node} has fsmm_gym simulation sources {got[:12]}, the driver "
+                         f"{expected[:12]}: install the same fsmm_gym on every node")

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import argparse
 import time
+from contextlib import AbstractContextManager, nullcontext
 from pathlib import Path
 
-from fsmm_gym.errors import ConfigFileError
+from fsmm_gym.errors import ConfigFileError, InvalidParameterError
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -20,7 +21,13 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--entries", nargs="+", metavar="ENTRY",
                    help="entry names (configs/entries) or YAML paths; default: every shipped entry")
     p.add_argument("--out", default="results", help="output folder (default results/)")
-    p.add_argument("--workers", type=int, default=None, help="worker processes (default: number of cores)")
+    p.add_argument("--workers", type=int, default=None,
+                   help="worker processes, or CPUs of the local Ray (default: number of cores)")
+    p.add_argument("--backend", choices=("process", "ray"), default="process",
+                   help="run members in local worker processes (default) or as Ray tasks (the ray extra)")
+    p.add_argument("--address", default=None, metavar="ADDR",
+                   help="with --backend ray: the Ray cluster to join (host:port from `ray start --head`, or auto); "
+                        "default: start a local Ray with --workers CPUs")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     p.add_argument("--no-plots", action="store_true", help="skip the figures")
     p.set_defaults(func=run)
@@ -33,6 +40,8 @@ def run(args: argparse.Namespace) -> int:
     from fsmm_gym.evaluation.suites import load_suite
     from fsmm_gym.preflight import SB3_MODULES, check_writable_dir, require_extra
 
+    if args.address is not None and args.backend != "ray":
+        raise InvalidParameterError("--address", args.address, "is only used with --backend ray")
     suite = load_suite(args.suite)
     entries = [load_entry(e) for e in (args.entries or shipped_entries())]
     sb3 = sorted(e.name for e in entries if e.kind == "sb3")
@@ -51,7 +60,16 @@ def run(args: argparse.Namespace) -> int:
     check_writable_dir(args.out)
     workers = args.workers if args.workers is not None else default_workers()
     t0 = time.perf_counter()
-    text = build_leaderboard(entries, suite, Path(args.out), workers, progress=not args.no_progress,
-                             plots_on=not args.no_plots, started=t0)
+    with _backend_session(args.backend, args.address, workers):  # joins or starts Ray before any episode runs
+        text = build_leaderboard(entries, suite, Path(args.out), workers, progress=not args.no_progress,
+                                 plots_on=not args.no_plots, started=t0, backend=args.backend, address=args.address)
     print(text)
     return 0
+
+
+def _backend_session(backend: str, address: str | None, workers: int) -> AbstractContextManager:
+    if backend != "ray":
+        return nullcontext()
+    from fsmm_gym.evaluation.ray_backend import ray_session
+
+    return ray_session(address, workers)

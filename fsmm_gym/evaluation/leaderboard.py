@@ -24,10 +24,11 @@ def _example_episode(results: list[EntryResult], suite: Suite):
 
 
 def build_leaderboard(entries: list[Entry], suite: Suite, out: Path, workers: int, progress: bool = True,
-                      plots_on: bool = True, started: float | None = None) -> str:
-    """Run and write everything; return the Markdown table."""
+                      plots_on: bool = True, started: float | None = None, backend: str = "process",
+                      address: str | None = None) -> str:
+    """Run and write everything; return the Markdown table (``backend``, ``address``: see ``evaluate``)."""
     started = time.perf_counter() if started is None else started
-    records = evaluate(entries, suite, out, workers, progress)
+    records = evaluate(entries, suite, out, workers, progress, backend, address)
     by_entry = {e.name: [r for r in records if r["entry"] == e.name] for e in entries}
     results = [summarize(e, by_entry[e.name], predicted_unstable_ranges(e, suite.env_id)) for e in entries]
     if plots_on:

@@ -25,6 +25,7 @@ from typing import Any
 
 from tqdm import tqdm
 
+from fsmm_gym.errors import UnknownParameterError
 from fsmm_gym.evaluation.cache import entry_fingerprint, read_record, write_record
 from fsmm_gym.evaluation.entries import Entry
 from fsmm_gym.evaluation.metrics import episode_metrics
@@ -83,9 +84,19 @@ def _init_worker() -> None:
     torch.set_num_threads(1)
 
 
+BACKENDS = ("process", "ray")  # how evaluate runs the members: local worker processes, or Ray tasks
+
+
 def evaluate(entries: list[Entry], suite: Suite, out_dir: str | Path, workers: int = 1,
-             progress: bool = True) -> list[dict[str, Any]]:
-    """All episode records of ``entries`` on ``suite``, computing only the missing ones."""
+             progress: bool = True, backend: str = "process", address: str | None = None) -> list[dict[str, Any]]:
+    """All episode records of ``entries`` on ``suite``, computing only the missing ones.
+
+    ``backend="ray"`` runs the members as Ray tasks (``fsmm_gym.evaluation.ray_backend``) on
+    the cluster at ``address``, or on a local Ray with ``workers`` CPUs; the records and
+    cache files are the same as with ``"process"``.
+    """
+    if backend not in BACKENDS:
+        raise UnknownParameterError(backend, BACKENDS, where="backend")
     out = Path(out_dir) / "episodes" / suite.name
     tasks: list[tuple[Task, Path]] = []
     fingerprints = {entry.name: entry_fingerprint(entry) for entry in entries}
@@ -109,7 +120,14 @@ def evaluate(entries: list[Entry], suite: Suite, out_dir: str | Path, workers: i
              [str(p) for _, p in items], fingerprints[items[0][0].entry.name]) for items in todo.values()]
     bar = tqdm(total=len(tasks), initial=len(records), desc=f"{suite.name} episodes", disable=not progress,
                unit="ep", dynamic_ncols=True)
-    if workers <= 1 or len(jobs) <= 1:
+    if backend == "ray":
+        from fsmm_gym.evaluation.ray_backend import run_jobs  # the optional extra [ray]
+
+        for paths, stored in run_jobs(jobs, workers, address):
+            for path, record in zip(paths, stored):
+                records[Path(path)] = record
+            bar.update(len(paths))
+    elif workers <= 1 or len(jobs) <= 1:
         _init_worker()
         for job in jobs:
             for path, record in zip(job[1], _run_and_store(*job)):
