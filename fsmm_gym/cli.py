@@ -21,6 +21,7 @@ SUBCOMMANDS = (
     "fsmm_gym.analysis.cli",
     "fsmm_gym.evaluation.cli",
     "fsmm_gym.agents.cli",
+    "fsmm_gym.agents.sweep_cli",
 )
 
 
