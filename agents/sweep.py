@@ -23,6 +23,7 @@ node sees (as Ray Tune requires of a local ``storage_path``).
 
 from __future__ import annotations
 
+import hashlib
 import json
 from dataclasses import dataclass
 from pathlib import Path
@@ -65,12 +66,28 @@ def _trial(config: dict[str, Any], spec: SweepSpec, experiment: str) -> None:
     if spec.suite_text is not None:  # a suite file travels as text: workers share no file system with the driver
         suite = str(folder / "eval_suite.yaml")
         atomic_write_text(suite, spec.suite_text)
-    atomic_write_text(folder / "agent_config.yaml", spec.trial_config_text(spec.points[point], suite))
-    result = train(spec.algo, spec.base, spec.timesteps, seed, folder / "agent_config.yaml", out=folder / "model",
-                   runs_dir=folder / "run", resume=True, progress=False)
-    selection = result.meta["model_selection"]
+    text = spec.trial_config_text(spec.points[point], suite)
+    meta = _finished_meta(folder / "model" / "meta.json", text, spec.timesteps)
+    if meta is None:
+        atomic_write_text(folder / "agent_config.yaml", text)
+        meta = train(spec.algo, spec.base, spec.timesteps, seed, folder / "agent_config.yaml", out=folder / "model",
+                     runs_dir=folder / "run", resume=True, progress=False).meta
+    selection = meta["model_selection"]
     tune.report({"stability_rate": selection["stability_rate"], "iqm_force_error_rel": selection["iqm_force_error_rel"],
-                 "selected_step": selection["step"], "model_dir": str(result.model_dir)})
+                 "selected_step": selection["step"], "model_dir": str(folder / "model")})
+
+
+def _finished_meta(path: Path, config_text: str, timesteps: int) -> dict[str, Any] | None:
+    """The ``meta.json`` of a trial that finished training this config, or None.
+
+    An interruption can come after a trial wrote its model folder but before Tune recorded
+    it as finished; Tune then reruns it, and this keeps it from being trained again.
+    """
+    if not path.exists():
+        return None
+    meta = json.loads(path.read_text())
+    done = meta.get("config_sha256") == hashlib.sha256(config_text.encode()).hexdigest()
+    return meta if done and meta.get("timesteps_requested") == timesteps else None
 
 
 def run_sweep(spec: SweepSpec, out: str | Path, progress: bool = True) -> list[TrialScore]:

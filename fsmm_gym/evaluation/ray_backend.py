@@ -64,8 +64,9 @@ def check_address(address: str) -> None:
 def ray_session(address: str | None, workers: int) -> Iterator[None]:
     """Connect to Ray for the block: join ``address``, or start a local Ray with ``workers`` CPUs.
 
-    A Ray already initialized in this process is used as it is (and left running); one
-    started or joined here is shut down at the end of the block.
+    A Ray already initialized in this process is used as it is (and left running; a given
+    ``address`` is still checked); one started or joined here is shut down at the end of
+    the block.
 
     Raises:
         MissingExtraError: Ray is not installed (the ``ray`` extra).
@@ -76,13 +77,14 @@ def ray_session(address: str | None, workers: int) -> Iterator[None]:
     require_extra("ray", "--backend ray", ("ray",))
     import ray
 
+    if address is not None:
+        check_address(address)
     if ray.is_initialized():
         yield
         return
     if address is None:
         ray.init(num_cpus=max(1, workers), include_dashboard=False, logging_level=logging.WARNING)
     else:
-        check_address(address)
         try:
             ray.init(address=address, logging_level=logging.WARNING)
         except (ConnectionError, RuntimeError, TimeoutError) as exc:
