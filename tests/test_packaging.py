@@ -55,7 +55,8 @@ def test_envs_and_cli_work_without_the_train_extra():
 
 
 @pytest.mark.parametrize("argv", [["train", "--algo", "sac", "--timesteps", "10"],
-                                  ["leaderboard", "--suite", "quick", "--entries", "residual_sac_robust_force"]])
+                                  ["leaderboard", "--suite", "quick", "--entries", "residual_sac_robust_force"],
+                                  ["sweep", "--config", "configs/sweeps/sac_residual_lr.yaml"]])
 def test_training_commands_without_the_train_extra_name_it(argv, tmp_path):
     proc = _run_without_train_extra(f"from fsmm_gym.cli import main\nsys.exit(main({argv + ['--out', str(tmp_path)]!r}))\n")
     assert proc.returncode == 2, proc.stderr
