@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import signal
 import subprocess
 import sys
@@ -16,7 +17,9 @@ pytest.importorskip("stable_baselines3", reason="sb3 entries and sweeps need the
 from fsmm_gym.cli import main  # noqa: E402
 from fsmm_gym.config import config_path  # noqa: E402
 from fsmm_gym.evaluation import ray_backend  # noqa: E402
-from fsmm_gym.evaluation.entries import model_path  # noqa: E402
+from fsmm_gym.evaluation.entries import load_entry, model_path  # noqa: E402
+from fsmm_gym.evaluation.runner import evaluate  # noqa: E402
+from fsmm_gym.evaluation.suites import load_suite  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 WALL_TIME_LINE = "Wall time of this run:"  # the one output line that embeds wall time (report.markdown)
@@ -83,6 +86,23 @@ def test_ray_backend_writes_the_same_files_as_the_process_backend_and_resumes(lo
     assert {p: p.stat().st_mtime_ns for p in kept} == kept  # cached episodes were read, not recomputed
     assert len(ran) == 1
     assert output_files(tmp_path / "ray") == expected
+
+
+def test_a_member_whose_worker_dies_is_retried(local_ray, tmp_path, monkeypatch):
+    (tmp_path / "one.yaml").write_text("name: one\nenv_id: FSMMContact-v0\nparts:\n  randomized: {episodes: 1, seed: 7}\n")
+    died = tmp_path / "died"
+    task = ray_backend._run_member_task
+
+    def dies_once(*args):  # pickled by value into the worker, which it kills on the first attempt
+        if not died.exists():
+            died.touch()
+            os._exit(1)
+        return task(*args)
+
+    monkeypatch.setattr(ray_backend, "_run_member_task", dies_once)
+    records = evaluate([load_entry("robust_force_fig4_7")], load_suite(tmp_path / "one.yaml"), tmp_path / "out",
+                       workers=2, progress=False, backend="ray")
+    assert died.exists() and len(records) == 1 and len(list((tmp_path / "out").rglob("*.json"))) == 1
 
 
 @pytest.fixture()
