@@ -75,15 +75,24 @@ class SweepSpec:
 
 
 def _draw(spec: Any, rng: np.random.Generator, path: str, key: str) -> Any:
+    """One random value of ``space.<key>``: ``{loguniform: [lo, hi]}``, ``{uniform: [lo, hi]}`` or ``{choice: [...]}``."""
+    field = f"space.{key}"
     if not isinstance(spec, dict) or len(spec) != 1 or next(iter(spec)) not in _DISTRIBUTIONS:
-        raise ConfigFileError(path, f"space.{key}", f"random search needs one of {_DISTRIBUTIONS} as a mapping")
+        raise ConfigFileError(path, field, f"random search needs a mapping with one of {_DISTRIBUTIONS}, got {spec!r}")
     (kind, args), = spec.items()
+    if not isinstance(args, list) or not args:
+        raise ConfigFileError(path, field, f"{kind} needs a non-empty list, got {args!r}")
     if kind == "choice":
         return args[int(rng.integers(len(args)))]
-    lo, hi = (float(a) for a in args)
-    if not 0 < lo < hi if kind == "loguniform" else not lo < hi:
-        raise ConfigFileError(path, f"space.{key}", f"{kind} needs lo < hi{' and lo > 0' * (kind == 'loguniform')}")
-    return float(math.exp(rng.uniform(math.log(lo), math.log(hi)))) if kind == "loguniform" else float(rng.uniform(lo, hi))
+    try:
+        lo, hi = (float(a) for a in args)
+    except (TypeError, ValueError):
+        raise ConfigFileError(path, field, f"{kind} needs [lo, hi] numbers, got {args!r}") from None
+    if not lo < hi or (kind == "loguniform" and lo <= 0):
+        raise ConfigFileError(path, field, f"{kind} needs lo < hi" + (" and lo > 0" if kind == "loguniform" else ""))
+    if kind == "loguniform":
+        return float(math.exp(rng.uniform(math.log(lo), math.log(hi))))
+    return float(rng.uniform(lo, hi))
 
 
 def expand_space(space: dict[str, Any], search: str, samples: int, seed: int, path: str) -> list[dict[str, Any]]:
@@ -159,5 +168,6 @@ def load_sweep(path: str | Path) -> SweepSpec:
             try:
                 load_agent_config(file, spec.algo)
             except ConfigFileError as exc:
-                raise ConfigFileError(src, f"space (point {point})", f"its agent config is invalid: {exc.args[0]}") from None
+                reason = exc.args[0].replace(f"{file}, ", "")  # the temporary file's name says nothing
+                raise ConfigFileError(src, "space", f"the agent config of point {point} is invalid: {reason}") from None
     return spec

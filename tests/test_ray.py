@@ -159,3 +159,23 @@ def test_unreachable_address_and_missing_ray_exit_2_with_one_line(tmp_path, caps
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "'ray' extra" in err, err
     assert not list(tmp_path.iterdir())  # nothing ran
+
+
+def test_sweep_configs_expand_to_points_and_bad_ones_name_the_key(tmp_path):
+    from fsmm_gym.agents.sweep_config import load_sweep
+    from fsmm_gym.errors import ConfigFileError
+
+    shipped = load_sweep(ROOT / "configs" / "sweeps" / "sac_residual_lr.yaml")
+    assert [p["hyperparams.learning_rate"] for p in shipped.points] == [1e-4, 3e-4, 1e-3] and shipped.seeds == (0, 1)
+    assert "learning_rate: 0.0003" in shipped.trial_config_text(shipped.points[1])
+    path = tmp_path / "random.yaml"
+    text = ("name: rnd\nalgo: sac\nagent_config: sac\ntimesteps: 300\nseeds: [0]\nsearch: random\nsamples: 4\n"
+            "space:\n  hyperparams.learning_rate: {loguniform: [1.0e-4, 1.0e-3]}\n  hyperparams.gamma: {choice: [0.97, 0.98]}\n")
+    path.write_text(text)
+    points = load_sweep(path).points
+    assert len(points) == 4 and points == load_sweep(path).points  # drawn with a fixed seed
+    assert all(1e-4 <= p["hyperparams.learning_rate"] <= 1e-3 and p["hyperparams.gamma"] in (0.97, 0.98) for p in points)
+    for bad, match in (("hyperparams.gamma", "hyperparams.gamme"), ("[1.0e-4, 1.0e-3]", "[0, 1.0e-3]")):
+        path.write_text(text.replace(bad, match))
+        with pytest.raises(ConfigFileError, match="gamme|lo > 0"):
+            load_sweep(path)
