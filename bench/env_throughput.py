@@ -5,10 +5,13 @@ ratio of the time of one env step to the time of the raw ``mj_step`` calls it co
 model, same number of physics steps, a Python loop of ``mujoco.mj_step`` on a fresh
 ``MjData``, timed right after the env in every repeat). Cases:
 
-* ``FSMMContact-v0`` single env, with the ``robust_force_fig4_7`` inner controller and without;
+* ``FSMMContact-v0`` single env, with the ``robust_force_fig4_7`` inner controller (zero residual,
+  as the leaderboard runs a baseline; and uniform random residuals in [-1, 1], a worst case in
+  which the arm moves enough to re-evaluate the task-space inertia about twice per step) and
+  without a controller (random actions);
 * ``FSMMContact1D-v0`` single env;
 * ``FSMMContact-v0`` native vector env (``gym.make_vec(..., vectorization_mode="vector_entry_point")``),
-  N = 64, robust_force_fig4_7;
+  N = 64, robust_force_fig4_7 (zero and random residuals);
 * Gymnasium's Reacher-v5 as a peer: single, and ``SyncVectorEnv`` with N = 64.
 
 Every figure is the median of ``--repeats`` runs (the machine is noisy). Targets of issue 8:
@@ -34,11 +37,12 @@ from fsmm_gym.baselines import load_baseline
 VECTOR_N = 64
 
 
-def time_env_steps(env, n_steps: int, seed: int = 0) -> float:
-    """Seconds per ``step`` call with random actions (resets and autoresets included as they come)."""
+def time_env_steps(env, n_steps: int, seed: int = 0, amplitude: float = 1.0) -> float:
+    """Seconds per ``step`` call with uniform random actions in ``[-amplitude, amplitude]`` (resets and
+    autoresets included as they come)."""
     env.reset(seed=seed)
     rng = np.random.default_rng(seed)
-    actions = rng.uniform(-1, 1, (n_steps, *env.action_space.shape)).astype(np.float32)
+    actions = (amplitude * rng.uniform(-1, 1, (n_steps, *env.action_space.shape))).astype(np.float32)
     vector = isinstance(env, gym.vector.VectorEnv)
     t0 = time.perf_counter()
     for a in actions:
@@ -58,13 +62,13 @@ def time_raw_mj_step(model: mujoco.MjModel, n_calls: int) -> float:
 
 
 def bench(make_env, model_of, physics_per_step: int, agent_dt: float, n_sub: int, n_steps: int,
-          repeats: int) -> dict[str, float]:
+          repeats: int, amplitude: float = 1.0) -> dict[str, float]:
     """Median figures of an env: per sub-env step time against raw mj_step in the same repeat."""
     env = make_env()
     model = model_of(env)
     step_s, raw_s = [], []
     for r in range(repeats):
-        step_s.append(time_env_steps(env, n_steps, seed=r) / n_sub)
+        step_s.append(time_env_steps(env, n_steps, seed=r, amplitude=amplitude) / n_sub)
         raw_s.append(time_raw_mj_step(model, min(n_steps * physics_per_step, 200_000)))
     env.close()
     ratios = [s / (physics_per_step * q) for s, q in zip(step_s, raw_s)]
@@ -74,15 +78,17 @@ def bench(make_env, model_of, physics_per_step: int, agent_dt: float, n_sub: int
             "physics_steps_per_env_step": physics_per_step, "num_envs": n_sub}
 
 
-def fsmm_case(env_id: str, baseline: str | None, n: int, n_steps: int, repeats: int) -> dict[str, float]:
+def fsmm_case(env_id: str, baseline: str | None, n: int, n_steps: int, repeats: int,
+              amplitude: float = 1.0) -> dict[str, float]:
     kwargs = {"controller": load_baseline(baseline)} if baseline else {}
     probe = gym.make(env_id).unwrapped
     per_step, agent_dt = probe.ticks_per_step * probe.substeps, probe.dt
     if n == 1:
         return bench(lambda: gym.make(env_id, **kwargs), lambda e: e.unwrapped.physics.model, per_step, agent_dt, 1,
-                     n_steps, repeats)
+                     n_steps, repeats, amplitude)
     return bench(lambda: gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point", **kwargs),
-                 lambda e: e.unwrapped.core.physics[0].model, per_step, agent_dt, n, max(n_steps // n * 4, 50), repeats)
+                 lambda e: e.unwrapped.core.physics[0].model, per_step, agent_dt, n, max(n_steps // n * 4, 50), repeats,
+                 amplitude)
 
 
 def reacher_case(n: int, n_steps: int, repeats: int) -> dict[str, float]:
@@ -103,17 +109,23 @@ def main() -> None:
     n, r = args.steps, args.repeats
     fsmm_case("FSMMContact-v0", "robust_force_fig4_7", 1, 200, 1)  # compile / load the kernels first
     results = {
-        "FSMMContact-v0 + robust_force_fig4_7": fsmm_case("FSMMContact-v0", "robust_force_fig4_7", 1, n, r),
-        "FSMMContact-v0 (no controller)": fsmm_case("FSMMContact-v0", None, 1, n, r),
-        "FSMMContact1D-v0 + robust_force_1d": fsmm_case("FSMMContact1D-v0", "robust_force_1d", 1, n, r),
-        f"FSMMContact-v0 vector N={VECTOR_N} + robust_force_fig4_7": fsmm_case(
+        "FSMMContact-v0 + robust_force_fig4_7, zero residual": fsmm_case(
+            "FSMMContact-v0", "robust_force_fig4_7", 1, n, r, 0.0),
+        "FSMMContact-v0 + robust_force_fig4_7, random residual": fsmm_case(
+            "FSMMContact-v0", "robust_force_fig4_7", 1, n, r),
+        "FSMMContact-v0 (no controller), random action": fsmm_case("FSMMContact-v0", None, 1, n, r),
+        "FSMMContact1D-v0 + robust_force_1d, random residual": fsmm_case(
+            "FSMMContact1D-v0", "robust_force_1d", 1, n, r),
+        f"FSMMContact-v0 vector N={VECTOR_N} + robust_force_fig4_7, zero residual": fsmm_case(
+            "FSMMContact-v0", "robust_force_fig4_7", VECTOR_N, n, r, 0.0),
+        f"FSMMContact-v0 vector N={VECTOR_N} + robust_force_fig4_7, random residual": fsmm_case(
             "FSMMContact-v0", "robust_force_fig4_7", VECTOR_N, n, r),
         "Reacher-v5 (peer)": reacher_case(1, n * 5, r),
         f"Reacher-v5 sync vector N={VECTOR_N} (peer)": reacher_case(VECTOR_N, n * 5, r),
     }
-    print(f"{'case':<52}{'steps/s':>10}{'RTF':>8}{'step/mj_step':>14}{'mj_step us':>12}{'mj_steps/step':>15}")
+    print(f"{'case':<66}{'steps/s':>10}{'RTF':>8}{'step/mj_step':>14}{'mj_step us':>12}{'mj_steps/step':>15}")
     for name, x in results.items():
-        print(f"{name:<52}{x['steps_per_s']:>10.0f}{x['real_time_factor']:>8.1f}"
+        print(f"{name:<66}{x['steps_per_s']:>10.0f}{x['real_time_factor']:>8.1f}"
               f"{x['step_to_mj_step_ratio']:>14.2f}{x['mj_step_us']:>12.2f}{x['physics_steps_per_env_step']:>15d}")
     if args.json:
         from fsmm_gym.io import atomic_write_json

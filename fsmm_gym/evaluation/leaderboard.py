@@ -27,19 +27,21 @@ def _example_episode(results: list[EntryResult], suite: Suite):
 
 
 def build_leaderboard(entries: list[Entry], suite: Suite, out: Path, workers: int, progress: bool = True,
-                      plots_on: bool = True, started: float | None = None, videos_on: bool = False) -> str:
+                      plots_on: bool = True, started: float | None = None, videos_on: bool = False,
+                      backend: str = "process", address: str | None = None) -> str:
     """Check every input (``fsmm_gym.evaluation.preflight``), run and write everything; return the Markdown table.
 
     The wall-stiffness decades of the tables span every wall of the suite's episodes (of all
     entries), so every entry has the same columns. With ``videos_on``, also write each entry's
     best and worst episode as a video under ``out/videos/`` (``fsmm_gym.evaluation.videos``).
+    ``backend``, ``address``: how the episodes run (see ``fsmm_gym.evaluation.runner.evaluate``).
 
     Raises:
         RunInputError: An env kwarg or episode option is invalid; nothing has run or been written.
     """
     started = time.perf_counter() if started is None else started
     check_run(entries, suite)
-    records = evaluate(entries, suite, out, workers, progress)
+    records = evaluate(entries, suite, out, workers, progress, backend, address)
     decades = stiffness_decades(float(r["params"]["wall_stiffness"]) for r in records)
     by_entry = {e.name: [r for r in records if r["entry"] == e.name] for e in entries}
     results = [summarize(e, by_entry[e.name], predicted_unstable_ranges(e, suite.env_id), decades) for e in entries]
