@@ -244,7 +244,7 @@ class BatchedCore:
         if a.shape != (B, d):
             raise BatchMismatchError(f"actions have shape {a.shape}, expected ({B}, {d}) for {B} slots")
         act = self._all if active is None else np.asarray(active, dtype=np.bool_)
-        if not np.isfinite(a if active is None else a[act]).all():
+        if not math.isfinite(a.sum()) and not np.isfinite(a if active is None else a[act]).all():
             raise InvalidActionError(f"action {a[act].tolist()} contains NaN or inf")
         if self.sensors.enabled:
             for b in (range(B) if active is None else np.flatnonzero(act)):
@@ -256,7 +256,7 @@ class BatchedCore:
         progress, out, need_refresh = np.zeros(B, np.int64), np.zeros((B, N_OUT)), np.zeros(B, np.uint8)
         run = act
         while True:
-            advance_batch(MJ_STEP, self.model.kind, d, self.timing.substeps, self.pointers, self.walls, self.states,
+            refresh = advance_batch(MJ_STEP, self.model.kind, d, self.timing.substeps, self.pointers, self.walls, self.states,
                           self.meas, self.sensors.constants, self.stds, self.law is not None, self.law_params,
                           self.law_state, self.task_model, self.torque_constants, self.task_constants,
                           self.obs_constants, a, self.action_scale,
@@ -264,7 +264,7 @@ class BatchedCore:
                           run, progress, self.ticks, need_refresh, self._push, self.residual_alpha, self.residual,
                           self.commands, self.privileged,
                           self.obs, self.measured_force, out, self.trace_force, self.trace_accel, self.trace_sat)
-            if not need_refresh.any():
+            if not refresh:
                 break
             run = need_refresh.astype(np.bool_)
             for b in np.flatnonzero(run):
@@ -288,11 +288,12 @@ class BatchedCore:
     def slot_info(self, r: StepResult, b: int) -> dict[str, Any]:
         """The per-step info (``INFO_KEYS``) of slot ``b`` as plain Python values (vectors as tuples)."""
         o = r.out[b].tolist()
-        ph, n = self.physics[b], max(int(o[O_TICKS]), 1)
-        force = ph.contact_force
+        n = max(int(o[O_TICKS]), 1)
+        force, penetration = self.states[b, S_FORCE:S_PENETRATION + 1].tolist()
         info = {"time_s": int(self.ticks[b]) * self.timing.control_dt, "target_force": float(self.targets[b, n - 1]),
                 "contact_force": force, "measured_force": float(self.measured_force[b]),
-                "penetration": ph.penetration, "base_acceleration": ph.base_acceleration(), "in_contact": force > 0.0,
+                "penetration": penetration, "base_acceleration": self.physics[b].base_acceleration(),
+                "in_contact": force > 0.0,
                 "diverged": o[O_DIVERGED] != 0.0, "action_clipped": int(o[O_CLIPPED]),
                 "actuator_saturation_fraction": o[O_SATURATED] / n, "commanded_force": tuple(self.commands[b].tolist())}
         info.update(zip(STEP_TERMS, o[O_REWARD + 1:O_REWARD + 1 + len(STEP_TERMS)]))

@@ -85,10 +85,11 @@ def advance_batch(mj_step, kind, n, substeps, pointers, walls, states, meas, sen
     through a first-order low-pass, ``r += alpha (push - r)`` at every tick); ``noise[b, k]``, ``targets[b, k]`` and ``disturbance[b, k]`` belong to
     tick ``k`` of the step. ``out[b]`` must be zero at the start of the step; the observation
     (``obs[b]``) and ``measured_force[b]`` (F/T along the wall normal, N) are updated unless the
-    slot diverged (its last finite observation stays).
+    slot diverged (its last finite observation stays). Returns how many slots need a refresh.
     """
     n_ticks = targets.shape[1]
     cmd, tq = np.empty(n), np.empty(n)
+    refreshes = 0
     for b in range(pointers.shape[0]):
         if not active[b]:
             continue
@@ -132,9 +133,11 @@ def advance_batch(mj_step, kind, n, substeps, pointers, walls, states, meas, sen
             k += 1
         progress[b] = k
         if need_refresh[b]:
+            refreshes += 1
             continue
         o[O_DIVERGED] = 1.0 if diverged else 0.0
         step_reward(task_consts, o, o[O_TICKS], o[O_EFFORT], diverged, o[O_REWARD:O_REWARD + 9])
         if not diverged:
             encode_row(obs_consts, n, m, privileged[b], obs[b])
             measured_force[b] = -m[2 * n]
+    return refreshes

@@ -179,9 +179,8 @@ def refresh_task_model(spec: RigSpec, q: tuple[float, ...], row: np.ndarray) -> 
     """Evaluate J and M~ of the nominal model at the measured joints ``q`` into a task-model row."""
     row[T_HAS] = 1.0
     row[T_QREF:T_QREF + len(q)] = q
-    for offset, matrix in ((T_JAC, spec.jacobian(q)), (T_INERTIA, spec.task_space_inertia(q))):
-        (a, b), (c, d) = np.asarray(matrix, dtype=float).tolist()
-        row[offset:offset + 4] = (a, b, c, d)
+    row[T_JAC:T_JAC + 4] = spec.jacobian(q).ravel()
+    row[T_INERTIA:T_INERTIA + 4] = spec.task_space_inertia(q).ravel()
 
 
 @njit(cache=True)
