@@ -16,6 +16,13 @@ seed and budget::
     policy: MlpPolicy
     policy_kwargs: {net_arch: [64, 64], activation_fn: relu}
     hyperparams: {learning_rate: 3.0e-4, ...}   # keyword arguments of the SB3 class
+    lagrangian: {cost_budget: 1.0, lambda_lr: 0.05}  # optional: PPO-Lagrangian on info["cost"]
+    action_rate_weight: 0.1           # optional: reward -= w |a_t - a_{t-1}|^2 during training
+
+``lagrangian`` (keys of ``agents.shaping.LagrangianSettings``: ``cost_budget`` >= 0,
+``lambda_lr`` > 0, optional ``lambda_init`` >= 0 and ``lambda_max`` > 0) and
+``action_rate_weight`` (>= 0, default 0: off) shape the reward of training only
+(``agents.shaping``) and need the vector env (``n_envs`` >= 2).
 
 Unknown keys, at the top level or in ``hyperparams`` (checked against the SB3 class's
 constructor) or ``policy_kwargs``, raise ``ConfigFileError`` naming the file and the key.
@@ -40,7 +47,9 @@ BASES: dict[str, str | None] = {  # CLI name -> configs/baselines config (None: 
     "none": None,
 }
 TOP_LEVEL_KEYS = {"algo", "env_id", "env_kwargs", "n_envs", "n_timesteps", "eval_suite", "eval_freq", "checkpoint_freq",
-                  "keep_checkpoints", "torch_threads", "policy", "policy_kwargs", "hyperparams"}
+                  "keep_checkpoints", "torch_threads", "policy", "policy_kwargs", "hyperparams", "lagrangian",
+                  "action_rate_weight"}
+LAGRANGIAN_KEYS = {"cost_budget", "lambda_lr", "lambda_init", "lambda_max"}
 POLICY_KWARGS_KEYS = {"net_arch", "activation_fn", "log_std_init", "ortho_init", "n_critics",
                       "share_features_extractor", "use_expln", "full_std"}
 ACTIVATIONS = ("relu", "tanh", "elu", "leaky_relu")
@@ -95,6 +104,8 @@ class AgentConfig:
     policy: str = "MlpPolicy"
     policy_kwargs: dict[str, Any] = field(default_factory=dict)
     hyperparams: dict[str, Any] = field(default_factory=dict)
+    lagrangian: dict[str, float] | None = None
+    action_rate_weight: float = 0.0
 
     @property
     def source(self) -> str:
@@ -126,6 +137,33 @@ def _positive_int(data: dict[str, Any], key: str, path: str, minimum: int) -> No
     value = data.get(key)
     if key in data and (not isinstance(value, int) or isinstance(value, bool) or value < minimum):
         raise ConfigFileError(path, key, f"must be an integer >= {minimum}, got {value!r}")
+
+
+def _number(value: Any, path: str, key: str, minimum: float, strict: bool = False) -> float:
+    ok = isinstance(value, (int, float)) and not isinstance(value, bool) and (value > minimum if strict else value >= minimum)
+    if not ok:
+        raise ConfigFileError(path, key, f"must be a number {'>' if strict else '>='} {minimum}, got {value!r}")
+    return float(value)
+
+
+def _shaping(data: dict[str, Any], path: str) -> dict[str, Any]:
+    """The checked ``lagrangian`` and ``action_rate_weight`` fields (training-only reward shaping)."""
+    out: dict[str, Any] = {}
+    if data.get("lagrangian") is not None:
+        lag = data["lagrangian"]
+        if not isinstance(lag, dict):
+            raise ConfigFileError(path, "lagrangian", f"expected a mapping, got {type(lag).__name__}")
+        check_keys(lag, LAGRANGIAN_KEYS, path, "lagrangian")
+        for key in ("cost_budget", "lambda_lr"):
+            if key not in lag:
+                raise ConfigFileError(path, f"lagrangian.{key}", "required")
+        strict = {"lambda_lr", "lambda_max"}
+        out["lagrangian"] = {k: _number(v, path, f"lagrangian.{k}", 0.0, k in strict) for k, v in lag.items()}
+    if "action_rate_weight" in data:
+        out["action_rate_weight"] = _number(data["action_rate_weight"], path, "action_rate_weight", 0.0)
+    if (out.get("lagrangian") or out.get("action_rate_weight")) and int(data.get("n_envs", 1)) < 2:
+        raise ConfigFileError(path, "n_envs", "reward shaping (lagrangian, action_rate_weight) needs n_envs >= 2")
+    return out
 
 
 def load_agent_config(path: str | Path | None, algo: str) -> AgentConfig:
@@ -167,4 +205,4 @@ def load_agent_config(path: str | Path | None, algo: str) -> AgentConfig:
     top = {k: data[k] for k in ("env_id", "n_envs", "n_timesteps", "eval_suite", "eval_freq", "checkpoint_freq",
                                 "keep_checkpoints", "torch_threads", "policy") if k in data}
     return AgentConfig(path=src, text=path.read_text(), algo=algo, env_kwargs=env_kwargs,
-                       policy_kwargs=policy_kwargs, hyperparams=hyperparams, **top)
+                       policy_kwargs=policy_kwargs, hyperparams=hyperparams, **top, **_shaping(data, src))

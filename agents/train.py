@@ -166,6 +166,7 @@ def train(algo: str, base: str = "robust_force", timesteps: int | None = None, s
 
     from .callbacks import AtomicCheckpointCallback, EpisodeInfoCallback, SuiteEvalCallback, best_record, load_history
     from .envs import make_env, make_vec_env
+    from .shaping import shape_env
 
     cfg = load_agent_config(config, algo)
     cls = sb3_class(algo)
@@ -192,10 +193,15 @@ def train(algo: str, base: str = "robust_force", timesteps: int | None = None, s
     remove_temporaries(paths.root)
     start = _resume_step(paths) if resume else None
 
-    def make(monitor: Path, append_monitor: bool = False):
+    lagrange = None
+
+    def make(monitor: Path, append_monitor: bool = False, lam: float | None = None):
+        nonlocal lagrange
         if cfg.n_envs == 1:
             return make_env(cfg.env_id, baseline, cfg.env_kwargs, monitor, append_monitor=append_monitor)
-        return make_vec_env(cfg.env_id, baseline, cfg.env_kwargs, cfg.n_envs, monitor, append_monitor=append_monitor)
+        venv = make_vec_env(cfg.env_id, baseline, cfg.env_kwargs, cfg.n_envs, monitor, append_monitor=append_monitor)
+        venv, lagrange = shape_env(venv, cfg.lagrangian, cfg.action_rate_weight, lam)
+        return venv
 
     def episodes_logged() -> int:
         return len(env.get_episode_lengths()) if cfg.n_envs == 1 else int(env.episode_count)
@@ -205,7 +211,7 @@ def train(algo: str, base: str = "robust_force", timesteps: int | None = None, s
         model_file, _, state_file = checkpoint_files(paths.checkpoints, start)
         state = read_json(state_file)
         truncate_monitor(paths.monitor, int(state["monitor_episodes"]))
-        env = make(paths.monitor, append_monitor=True)
+        env = make(paths.monitor, append_monitor=True, lam=state.get("lagrange_lambda"))
         model = _load_checkpoint(cls, paths, start, env, seed)
         state["resumed_from"] = list(state.get("resumed_from", [])) + [str(model_file)]
         history = load_history(paths.history, up_to_step=start)
@@ -228,9 +234,12 @@ def train(algo: str, base: str = "robust_force", timesteps: int | None = None, s
         return {"step": int(model.num_timesteps), "wall_time_s": state["wall_time_s"] + time.perf_counter() - t0,
                 "monitor_episodes": int(state["monitor_episodes"]) + episodes_logged(),
                 "sessions": state["sessions"] + [{**session, "to_step": int(model.num_timesteps)}],
-                "resumed_from": state["resumed_from"]}
+                "resumed_from": state["resumed_from"],
+                "lagrange_lambda": lagrange.penalty.lam if lagrange is not None else None}
 
     cbs: list = [EpisodeInfoCallback()]
+    if lagrange is not None:
+        cbs.append(lagrange)
     if evaluator is not None:
         cbs.append(evaluator)
     checkpointer = None
@@ -279,6 +288,8 @@ def train(algo: str, base: str = "robust_force", timesteps: int | None = None, s
         "eval_freq": eval_freq, "residual_scale_n": residual_scale,
         "observation_normalization": "none: the env scales observations (fsmm_gym.observation)",
         "versions": versions(), "finished_utc": _now(), "run_dir": str(paths.root),
+        "reward_shaping": {"lagrangian": cfg.lagrangian, "action_rate_weight": cfg.action_rate_weight,
+                           "final_lambda": lagrange.penalty.lam if lagrange is not None else None},
     }
     write_model_dir(out_dir, chosen, cfg.text, history_dicts, paths.monitor, meta)
     return TrainResult(model_dir=out_dir, run_dir=paths.root, meta=meta)
