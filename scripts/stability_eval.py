@@ -31,39 +31,51 @@ import numpy as np
 
 import fsmm_gym  # noqa: F401  (registers the envs)
 from fsmm_gym.evaluation.aggregate import iqm, stratified_bootstrap_ci, wilson_interval
-from fsmm_gym.evaluation.entries import Entry, load_entry
+from fsmm_gym.evaluation.entries import Entry, load_entry, model_path
 from fsmm_gym.evaluation.metrics import episode_metrics
 from fsmm_gym.evaluation.rollout import lockstep_rollouts
-from fsmm_gym.evaluation.suites import Suite, load_suite
+from fsmm_gym.evaluation.suites import Suite, load_suite, stable_hash
 
 BOOTSTRAP_RESAMPLES = 2000  # fewer than the leaderboard's 10,000: thousands of episodes make the CI tight anyway
 
 
-def cached_run(entry: Entry, suite: Suite, cache: Path) -> dict[str, np.ndarray]:
-    """``run_entry``, stored in ``cache`` under the entry's and the suite's hashes and reused."""
-    path = cache / f"{suite.name}-{entry.name}-{entry.config_hash}-{suite.to_dict()['hash']}.npz"
+def cached_member(entry: Entry, member: str, suite: Suite, cache: Path) -> dict[str, np.ndarray]:
+    """``run_member``, stored in ``cache`` under what decides its episodes (model, base, env kwargs, suite)."""
+    model = entry.models[entry.members.index(member)] if entry.kind == "sb3" else None
+    key = stable_hash([entry.kind, entry.baseline, entry.policy, entry.env_kwargs, model, suite.to_dict()["hash"]])
+    path = cache / f"{suite.name}-{member}-{key}.npz"
     if path.exists():
         with np.load(path) as data:
             return {k: data[k] for k in data.files}
-    arrays = run_entry(entry, suite)
+    arrays = run_member(entry, member, suite)
     cache.mkdir(parents=True, exist_ok=True)
     np.savez(path, **arrays)
     return arrays
 
 
-def run_entry(entry: Entry, suite: Suite) -> dict[str, np.ndarray]:
-    """Per member-episode arrays (members stacked on axis 0) of one entry on one suite."""
+def training_minutes(entry: Entry) -> float | None:
+    """Mean training wall time per member in minutes (``meta.json``; an upper bound of its CPU time,
+    training runs on one thread), None for an entry without models."""
+    walls = [json.loads((model_path(m).parent / "meta.json").read_text())["wall_time_s"] for m in entry.models]
+    return float(np.mean(walls)) / 60.0 if walls else None
+
+
+def run_member(entry: Entry, member: str, suite: Suite) -> dict[str, np.ndarray]:
+    """Per-episode arrays (``stable``, ``force_error_rel``, ``cost_s``) of one member on one suite."""
     env = entry.make_env(suite.env_id)
-    out: dict[str, list[np.ndarray]] = {"stable": [], "force_error_rel": [], "cost_s": []}
-    for member in entry.members:
-        policy = entry.make_policy(env, member)
-        metrics = [episode_metrics(trace) for _, trace in
-                   lockstep_rollouts(suite.env_id, entry.env_config(), suite.episodes, policy)]
-        out["stable"].append(np.array([m.stable for m in metrics]))
-        out["force_error_rel"].append(np.array([m.force_error_rel for m in metrics]))
-        out["cost_s"].append(np.array([m.constraint_violation_s for m in metrics]))
+    policy = entry.make_policy(env, member)
+    metrics = [episode_metrics(trace) for _, trace in
+               lockstep_rollouts(suite.env_id, entry.env_config(), suite.episodes, policy)]
     env.close()
-    return {k: np.stack(v) for k, v in out.items()}
+    return {"stable": np.array([m.stable for m in metrics]),
+            "force_error_rel": np.array([m.force_error_rel for m in metrics]),
+            "cost_s": np.array([m.constraint_violation_s for m in metrics])}
+
+
+def run_entry(entry: Entry, suite: Suite, cache: Path) -> dict[str, np.ndarray]:
+    """Per member-episode arrays (members stacked on axis 0) of one entry on one suite."""
+    members = [cached_member(entry, m, suite, cache) for m in entry.members]
+    return {k: np.stack([m[k] for m in members]) for k in members[0]}
 
 
 def summarize(arrays: dict[str, np.ndarray], parts: np.ndarray, reference_stable: np.ndarray | None) -> dict[str, Any]:
@@ -92,13 +104,13 @@ def evaluate(suite_names: list[str], entry_names: list[str], reference: str, cac
         for name in names:
             started, cpu = time.perf_counter(), time.process_time()
             entry = load_entry(name)
-            arrays = cached_run(entry, suite, cache)
+            arrays = run_entry(entry, suite, cache)
             if name == reference:
                 ref_stable = arrays["stable"].all(axis=0)
             row = {"overall": summarize(arrays, parts, ref_stable),
                    "parts": {p: summarize({k: v[:, parts == p] for k, v in arrays.items()}, parts[parts == p],
                                           ref_stable[parts == p]) for p in np.unique(parts)},
-                   "members": list(entry.members), "wall_s": time.perf_counter() - started,
+                   "members": list(entry.members), "training_wall_min": training_minutes(entry), "wall_s": time.perf_counter() - started,
                    "cpu_s": time.process_time() - cpu}
             results[suite.name][entry.name] = row
             o = row["overall"]
@@ -110,7 +122,7 @@ def evaluate(suite_names: list[str], entry_names: list[str], reference: str, cac
 def markdown(results: dict[str, Any]) -> str:
     """One table row per suite and entry (and per stress part)."""
     lines = ["| suite | entry | episodes | stability [95% CI] | IQM rel. force error [95% CI] | mean cost (s) "
-             "| extra unstable vs base | eval wall s (CPU s) |", "|---|---|---|---|---|---|---|---|"]
+             "| extra unstable vs base | training min/seed | eval wall s (CPU s) |", "|---|---|---|---|---|---|---|---|---|"]
     for suite, entries in results.items():
         for name, row in entries.items():
             groups = [("", row["overall"])] + ([(f" / {p}", s) for p, s in row["parts"].items()]
@@ -119,9 +131,10 @@ def markdown(results: dict[str, Any]) -> str:
                 lo, hi = s["stability_ci"]
                 ilo, ihi = s["iqm_force_error_rel_ci"]
                 wall = "" if label else f"{row['wall_s']:.0f} ({row['cpu_s']:.0f})"
+                train = "" if label or row["training_wall_min"] is None else f"{row['training_wall_min']:.1f}"
                 lines.append(f"| {suite}{label} | {name} | {s['n']} | {s['stability_rate']:.4f} [{lo:.4f}, {hi:.4f}] "
                              f"| {s['iqm_force_error_rel']:.4f} [{ilo:.4f}, {ihi:.4f}] | {s['mean_cost_s']:.4f} "
-                             f"| {s['extra_unstable']} | {wall} |")
+                             f"| {s['extra_unstable']} | {train} | {wall} |")
     return "\n".join(lines) + "\n"
 
 
