@@ -260,6 +260,11 @@ def train(algo: str, base: str = "robust_force", timesteps: int | None = None, s
     with atomic_path(paths.final_model) as tmp:
         model.save(tmp)
     if evaluator is not None and (not evaluator.history or evaluator.history[-1].step != model.num_timesteps):
+        if remaining <= 0:  # learn() did not run: the model has no logger, the callback no model
+            from stable_baselines3.common.logger import Logger
+
+            model.set_logger(Logger(folder=None, output_formats=[]))
+            evaluator.init_callback(model)
         evaluator.evaluate_now()
     learn_wall = time.perf_counter() - t0
     scale = env.unwrapped.residual_scale if cfg.n_envs == 1 else env.get_attr("residual_scale")[0]

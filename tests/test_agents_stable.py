@@ -26,6 +26,8 @@ from fsmm_gym.agents.shaping import (  # noqa: E402
 )
 from fsmm_gym.agents.train import train  # noqa: E402
 
+REPO = Path(__file__).resolve().parents[1]
+
 
 class _CostEnv(gym.Env):
     """Reward 1 and cost |a[0]| every step; episodes of 3 steps."""
@@ -122,3 +124,12 @@ def test_tiny_lagrangian_run_moves_lambda_and_records_it(tmp_path, lagrangian, f
     states = sorted((tmp_path / "run" / "checkpoints").glob("rl_model_state_*_steps.json"))
     assert json.loads(states[-1].read_text())["lagrange_lambda"] == pytest.approx(final)
     assert list((tmp_path / "run" / "tb").rglob("events.out.tfevents*"))
+
+
+def test_resume_of_a_finished_budget_evaluates_without_learning(tmp_path):
+    """A run stopped at its checkpoint and resumed with --timesteps equal to it writes its model folder."""
+    cfg = _config(tmp_path, f"eval_suite: {REPO / 'configs' / 'suites' / 'quick.yaml'}")
+    kw = dict(config=cfg, out=tmp_path / "model", runs_dir=tmp_path / "run", progress=False)
+    train("ppo", "robust_force", timesteps=600, seed=0, eval_freq=0, checkpoint_freq=600, **kw)
+    result = train("ppo", "robust_force", timesteps=600, seed=0, eval_freq=600, resume=True, force=True, **kw)
+    assert result.meta["model_selection"]["step"] == 600
