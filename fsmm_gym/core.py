@@ -141,12 +141,14 @@ class BatchedCore:
         max_command_force: Action scale without one, N.
         residual_lowpass_hz: Corner of a first-order low-pass between the action (held over
             the agent step) and the force it applies, Hz; None: applied as held.
+        force_error_integral_observation: Append the integrated measured force error
+            (``fsmm_gym.observation``) to observations.
     """
 
     def __init__(self, model: ContactModel, task: ContactTask, num_slots: int, timing: Timing,
                  law: ImpedanceLaw | None = None, sensor_noise: bool = True, privileged_observation: bool = False,
                  residual_scale: float = 20.0, max_command_force: float = 100.0,
-                 residual_lowpass_hz: float | None = None) -> None:
+                 residual_lowpass_hz: float | None = None, force_error_integral_observation: bool = False) -> None:
         if isinstance(num_slots, bool) or not isinstance(num_slots, (int, np.integer)) or num_slots < 1:
             raise InvalidParameterError("num_envs", num_slots, "must be an integer >= 1")
         B, d = int(num_slots), model.task_dim
@@ -165,7 +167,9 @@ class BatchedCore:
         # exact discretization of 1/(s/w + 1) for an input held over a control tick
         self.residual_alpha = (0.0 if residual_lowpass_hz is None
                                else -math.expm1(-2.0 * math.pi * residual_lowpass_hz * timing.control_dt))
-        self.obs_size = self.layout.size + (PRIVILEGED_SIZE if self.privileged_observation else 0)
+        self.integral_dt = timing.control_dt if force_error_integral_observation else 0.0
+        n_tail = (PRIVILEGED_SIZE if self.privileged_observation else 0) + (1 if force_error_integral_observation else 0)
+        self.obs_size = self.layout.size + n_tail
         self.pointers = np.zeros((B, N_POINTERS), np.int64)
         self.walls, self.states = np.zeros((B, N_WALL)), np.zeros((B, N_STATE))
         self.physics = [model.physics_type(timing.physics_timestep_s, self._rows(b)) for b in range(B)]
@@ -173,7 +177,7 @@ class BatchedCore:
         self.law_params = law_parameters(law, self.rig_spec) if law is not None else np.zeros(N_LAW)
         self.law_state, self.task_model = np.zeros((B, N_LAW_STATE)), np.zeros((B, N_TASK))
         self.profiles, self.ticks = np.zeros((B, 2)), np.zeros(B, np.int64)
-        self.privileged = np.zeros((B, PRIVILEGED_SIZE))
+        self.tail = np.zeros((B, n_tail))  # the observation's extra entries (privileged, integral)
         self.obs = np.zeros((B, self.obs_size), np.float32)
         self.measured_force = np.zeros(B)  # F/T along the wall normal at the last observation, N
         self.params: list[dict[str, float]] = [{} for _ in range(B)]
@@ -208,8 +212,9 @@ class BatchedCore:
         self.law_state[b] = 0.0
         self.residual[b] = 0.0
         reset_task_model(self.rig_spec, self.task_model[b])
+        self.tail[b] = 0.0
         if self.privileged_observation:
-            self.privileged[b] = self.task.privileged(p)
+            self.tail[b, :PRIVILEGED_SIZE] = self.task.privileged(p)
         self.meas[b] = 0.0
         noise = (rng.standard_normal((1, self.sensors.n_noise_channels))[0] if self.sensors.enabled
                  else np.zeros(self.sensors.n_noise_channels))
@@ -217,7 +222,7 @@ class BatchedCore:
         d = self.task_dim
         measure(d, self.sensors.constants, self.stds[b], ph.data.qpos[d:], ph.contact_force, ph.data.qacc, target,
                 noise, self.meas[b])
-        encode_row(self.obs_constants, d, self.meas[b], self.privileged[b], self.obs[b])
+        encode_row(self.obs_constants, d, self.meas[b], self.tail[b], self.obs[b])
         self.measured_force[b] = -self.meas[b, 2 * d]
         return p
 
@@ -262,7 +267,7 @@ class BatchedCore:
                           self.obs_constants, a, self.action_scale,
                           self._no_disturbance if disturbance is None else disturbance, self._noise, self.targets,
                           run, progress, self.ticks, need_refresh, self._push, self.residual_alpha, self.residual,
-                          self.commands, self.privileged,
+                          self.commands, self.tail, self.integral_dt,
                           self.obs, self.measured_force, out, self.trace_force, self.trace_accel, self.trace_sat)
             if not refresh:
                 break

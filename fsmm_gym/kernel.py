@@ -24,7 +24,7 @@ from numba import njit
 
 from fsmm_gym.law import law_command
 from fsmm_gym.native import P_QACC, P_QPOS, f64_view
-from fsmm_gym.observation import encode_row
+from fsmm_gym.observation import FORCE_SCALE_N, INTEGRAL_LIMIT_S, encode_row
 from fsmm_gym.physics import MODEL_1D, S_FORCE, advance
 from fsmm_gym.sensors import measure
 from fsmm_gym.task import N_ACCUMULATORS, step_reward, tick_costs
@@ -77,7 +77,7 @@ def _start_step(actions, scale, n, push, out):
 def advance_batch(mj_step, kind, n, substeps, pointers, walls, states, meas, sensor_consts, stds, has_law,
                   law_params, law_state, task_model, torque_consts, task_consts, obs_consts, actions, scale,
                   disturbance, noise, targets, active, progress, ticks, need_refresh, push, residual_alpha, residual,
-                  commands, privileged, obs, measured_force, out, trace_force, trace_accel, trace_sat):
+                  commands, tail, integral_dt, obs, measured_force, out, trace_force, trace_accel, trace_sat):
     """Advance every active slot to the end of the step (or to a divergence or a refresh request).
 
     Per slot ``b``: ``actions[b]`` is the agent's normalized action (scaled by ``scale`` N and
@@ -85,7 +85,10 @@ def advance_batch(mj_step, kind, n, substeps, pointers, walls, states, meas, sen
     through a first-order low-pass, ``r += alpha (push - r)`` at every tick); ``noise[b, k]``, ``targets[b, k]`` and ``disturbance[b, k]`` belong to
     tick ``k`` of the step. ``out[b]`` must be zero at the start of the step; the observation
     (``obs[b]``) and ``measured_force[b]`` (F/T along the wall normal, N) are updated unless the
-    slot diverged (its last finite observation stays). Returns how many slots need a refresh.
+    slot diverged (its last finite observation stays). ``tail[b]`` holds the observation's extra
+    entries (the privileged block, then the integrated force error when ``integral_dt > 0``:
+    ``∫ (F* - F_measured) / FORCE_SCALE_N dt`` over the episode, s, clipped to ±INTEGRAL_LIMIT_S).
+    Returns how many slots need a refresh.
     """
     n_ticks = targets.shape[1]
     cmd, tq = np.empty(n), np.empty(n)
@@ -130,6 +133,10 @@ def advance_batch(mj_step, kind, n, substeps, pointers, walls, states, meas, sen
                 trace_accel[b, k, i] = qacc[i]
             tick_costs(task_consts, force, targets[b, k], qacc, n, ticks[b], o)
             measure(n, sensor_consts, stds[b], qpos[n:], force, qacc, targets[b, k], noise[b, k], m)
+            if integral_dt > 0.0:
+                j = tail.shape[1] - 1
+                v = tail[b, j] + (m[4 * n] + m[2 * n]) / FORCE_SCALE_N * integral_dt  # F* - (-F/T_x)
+                tail[b, j] = max(-INTEGRAL_LIMIT_S, min(INTEGRAL_LIMIT_S, v))
             k += 1
         progress[b] = k
         if need_refresh[b]:
@@ -138,6 +145,6 @@ def advance_batch(mj_step, kind, n, substeps, pointers, walls, states, meas, sen
         o[O_DIVERGED] = 1.0 if diverged else 0.0
         step_reward(task_consts, o, o[O_TICKS], o[O_EFFORT], diverged, o[O_REWARD:O_REWARD + 9])
         if not diverged:
-            encode_row(obs_consts, n, m, privileged[b], obs[b])
+            encode_row(obs_consts, n, m, tail[b], obs[b])
             measured_force[b] = -m[2 * n]
     return refreshes

@@ -14,6 +14,10 @@ base acceleration             1.7 g (16.67 m/s²)  accelerometer (so its range m
 target force                  50 N                desired normal force now
 ============================  ==================  ======================================
 
+With ``force_error_integral_observation=True`` one last entry is the integral over the episode
+of the force error as the sensors see it, ``∫ (F* - F_measured) / 50 N dt`` (s), clipped to ±2:
+the state a memoryless policy needs for integral action.
+
 The privileged block (``privileged_observation=True``) appends the true episode
 parameters: ``(log10(wall_stiffness) - 4.5) / 1.5``, ``wall_position_offset / 1 mm``,
 ``base_mass / nominal - 1``, ``(base_natural_frequency_hz - 7.5) / 2.5`` and
@@ -34,6 +38,7 @@ from fsmm_gym.rig import STANDARD_GRAVITY
 FORCE_SCALE_N = 50.0
 ACCEL_SCALE_M_S2 = 1.7 * STANDARD_GRAVITY
 PRIVILEGED_SIZE = 5
+INTEGRAL_LIMIT_S = 2.0  # clip of the integrated force-error observation (in 50 N·s units)
 
 
 @dataclass(frozen=True)

@@ -218,3 +218,17 @@ def test_a_base_spring_the_timestep_cannot_integrate_diverges_at_once():
     assert env.step(np.zeros(2, np.float32))[2]
     env.reset(seed=0)
     assert env.unwrapped.physics.base_stability_index < 0.01
+
+
+def test_the_integrated_force_error_observation_is_the_integral_of_the_measured_error():
+    env = gym.make("FSMMContact-v0", controller=load_baseline("robust_force_fig4_7"), sensor_noise=False,
+                   record_trace=True, force_error_integral_observation=True)
+    obs, _ = env.reset(seed=2)
+    assert obs.shape == (10,) and obs[-1] == 0.0
+    errors = []
+    for _ in range(150):
+        obs, *_, info = env.step(np.zeros(2, np.float32))
+        trace = info["trace"]
+        errors += [(t - f) / 50.0 for t, f in zip(trace["target_force"], trace["contact_force"])]
+    expected = np.clip(np.cumsum(errors) * env.unwrapped.control_dt, -2.0, 2.0)[-1]  # noise off: F/T = true force
+    assert obs[-1] == pytest.approx(expected, rel=1e-5, abs=1e-6)  # float32 observation

@@ -58,6 +58,7 @@ def make_core(model: ContactModel, num_slots: int, *, agent_frequency_hz: float 
               effort_weight: float = 0.01, contact_loss_weight: float = 1.0, contact_grace_s: float = 0.5,
               initial_gap_m: float = 1e-3, cost_force_limit_n: float = COST_FORCE_LIMIT_N,
               cost_accel_limit_m_s2: float = COST_ACCEL_LIMIT_M_S2, residual_lowpass_hz: float | None = None,
+              force_error_integral_observation: bool = False,
               task: Callable[..., ContactTask] | None = None, **unknown: Any) -> BatchedCore:
     """Validate the env kwargs (see the env docstrings) and build a core of ``num_slots`` slots.
 
@@ -92,7 +93,9 @@ def make_core(model: ContactModel, num_slots: int, *, agent_frequency_hz: float 
                        residual_scale=_number("residual_scale", residual_scale, positive=True),
                        max_command_force=max_force,
                        residual_lowpass_hz=None if residual_lowpass_hz is None else _number(
-                           "residual_lowpass_hz", residual_lowpass_hz, positive=True))
+                           "residual_lowpass_hz", residual_lowpass_hz, positive=True),
+                       force_error_integral_observation=_flag("force_error_integral_observation",
+                                                              force_error_integral_observation))
 
 
 def as_action(action: Any) -> np.ndarray:

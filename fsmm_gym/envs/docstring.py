@@ -63,7 +63,8 @@ COMMON_SECTIONS = """
     ``max_command_force`` (100 N), ``force_weight`` (1), ``vibration_weight`` (1),
     ``effort_weight`` (0.01), ``contact_loss_weight`` (1), ``contact_grace_s`` (0.5),
     ``initial_gap_m`` (0.001), ``cost_force_limit_n`` (80), ``cost_accel_limit_m_s2`` (1),
-    ``residual_lowpass_hz`` (None), ``task`` (None: ``fsmm_gym.task.ContactTask``; a subclass or
+    ``residual_lowpass_hz`` (None), ``force_error_integral_observation`` (False: True appends
+    ``∫ (F* - F_measured)/50 N dt``, s, clipped to ±2), ``task`` (None: ``fsmm_gym.task.ContactTask``; a subclass or
     factory for another task), ``record_trace`` (False).
     ``gym.make_vec(id, num_envs=N, vectorization_mode="vector_entry_point")`` runs N episodes in
     one batched core (``fsmm_gym.envs.vector``).
