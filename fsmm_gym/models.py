@@ -17,7 +17,7 @@ import numpy as np
 from fsmm_gym.controller import RigSpec
 from fsmm_gym.kinematics import PlanarArm
 from fsmm_gym.observation import ObservationLayout
-from fsmm_gym.physics import MODEL_1D, MODEL_RIG, Contact1DPhysics, ContactPhysics, RigPhysics
+from fsmm_gym.physics import Contact1DPhysics, ContactPhysics, RigPhysics
 from fsmm_gym.randomization import ParameterSpace
 from fsmm_gym.rig import CONTACT_JOINT_ANGLES_RAD, LAB_ARM, SensorSpec
 
@@ -135,5 +135,3 @@ class OneDofModel(ContactModel):
     def torque_constants(self) -> np.ndarray:
         return np.array([ACTUATOR_LIMIT_N])
 
-
-MODELS = {MODEL_1D: OneDofModel, MODEL_RIG: RigModel}

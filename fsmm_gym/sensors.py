@@ -31,29 +31,12 @@ C_ENABLED, C_FORCE_RES, C_FORCE_LIM, C_ACCEL_LIM, C_INV_DT, C_ENCODER = range(6)
 
 @dataclass(frozen=True)
 class MeasurementRow:
-    """Column offsets of a measurement row for ``n`` joints (= task dimensions, 1 or 2)."""
+    """A measurement row for ``n`` joints (= task dimensions, 1 or 2): columns ``[0, n)`` encoder
+    positions, ``[n, 2n)`` encoder rates, ``[2n, 3n)`` F/T force (base axes), ``[3n, 4n)``
+    accelerometer, ``4n`` target normal force, then the previous encoder reading and whether
+    there is one (the compiled ``measure``, ``law_command`` and ``encode_row`` use these offsets)."""
 
     n: int
-
-    @property
-    def q(self) -> int:  # encoder positions
-        return 0
-
-    @property
-    def qd(self) -> int:  # encoder rates
-        return self.n
-
-    @property
-    def force(self) -> int:  # F/T force, base axes
-        return 2 * self.n
-
-    @property
-    def accel(self) -> int:  # accelerometer, base axes
-        return 3 * self.n
-
-    @property
-    def target(self) -> int:  # target normal force
-        return 4 * self.n
 
     @property
     def size(self) -> int:  # + previous encoder reading (n) and whether there is one

@@ -23,7 +23,7 @@ from fsmm_gym.models import ContactModel
 from fsmm_gym.rendering import DEFAULT_SIZE, RENDER_MODES, SlotRenderer, available_render_modes
 from fsmm_gym.task import COST_ACCEL_LIMIT_M_S2, COST_FORCE_LIMIT_N, REWARD_TERMS, ContactTask, RewardWeights
 
-__all__ = ["FSMMContactEnv", "REWARD_TERMS", "as_action", "make_core", "require"]
+__all__ = ["FSMMContactEnv", "REWARD_TERMS", "as_action", "env_class", "make_core", "require"]
 
 
 def require(name: str, value: Any, ok: bool, reason: str) -> None:
@@ -47,6 +47,11 @@ def _number(name: str, value: Any, low: float = 0.0, *, positive: bool = False) 
 def _flag(name: str, value: Any) -> bool:
     require(name, value, isinstance(value, (bool, np.bool_)), "must be True or False")
     return bool(value)
+
+
+def env_class(env_id: str) -> type["FSMMContactEnv"]:
+    """The single-env class registered as ``env_id`` (its ``model`` builds the core)."""
+    return gym.envs.registration.load_env_creator(gym.spec(env_id).entry_point)
 
 
 def make_core(model: ContactModel, num_slots: int, *, agent_frequency_hz: float = 100.0,

@@ -18,7 +18,7 @@ from gymnasium.utils import seeding
 from stable_baselines3.common.vec_env import VecEnv
 
 from fsmm_gym import EPISODE_STEPS
-from fsmm_gym.envs.base import make_core, require
+from fsmm_gym.envs.base import env_class, make_core, require
 
 
 class FSMMVecEnv(VecEnv):
@@ -37,8 +37,7 @@ class FSMMVecEnv(VecEnv):
         require("env_id", env_id, env_id in fsmm_gym.ENV_IDS, f"must be one of {fsmm_gym.ENV_IDS}")
         require("max_episode_steps", max_episode_steps, isinstance(max_episode_steps, int) and max_episode_steps >= 1,
                 "must be an integer >= 1")
-        env_class = gym.envs.registration.load_env_creator(gym.spec(env_id).entry_point)
-        self.core = make_core(env_class.model, num_envs, **kwargs)
+        self.core = make_core(env_class(env_id).model, num_envs, **kwargs)
         self.env_id, self.max_episode_steps = env_id, max_episode_steps
         d = self.core.task_dim
         self.render_mode = None
@@ -80,7 +79,7 @@ class FSMMVecEnv(VecEnv):
         return obs, r.reward.astype(np.float32), dones, infos
 
     def close(self) -> None:
-        pass
+        """Nothing to release: the core holds no processes, files or render contexts."""
 
     # -- VecEnv plumbing (one core: every sub-env has the same attributes) ---------------------------
     def _indices(self, indices) -> list[int]:

@@ -23,16 +23,11 @@ import numpy as np
 from gymnasium.utils import seeding
 
 from fsmm_gym.core import BatchedCore
-from fsmm_gym.envs.base import make_core
+from fsmm_gym.envs.base import env_class, make_core
 from fsmm_gym.evaluation.suites import EpisodeSpec, stable_hash
 from fsmm_gym.evaluation.trace import EpisodeTrace
 
 MAX_BATCH = 256  # slots per core; larger parts run in several batches
-
-
-def env_class(env_id: str) -> type:
-    """The single-env class registered as ``env_id``."""
-    return gym.envs.registration.load_env_creator(gym.spec(env_id).entry_point)
 
 
 def lockstep_rollouts(env_id: str, env_kwargs: dict[str, Any], episodes: Sequence[EpisodeSpec],
