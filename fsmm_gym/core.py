@@ -18,8 +18,10 @@ from typing import Any, Mapping
 import numpy as np
 
 from fsmm_gym.errors import BatchMismatchError, InvalidActionError, InvalidParameterError
+from fsmm_gym.impedance import ACTION_MODES, IMPEDANCE_ACTION_SIZE, ImpedanceBounds, impedance_observation
 from fsmm_gym.kernel import N_OUT, O_CLIPPED, O_DIVERGED, O_REWARD, O_SATURATED, O_TICKS, advance_batch
-from fsmm_gym.law import N_LAW, N_LAW_STATE, N_TASK, ImpedanceLaw, law_parameters, refresh_task_model, reset_task_model
+from fsmm_gym.law import (L_VARIABLE, N_LAW, N_LAW_STATE, N_TASK, S_BD, S_KD, ImpedanceLaw, law_parameters,
+                          refresh_task_model, reset_task_model)
 from fsmm_gym.models import ContactModel
 from fsmm_gym.native import MJ_STEP, N_POINTERS
 from fsmm_gym.observation import PRIVILEGED_SIZE, encode_row
@@ -31,6 +33,7 @@ STEP_TERMS = (*REWARD_TERMS, "cost", *COST_TERMS)  # in the order of fsmm_gym.ta
 # the info of every step: readouts after it, then STEP_TERMS (BatchedCore.step_info / slot_info)
 INFO_KEYS = ("time_s", "target_force", "contact_force", "measured_force", "penetration", "base_acceleration",
              "in_contact", "diverged", "action_clipped", "actuator_saturation_fraction", "commanded_force", *STEP_TERMS)
+IMPEDANCE_INFO_KEYS = ("desired_damping", "desired_stiffness")  # the applied (b_d, k_d), variable impedance only
 MAX_TICKS_PER_STEP = 100_000  # control ticks in one agent step (bounds memory and time per call)
 MAX_SUBSTEPS = 1_000  # physics steps per control tick
 MAX_PHYSICS_STEPS_PER_STEP = 100_000  # physics steps per agent step (the defaults: 20)
@@ -143,12 +146,17 @@ class BatchedCore:
             the agent step) and the force it applies, Hz; None: applied as held.
         force_error_integral_observation: Append the integrated measured force error
             (``fsmm_gym.observation``) to observations.
+        action_mode: ``"residual"`` (the action is a force, N, added to the law's command or,
+            without a law, the whole command) or ``"variable_impedance"`` (the action moves the
+            force-based law's ``(b_d, k_d)``, ``fsmm_gym.impedance``; the applied pair is observed).
+        impedance_bounds: The box and rates of ``"variable_impedance"`` (None: the defaults).
     """
 
     def __init__(self, model: ContactModel, task: ContactTask, num_slots: int, timing: Timing,
                  law: ImpedanceLaw | None = None, sensor_noise: bool = True, privileged_observation: bool = False,
                  residual_scale: float = 20.0, max_command_force: float = 100.0,
-                 residual_lowpass_hz: float | None = None, force_error_integral_observation: bool = False) -> None:
+                 residual_lowpass_hz: float | None = None, force_error_integral_observation: bool = False,
+                 action_mode: str = "residual", impedance_bounds: ImpedanceBounds | None = None) -> None:
         if isinstance(num_slots, bool) or not isinstance(num_slots, (int, np.integer)) or num_slots < 1:
             raise InvalidParameterError("num_envs", num_slots, "must be an integer >= 1")
         B, d = int(num_slots), model.task_dim
@@ -162,19 +170,36 @@ class BatchedCore:
         self.obs_constants = self.layout.constants()
         self.privileged_observation = bool(privileged_observation)
         self.residual_scale, self.max_command_force = float(residual_scale), float(max_command_force)
-        self.action_scale = self.residual_scale if law is not None else self.max_command_force
         self.residual_lowpass_hz = residual_lowpass_hz
         # exact discretization of 1/(s/w + 1) for an input held over a control tick
         self.residual_alpha = (0.0 if residual_lowpass_hz is None
                                else -math.expm1(-2.0 * math.pi * residual_lowpass_hz * timing.control_dt))
         self.integral_dt = timing.control_dt if force_error_integral_observation else 0.0
-        n_tail = (PRIVILEGED_SIZE if self.privileged_observation else 0) + (1 if force_error_integral_observation else 0)
+        if action_mode not in ACTION_MODES:
+            raise InvalidParameterError("action_mode", action_mode, f"must be one of {ACTION_MODES}")
+        variable = action_mode == "variable_impedance"
+        if variable and law is None:
+            raise InvalidParameterError("action_mode", action_mode, "needs a controller (a force-based law to vary)")
+        if variable and residual_lowpass_hz is not None:
+            raise InvalidParameterError("residual_lowpass_hz", residual_lowpass_hz,
+                                        "applies to residual actions only (action_mode='residual')")
+        self.action_mode = action_mode
+        self.impedance_bounds = (impedance_bounds or ImpedanceBounds()) if variable else None
+        self.action_size = IMPEDANCE_ACTION_SIZE if variable else d
+        # the held value of an action: a force (N), or the normalized impedance target itself
+        self.action_scale = 1.0 if variable else self.residual_scale if law is not None else self.max_command_force
+        n_privileged = PRIVILEGED_SIZE if self.privileged_observation else 0
+        self.impedance_at = n_privileged if variable else -1  # where the tail holds the applied impedance
+        self.impedance_constants = (self.impedance_bounds.constants(law, timing.control_dt) if variable
+                                    else np.zeros(0))
+        n_tail = n_privileged + (2 if variable else 0) + (1 if force_error_integral_observation else 0)
         self.obs_size = self.layout.size + n_tail
         self.pointers = np.zeros((B, N_POINTERS), np.int64)
         self.walls, self.states = np.zeros((B, N_WALL)), np.zeros((B, N_STATE))
         self.physics = [model.physics_type(timing.physics_timestep_s, self._rows(b)) for b in range(B)]
         self.meas, self.stds = np.zeros((B, self.sensors.row.size)), np.zeros((B, 2))
         self.law_params = law_parameters(law, self.rig_spec) if law is not None else np.zeros(N_LAW)
+        self.law_params[L_VARIABLE] = float(variable)
         self.law_state, self.task_model = np.zeros((B, N_LAW_STATE)), np.zeros((B, N_TASK))
         self.profiles, self.ticks = np.zeros((B, 2)), np.zeros(B, np.int64)
         self.tail = np.zeros((B, n_tail))  # the observation's extra entries (privileged, integral)
@@ -184,7 +209,7 @@ class BatchedCore:
         T = timing.ticks_per_step
         self.trace_force, self.trace_accel = np.zeros((B, T)), np.zeros((B, T, d))
         self.trace_sat, self.targets = np.zeros((B, T), np.bool_), np.zeros((B, T))
-        self.commands, self._push, self._noise = np.zeros((B, d)), np.zeros((B, d)), np.zeros((B, T, 2 * d))
+        self.commands, self._push, self._noise = np.zeros((B, d)), np.zeros((B, self.action_size)), np.zeros((B, T, 2 * d))
         self.residual = np.zeros((B, d))  # the low-passed applied force, N
         self._no_disturbance = np.zeros((B, T, d))
         self._tick_offsets = np.arange(1, T + 1)
@@ -210,11 +235,15 @@ class BatchedCore:
         self.profiles[b] = self.task.profile(p)
         self.ticks[b] = 0
         self.law_state[b] = 0.0
+        if self.impedance_bounds is not None:  # every episode starts at the law's own impedance
+            self.law_state[b, S_BD], self.law_state[b, S_KD] = self.law.b_d, self.law.k_d
         self.residual[b] = 0.0
         reset_task_model(self.rig_spec, self.task_model[b])
         self.tail[b] = 0.0
         if self.privileged_observation:
             self.tail[b, :PRIVILEGED_SIZE] = self.task.privileged(p)
+        if self.impedance_bounds is not None:
+            impedance_observation(self.impedance_constants, self.law_state[b], self.tail[b, self.impedance_at:])
         self.meas[b] = 0.0
         noise = (rng.standard_normal((1, self.sensors.n_noise_channels))[0] if self.sensors.enabled
                  else np.zeros(self.sensors.n_noise_channels))
@@ -236,18 +265,18 @@ class BatchedCore:
         """Advance the active slots by one agent step.
 
         Args:
-            actions: (B, task_dim) normalized actions; rows of inactive slots are ignored.
+            actions: (B, action_size) normalized actions; rows of inactive slots are ignored.
             rngs: One random generator per slot (the episode's own), or None per inactive slot.
             active: (B,) bool; None: all slots.
 
         Raises:
-            BatchMismatchError: For actions of another shape than (B, task_dim).
+            BatchMismatchError: For actions of another shape than (B, action_size).
             InvalidActionError: For a non-finite action of an active slot.
         """
         B, d, T = self.num_slots, self.task_dim, self.timing.ticks_per_step
         a = np.asarray(actions, dtype=np.float64)
-        if a.shape != (B, d):
-            raise BatchMismatchError(f"actions have shape {a.shape}, expected ({B}, {d}) for {B} slots")
+        if a.shape != (B, self.action_size):
+            raise BatchMismatchError(f"actions have shape {a.shape}, expected ({B}, {self.action_size}) for {B} slots")
         act = self._all if active is None else np.asarray(active, dtype=np.bool_)
         if not math.isfinite(a.sum()) and not np.isfinite(a if active is None else a[act]).all():
             raise InvalidActionError(f"action {a[act].tolist()} contains NaN or inf")
@@ -267,7 +296,7 @@ class BatchedCore:
                           self.obs_constants, a, self.action_scale,
                           self._no_disturbance if disturbance is None else disturbance, self._noise, self.targets,
                           run, progress, self.ticks, need_refresh, self._push, self.residual_alpha, self.residual,
-                          self.commands, self.tail, self.integral_dt,
+                          self.commands, self.tail, self.integral_dt, self.impedance_constants, self.impedance_at,
                           self.obs, self.measured_force, out, self.trace_force, self.trace_accel, self.trace_sat)
             if not refresh:
                 break
@@ -279,16 +308,20 @@ class BatchedCore:
 
     # -- readouts -----------------------------------------------------------------------------------
     def step_info(self, r: StepResult) -> dict[str, np.ndarray]:
-        """The per-step info (``INFO_KEYS``) of every slot, as arrays (B, ...)."""
+        """The per-step info (``INFO_KEYS``, then ``IMPEDANCE_INFO_KEYS`` in the variable-impedance
+        mode) of every slot, as arrays (B, ...)."""
         n = np.maximum(r.out[:, O_TICKS].astype(np.int64), 1)
         force = self.states[:, S_FORCE].copy()
-        return {"time_s": self.ticks * self.timing.control_dt,
+        info = {"time_s": self.ticks * self.timing.control_dt,
                 "target_force": self.targets[np.arange(self.num_slots), n - 1],
                 "contact_force": force, "measured_force": self.measured_force.copy(),
                 "penetration": self.states[:, S_PENETRATION].copy(),
                 "base_acceleration": np.array([ph.data.qacc[:self.task_dim] for ph in self.physics]),
                 "in_contact": force > 0.0, "diverged": r.diverged, "action_clipped": r.action_clipped,
                 "actuator_saturation_fraction": r.saturation, "commanded_force": self.commands.copy(), **r.terms}
+        if self.impedance_bounds is not None:
+            info.update(zip(IMPEDANCE_INFO_KEYS, self.law_state[:, [S_BD, S_KD]].T.copy()))
+        return info
 
     def slot_info(self, r: StepResult, b: int) -> dict[str, Any]:
         """The per-step info (``INFO_KEYS``) of slot ``b`` as plain Python values (vectors as tuples)."""
@@ -302,6 +335,8 @@ class BatchedCore:
                 "diverged": o[O_DIVERGED] != 0.0, "action_clipped": int(o[O_CLIPPED]),
                 "actuator_saturation_fraction": o[O_SATURATED] / n, "commanded_force": tuple(self.commands[b].tolist())}
         info.update(zip(STEP_TERMS, o[O_REWARD + 1:O_REWARD + 1 + len(STEP_TERMS)]))
+        if self.impedance_bounds is not None:
+            info.update(zip(IMPEDANCE_INFO_KEYS, self.law_state[b, [S_BD, S_KD]].tolist()))
         return info
 
 

@@ -22,6 +22,7 @@ import math
 import numpy as np
 from numba import njit
 
+from fsmm_gym.impedance import impedance_observation, impedance_tick
 from fsmm_gym.law import law_command
 from fsmm_gym.native import P_QACC, P_QPOS, f64_view
 from fsmm_gym.observation import FORCE_SCALE_N, INTEGRAL_LIMIT_S, encode_row
@@ -60,8 +61,9 @@ def torque_map(kind, force, q, consts, out):
 
 
 @njit(cache=True)
-def _start_step(actions, scale, n, push, out):
-    """Clip the agent's action, count what was clipped, its mean square, and the held force (N)."""
+def _start_step(actions, scale, push, out):
+    """Clip the agent's action, count what was clipped, its mean square, and the held value (action x scale)."""
+    n = actions.shape[0]
     clipped, effort = 0.0, 0.0
     for i in range(n):
         a = actions[i]
@@ -77,16 +79,21 @@ def _start_step(actions, scale, n, push, out):
 def advance_batch(mj_step, kind, n, substeps, pointers, walls, states, meas, sensor_consts, stds, has_law,
                   law_params, law_state, task_model, torque_consts, task_consts, obs_consts, actions, scale,
                   disturbance, noise, targets, active, progress, ticks, need_refresh, push, residual_alpha, residual,
-                  commands, tail, integral_dt, obs, measured_force, out, trace_force, trace_accel, trace_sat):
+                  commands, tail, integral_dt, impedance_consts, impedance_at, obs, measured_force, out, trace_force,
+                  trace_accel, trace_sat):
     """Advance every active slot to the end of the step (or to a divergence or a refresh request).
 
     Per slot ``b``: ``actions[b]`` is the agent's normalized action (scaled by ``scale`` N and
     held over the step; with ``residual_alpha > 0`` the applied force ``residual[b]`` follows it
-    through a first-order low-pass, ``r += alpha (push - r)`` at every tick); ``noise[b, k]``, ``targets[b, k]`` and ``disturbance[b, k]`` belong to
+    through a first-order low-pass, ``r += alpha (push - r)`` at every tick). With
+    ``impedance_at >= 0`` (the variable-impedance action mode, ``fsmm_gym.impedance``) the action
+    instead moves the law's ``(b_d, k_d)`` after each tick's command (``impedance_tick`` with
+    ``impedance_consts``), no force is added, and the applied impedance is observed at
+    ``tail[b, impedance_at:impedance_at + 2]``. ``noise[b, k]``, ``targets[b, k]`` and ``disturbance[b, k]`` belong to
     tick ``k`` of the step. ``out[b]`` must be zero at the start of the step; the observation
     (``obs[b]``) and ``measured_force[b]`` (F/T along the wall normal, N) are updated unless the
     slot diverged (its last finite observation stays). ``tail[b]`` holds the observation's extra
-    entries (the privileged block, then the integrated force error when ``integral_dt > 0``:
+    entries (the privileged block, the applied impedance, then the integrated force error when ``integral_dt > 0``:
     ``∫ (F* - F_measured) / FORCE_SCALE_N dt`` over the episode, s, clipped to ±INTEGRAL_LIMIT_S).
     Returns how many slots need a refresh.
     """
@@ -98,24 +105,29 @@ def advance_batch(mj_step, kind, n, substeps, pointers, walls, states, meas, sen
             continue
         o, ptr, m = out[b], pointers[b], meas[b]
         if o[O_STARTED] == 0.0:
-            _start_step(actions[b], scale, n, push[b], o)
+            _start_step(actions[b], scale, push[b], o)
         k = progress[b]
         diverged = False
         while k < n_ticks:
             if has_law and not law_command(law_params, law_state[b], task_model[b], n, m, cmd):
                 need_refresh[b] = 1
                 break
-            r = push[b]
-            if residual_alpha > 0.0:
-                r = residual[b]
+            if impedance_at >= 0:  # the action moves the law's impedance; no force is added
+                impedance_tick(impedance_consts, push[b], law_state[b])
                 for i in range(n):
-                    r[i] += residual_alpha * (push[b, i] - r[i])
-            if has_law:
-                for i in range(n):
-                    cmd[i] = (cmd[i] + disturbance[b, k, i]) + r[i]
+                    cmd[i] = cmd[i] + disturbance[b, k, i]
             else:
-                for i in range(n):
-                    cmd[i] = r[i]
+                r = push[b]
+                if residual_alpha > 0.0:
+                    r = residual[b]
+                    for i in range(n):
+                        r[i] += residual_alpha * (push[b, i] - r[i])
+                if has_law:
+                    for i in range(n):
+                        cmd[i] = (cmd[i] + disturbance[b, k, i]) + r[i]
+                else:
+                    for i in range(n):
+                        cmd[i] = r[i]
             for i in range(n):
                 commands[b, i] = cmd[i]
             sat = torque_map(kind, cmd, m, torque_consts, tq)
@@ -145,6 +157,8 @@ def advance_batch(mj_step, kind, n, substeps, pointers, walls, states, meas, sen
         o[O_DIVERGED] = 1.0 if diverged else 0.0
         step_reward(task_consts, o, o[O_TICKS], o[O_EFFORT], diverged, o[O_REWARD:O_REWARD + 9])
         if not diverged:
+            if impedance_at >= 0:
+                impedance_observation(impedance_consts, law_state[b], tail[b, impedance_at:])
             encode_row(obs_consts, n, m, tail[b], obs[b])
             measured_force[b] = -m[2 * n]
     return refreshes

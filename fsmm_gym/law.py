@@ -11,7 +11,10 @@ structures (report chapter 3), in the base axes of the task space:
 
 with the blocks ``lag_inverse`` (``Q⁻¹``, switched in at ``q_enable_time_s``, bumpless),
 ``base_filter`` (``K_b``, on the accelerometer) and, for the position-based structure,
-``servo_impedance = G_s G_d`` and ``inertia_impedance = s² G_d``. ``x`` is the measured tip
+``servo_impedance = G_s G_d`` and ``inertia_impedance = s² G_d``. A force-based law's ``b_d`` and
+``k_d`` may vary per episode and tick (``L_VARIABLE``: read from the law state, where
+``fsmm_gym.impedance`` moves them); with ``k_d = 0`` the spring term is its limit ``-F*`` along
+the wall normal (no set-point). ``x`` is the measured tip
 position relative to the base, ``v = J(q) q̇`` its rate, ``M~ = (J M⁻¹ Jᵀ)⁻¹`` the nominal
 task-space inertia, evaluated quasi-statically (re-evaluated when a joint has moved more than
 ``REFRESH_RAD`` since the last evaluation: over 1 mrad ``M~`` changes by < 0.3 %), and the
@@ -41,14 +44,15 @@ REFRESH_RAD = 1e-3  # joint motion (rad) after which J and M~ are re-evaluated
 
 # law parameters (one vector per law)
 (L_POSITION, L_BD, L_KD, L_INV_MD, L_KS, L_BS, L_HAS_Q, L_Q_TICK, L_HAS_BASE, L_WALL_X, L_CONTACT_Y,
- L_L1, L_L2, L_FIXED) = range(14)
-L_Q = 14  # then four packed filters: Q⁻¹, K_b, G_s G_d, s² G_d
+ L_L1, L_L2, L_FIXED, L_VARIABLE) = range(15)
+L_Q = 15  # then four packed filters: Q⁻¹, K_b, G_s G_d, s² G_d
 L_BASE, L_SERVO, L_INERTIA = L_Q + N_FILTER, L_Q + 2 * N_FILTER, L_Q + 3 * N_FILTER
 N_LAW = L_Q + 4 * N_FILTER
-# law state (one row per episode): tick, Q active, started, then 2 axes x MAX_ORDER states per filter
-S_TICK, S_Q_ACTIVE, S_STARTED = range(3)
-Z_Q, Z_BASE, Z_SERVO, Z_INERTIA = (3 + 2 * MAX_ORDER * k for k in range(4))
-N_LAW_STATE = 3 + 8 * MAX_ORDER
+# law state (one row per episode): tick, Q active, started, the applied (b_d, k_d) of a variable
+# impedance (L_VARIABLE set: fsmm_gym.impedance), then 2 axes x MAX_ORDER states per filter
+S_TICK, S_Q_ACTIVE, S_STARTED, S_BD, S_KD = range(5)
+Z_Q, Z_BASE, Z_SERVO, Z_INERTIA = (5 + 2 * MAX_ORDER * k for k in range(4))
+N_LAW_STATE = 5 + 8 * MAX_ORDER
 # task-model cache (one row per episode): evaluated?, q at evaluation (2), J (2x2), M~ (2x2)
 T_HAS, T_QREF, T_JAC, T_INERTIA = 0, 1, 3, 7
 N_TASK = 11
@@ -230,15 +234,19 @@ def law_command(lp, ls, tm, n, meas, out):
         x[1] = lp[L_L1] * math.sin(q1) + lp[L_L2] * math.sin(q12)
         x0[1] = lp[L_CONTACT_Y]
     b_d, k_d = lp[L_BD], lp[L_KD]
-    x0[0] = lp[L_WALL_X] + meas[4 * n] / k_d
+    if lp[L_VARIABLE] != 0.0:
+        b_d, k_d = ls[S_BD], ls[S_KD]
     fe = meas[2 * n:3 * n]
     u = np.empty(n)
+    if k_d != 0.0:
+        x0[0] = lp[L_WALL_X] + meas[4 * n] / k_d
     if lp[L_POSITION] == 0.0:
         for i in range(n):
             kxb = 0.0
             if lp[L_HAS_BASE] != 0.0:
                 kxb = filter_step(lp, L_BASE, ls, Z_BASE + MAX_ORDER * i, meas[3 * n + i])
-            u[i] = fe[i] - b_d * v[i] - k_d * (x[i] - x0[i]) - kxb
+            spring = k_d * (x[i] - x0[i]) if k_d != 0.0 else (-meas[4 * n] if i == 0 else 0.0)
+            u[i] = fe[i] - b_d * v[i] - spring - kxb
         _times_inertia(tm, n, u)
         for i in range(n):
             u[i] *= lp[L_INV_MD]

@@ -18,6 +18,7 @@ from gymnasium import spaces
 
 from fsmm_gym.core import BatchedCore, Timing
 from fsmm_gym.errors import InvalidActionError, InvalidParameterError, UnknownParameterError
+from fsmm_gym.impedance import ACTION_MODES, ImpedanceBounds
 from fsmm_gym.law import law_of
 from fsmm_gym.models import ContactModel
 from fsmm_gym.rendering import DEFAULT_SIZE, RENDER_MODES, SlotRenderer, available_render_modes
@@ -63,7 +64,8 @@ def make_core(model: ContactModel, num_slots: int, *, agent_frequency_hz: float 
               effort_weight: float = 0.01, contact_loss_weight: float = 1.0, contact_grace_s: float = 0.5,
               initial_gap_m: float = 1e-3, cost_force_limit_n: float = COST_FORCE_LIMIT_N,
               cost_accel_limit_m_s2: float = COST_ACCEL_LIMIT_M_S2, residual_lowpass_hz: float | None = None,
-              force_error_integral_observation: bool = False,
+              force_error_integral_observation: bool = False, action_mode: str = "residual",
+              impedance_bounds: Mapping[str, Any] | None = None,
               task: Callable[..., ContactTask] | None = None, **unknown: Any) -> BatchedCore:
     """Validate the env kwargs (see the env docstrings) and build a core of ``num_slots`` slots.
 
@@ -93,6 +95,11 @@ def make_core(model: ContactModel, num_slots: int, *, agent_frequency_hz: float 
     law = None
     if controller is not None:
         law = law_of(controller, model.rig_spec(task.space, timing.control_dt, timing.agent_dt, max_force))
+    require("action_mode", action_mode, isinstance(action_mode, str) and action_mode in ACTION_MODES,
+            f"must be one of {ACTION_MODES}")
+    bounds = ImpedanceBounds.from_mapping(impedance_bounds) if action_mode == "variable_impedance" else None
+    require("impedance_bounds", impedance_bounds, impedance_bounds is None or bounds is not None,
+            "applies to action_mode='variable_impedance' only")
     return BatchedCore(model, task, num_slots, timing, law, sensor_noise=_flag("sensor_noise", sensor_noise),
                        privileged_observation=_flag("privileged_observation", privileged_observation),
                        residual_scale=_number("residual_scale", residual_scale, positive=True),
@@ -100,7 +107,8 @@ def make_core(model: ContactModel, num_slots: int, *, agent_frequency_hz: float 
                        residual_lowpass_hz=None if residual_lowpass_hz is None else _number(
                            "residual_lowpass_hz", residual_lowpass_hz, positive=True),
                        force_error_integral_observation=_flag("force_error_integral_observation",
-                                                              force_error_integral_observation))
+                                                              force_error_integral_observation),
+                       action_mode=action_mode, impedance_bounds=bounds)
 
 
 def as_action(action: Any) -> np.ndarray:
@@ -132,8 +140,7 @@ class FSMMContactEnv(gym.Env):
         self.metadata = {**self.metadata, "render_fps": int(round(1.0 / self.dt))}
         self._renderer = (SlotRenderer(render_mode, self.physics.model, width, height, camera_name)
                           if render_mode is not None else None)
-        d = self.core.task_dim
-        self.action_space = spaces.Box(-1.0, 1.0, shape=(d,), dtype=np.float32)
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(self.core.action_size,), dtype=np.float32)
         self.observation_space = spaces.Box(-np.inf, np.inf, shape=(self.core.obs_size,), dtype=np.float32)
 
     # -- what users and tools read ------------------------------------------------------------

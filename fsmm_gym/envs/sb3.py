@@ -39,7 +39,7 @@ class FSMMVecEnv(VecEnv):
                 "must be an integer >= 1")
         self.core = make_core(env_class(env_id).model, num_envs, **kwargs)
         self.env_id, self.max_episode_steps = env_id, max_episode_steps
-        d = self.core.task_dim
+        d = self.core.action_size
         self.render_mode = None
         super().__init__(int(num_envs), gym.spaces.Box(-np.inf, np.inf, (self.core.obs_size,), np.float32),
                          gym.spaces.Box(-1.0, 1.0, (d,), np.float32))

@@ -45,8 +45,7 @@ class FSMMContactVectorEnv(VectorEnv):
         model: ContactModel = self.env_class.model
         self.core = make_core(model, num_envs, **kwargs)
         self.num_envs, self.max_episode_steps = int(num_envs), max_episode_steps
-        d = self.core.task_dim
-        self.single_action_space = spaces.Box(-1.0, 1.0, shape=(d,), dtype=np.float32)
+        self.single_action_space = spaces.Box(-1.0, 1.0, shape=(self.core.action_size,), dtype=np.float32)
         self.single_observation_space = spaces.Box(-np.inf, np.inf, shape=(self.core.obs_size,), dtype=np.float32)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)

@@ -69,7 +69,7 @@ def _run(core: BatchedCore, episodes: Sequence[EpisodeSpec], policy: Any,
     for step in range(max_steps):
         actions, state = policy.predict(core.obs.copy(), state=state, episode_start=episode_start, deterministic=True)
         episode_start = np.zeros(B, np.bool_)
-        r = core.step(np.asarray(actions, dtype=np.float64).reshape(B, d), rngs, active)
+        r = core.step(np.asarray(actions, dtype=np.float64).reshape(B, core.action_size), rngs, active)
         force[step], target[step], accel[step], sat[step] = core.trace_force, core.targets, core.trace_accel, core.trace_sat
         steps[active] += 1
         ended = r.diverged & active
