@@ -35,7 +35,7 @@ EPISODE_STEPS = 300  # 3 s at the default 100 Hz agent rate
 
 # every module with compiled (numba) functions, relative to this folder
 COMPILED_MODULES = ("native.py", "physics.py", "sensors.py", "discrete.py", "law.py", "observation.py", "task.py",
-                    "impedance.py", "kernel.py", "evaluation/policies.py")
+                    "impedance.py", "passivity.py", "kernel.py", "evaluation/policies.py")
 
 
 def _compiled_cache_dir() -> str:

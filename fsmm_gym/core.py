@@ -20,7 +20,7 @@ import numpy as np
 from fsmm_gym.errors import BatchMismatchError, InvalidActionError, InvalidParameterError
 from fsmm_gym.impedance import ACTION_MODES, IMPEDANCE_ACTION_SIZE, ImpedanceBounds, impedance_observation
 from fsmm_gym.kernel import N_OUT, O_CLIPPED, O_DIVERGED, O_REWARD, O_SATURATED, O_TICKS, advance_batch
-from fsmm_gym.law import (L_VARIABLE, N_LAW, N_LAW_STATE, N_TASK, S_BD, S_KD, ImpedanceLaw, law_parameters,
+from fsmm_gym.law import (FORCE_BASED, L_PRE_LAG, L_VARIABLE, N_LAW, N_LAW_STATE, N_TASK, S_BD, S_KD, ImpedanceLaw, law_parameters,
                           refresh_task_model, reset_task_model)
 from fsmm_gym.models import ContactModel
 from fsmm_gym.native import MJ_STEP, N_POINTERS
@@ -34,6 +34,7 @@ STEP_TERMS = (*REWARD_TERMS, "cost", *COST_TERMS)  # in the order of fsmm_gym.ta
 INFO_KEYS = ("time_s", "target_force", "contact_force", "measured_force", "penetration", "base_acceleration",
              "in_contact", "diverged", "action_clipped", "actuator_saturation_fraction", "commanded_force", *STEP_TERMS)
 IMPEDANCE_INFO_KEYS = ("desired_damping", "desired_stiffness")  # the applied (b_d, k_d), variable impedance only
+RESIDUAL_ENTRIES = ("after_law", "before_lag_inverse")
 MAX_TICKS_PER_STEP = 100_000  # control ticks in one agent step (bounds memory and time per call)
 MAX_SUBSTEPS = 1_000  # physics steps per control tick
 MAX_PHYSICS_STEPS_PER_STEP = 100_000  # physics steps per agent step (the defaults: 20)
@@ -150,13 +151,18 @@ class BatchedCore:
             without a law, the whole command) or ``"variable_impedance"`` (the action moves the
             force-based law's ``(b_d, k_d)``, ``fsmm_gym.impedance``; the applied pair is observed).
         impedance_bounds: The box and rates of ``"variable_impedance"`` (None: the defaults).
+        residual_entry: ``"after_law"`` (the residual is added to the law's command) or
+            ``"before_lag_inverse"`` (added in front of a force-based law's ``Q⁻¹``).
+        residual_energy_tank_j: Capacity of an energy tank on the residual, J
+            (``fsmm_gym.passivity``; its level is observed); None: no tank.
     """
 
     def __init__(self, model: ContactModel, task: ContactTask, num_slots: int, timing: Timing,
                  law: ImpedanceLaw | None = None, sensor_noise: bool = True, privileged_observation: bool = False,
                  residual_scale: float = 20.0, max_command_force: float = 100.0,
                  residual_lowpass_hz: float | None = None, force_error_integral_observation: bool = False,
-                 action_mode: str = "residual", impedance_bounds: ImpedanceBounds | None = None) -> None:
+                 action_mode: str = "residual", impedance_bounds: ImpedanceBounds | None = None,
+                 residual_entry: str = "after_law", residual_energy_tank_j: float | None = None) -> None:
         if isinstance(num_slots, bool) or not isinstance(num_slots, (int, np.integer)) or num_slots < 1:
             raise InvalidParameterError("num_envs", num_slots, "must be an integer >= 1")
         B, d = int(num_slots), model.task_dim
@@ -188,11 +194,16 @@ class BatchedCore:
         self.action_size = IMPEDANCE_ACTION_SIZE if variable else d
         # the held value of an action: a force (N), or the normalized impedance target itself
         self.action_scale = 1.0 if variable else self.residual_scale if law is not None else self.max_command_force
+        self._check_residual_options(law, variable, residual_entry, residual_energy_tank_j)
+        self.residual_entry, self.residual_energy_tank_j = residual_entry, residual_energy_tank_j
+        tank = residual_energy_tank_j is not None
+        self.tank_constants = np.array([residual_energy_tank_j or 0.0, timing.control_dt])
         n_privileged = PRIVILEGED_SIZE if self.privileged_observation else 0
         self.impedance_at = n_privileged if variable else -1  # where the tail holds the applied impedance
+        self.tank_at = n_privileged if tank else -1  # ... or the tank level
         self.impedance_constants = (self.impedance_bounds.constants(law, timing.control_dt) if variable
                                     else np.zeros(0))
-        n_tail = n_privileged + (2 if variable else 0) + (1 if force_error_integral_observation else 0)
+        n_tail = n_privileged + (2 if variable else 0) + (1 if tank else 0) + (1 if force_error_integral_observation else 0)
         self.obs_size = self.layout.size + n_tail
         self.pointers = np.zeros((B, N_POINTERS), np.int64)
         self.walls, self.states = np.zeros((B, N_WALL)), np.zeros((B, N_STATE))
@@ -200,6 +211,7 @@ class BatchedCore:
         self.meas, self.stds = np.zeros((B, self.sensors.row.size)), np.zeros((B, 2))
         self.law_params = law_parameters(law, self.rig_spec) if law is not None else np.zeros(N_LAW)
         self.law_params[L_VARIABLE] = float(variable)
+        self.law_params[L_PRE_LAG] = float(residual_entry == "before_lag_inverse")
         self.law_state, self.task_model = np.zeros((B, N_LAW_STATE)), np.zeros((B, N_TASK))
         self.profiles, self.ticks = np.zeros((B, 2)), np.zeros(B, np.int64)
         self.tail = np.zeros((B, n_tail))  # the observation's extra entries (privileged, integral)
@@ -214,6 +226,22 @@ class BatchedCore:
         self._no_disturbance = np.zeros((B, T, d))
         self._tick_offsets = np.arange(1, T + 1)
         self._all = np.ones(B, np.bool_)
+
+    @staticmethod
+    def _check_residual_options(law: ImpedanceLaw | None, variable: bool, entry: str, tank_j: float | None) -> None:
+        if entry not in RESIDUAL_ENTRIES:
+            raise InvalidParameterError("residual_entry", entry, f"must be one of {RESIDUAL_ENTRIES}")
+        if entry == "before_lag_inverse" and (variable or law is None or law.structure != FORCE_BASED
+                                              or law.lag_inverse is None):
+            raise InvalidParameterError("residual_entry", entry, "needs residual actions on a force-based law with "
+                                        "a lag filter Q (a robust force-based controller)")
+        if tank_j is not None:
+            ok = isinstance(tank_j, (int, float)) and not isinstance(tank_j, bool) and math.isfinite(tank_j) and tank_j > 0
+            if not ok:
+                raise InvalidParameterError("residual_energy_tank_j", tank_j, "must be a finite number > 0 (J) or None")
+            if variable or law is None or entry != "after_law":
+                raise InvalidParameterError("residual_energy_tank_j", tank_j, "applies to a residual added after a "
+                                            "controller's law (it needs the law's task-space velocity)")
 
     def _rows(self, b: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         return self.pointers[b], self.walls[b], self.states[b]
@@ -244,6 +272,8 @@ class BatchedCore:
             self.tail[b, :PRIVILEGED_SIZE] = self.task.privileged(p)
         if self.impedance_bounds is not None:
             impedance_observation(self.impedance_constants, self.law_state[b], self.tail[b, self.impedance_at:])
+        if self.tank_at >= 0:
+            self.tail[b, self.tank_at] = 1.0  # the tank starts full
         self.meas[b] = 0.0
         noise = (rng.standard_normal((1, self.sensors.n_noise_channels))[0] if self.sensors.enabled
                  else np.zeros(self.sensors.n_noise_channels))
@@ -297,7 +327,7 @@ class BatchedCore:
                           self._no_disturbance if disturbance is None else disturbance, self._noise, self.targets,
                           run, progress, self.ticks, need_refresh, self._push, self.residual_alpha, self.residual,
                           self.commands, self.tail, self.integral_dt, self.impedance_constants, self.impedance_at,
-                          self.obs, self.measured_force, out, self.trace_force, self.trace_accel, self.trace_sat)
+                          self.tank_constants, self.tank_at, self.obs, self.measured_force, out, self.trace_force, self.trace_accel, self.trace_sat)
             if not refresh:
                 break
             run = need_refresh.astype(np.bool_)

@@ -23,9 +23,10 @@ import numpy as np
 from numba import njit
 
 from fsmm_gym.impedance import impedance_observation, impedance_tick
-from fsmm_gym.law import law_command
+from fsmm_gym.law import L_PRE_LAG, law_command, tip_velocity
 from fsmm_gym.native import P_QACC, P_QPOS, f64_view
 from fsmm_gym.observation import FORCE_SCALE_N, INTEGRAL_LIMIT_S, encode_row
+from fsmm_gym.passivity import tank_step
 from fsmm_gym.physics import MODEL_1D, S_FORCE, advance
 from fsmm_gym.sensors import measure
 from fsmm_gym.task import N_ACCUMULATORS, step_reward, tick_costs
@@ -79,8 +80,8 @@ def _start_step(actions, scale, push, out):
 def advance_batch(mj_step, kind, n, substeps, pointers, walls, states, meas, sensor_consts, stds, has_law,
                   law_params, law_state, task_model, torque_consts, task_consts, obs_consts, actions, scale,
                   disturbance, noise, targets, active, progress, ticks, need_refresh, push, residual_alpha, residual,
-                  commands, tail, integral_dt, impedance_consts, impedance_at, obs, measured_force, out, trace_force,
-                  trace_accel, trace_sat):
+                  commands, tail, integral_dt, impedance_consts, impedance_at, tank_consts, tank_at, obs,
+                  measured_force, out, trace_force, trace_accel, trace_sat):
     """Advance every active slot to the end of the step (or to a divergence or a refresh request).
 
     Per slot ``b``: ``actions[b]`` is the agent's normalized action (scaled by ``scale`` N and
@@ -89,16 +90,21 @@ def advance_batch(mj_step, kind, n, substeps, pointers, walls, states, meas, sen
     ``impedance_at >= 0`` (the variable-impedance action mode, ``fsmm_gym.impedance``) the action
     instead moves the law's ``(b_d, k_d)`` after each tick's command (``impedance_tick`` with
     ``impedance_consts``), no force is added, and the applied impedance is observed at
-    ``tail[b, impedance_at:impedance_at + 2]``. ``noise[b, k]``, ``targets[b, k]`` and ``disturbance[b, k]`` belong to
+    ``tail[b, impedance_at:impedance_at + 2]``. With ``L_PRE_LAG`` set in the law's parameters the
+    residual enters in front of the law's ``Q⁻¹`` instead of after the law; with ``tank_at >= 0``
+    an energy tank of ``tank_consts = (capacity J, control dt s)`` (``fsmm_gym.passivity``)
+    scales it, its level kept and observed at ``tail[b, tank_at]``. ``noise[b, k]``, ``targets[b, k]`` and ``disturbance[b, k]`` belong to
     tick ``k`` of the step. ``out[b]`` must be zero at the start of the step; the observation
     (``obs[b]``) and ``measured_force[b]`` (F/T along the wall normal, N) are updated unless the
     slot diverged (its last finite observation stays). ``tail[b]`` holds the observation's extra
-    entries (the privileged block, the applied impedance, then the integrated force error when ``integral_dt > 0``:
+    entries (the privileged block, the applied impedance or the tank level, then the integrated
+    force error when ``integral_dt > 0``:
     ``∫ (F* - F_measured) / FORCE_SCALE_N dt`` over the episode, s, clipped to ±INTEGRAL_LIMIT_S).
     Returns how many slots need a refresh.
     """
     n_ticks = targets.shape[1]
-    cmd, tq = np.empty(n), np.empty(n)
+    cmd, tq, rr, vel = np.empty(n), np.empty(n), np.zeros(n), np.empty(n)
+    pre_lag = law_params[L_PRE_LAG] != 0.0
     refreshes = 0
     for b in range(pointers.shape[0]):
         if not active[b]:
@@ -109,7 +115,11 @@ def advance_batch(mj_step, kind, n, substeps, pointers, walls, states, meas, sen
         k = progress[b]
         diverged = False
         while k < n_ticks:
-            if has_law and not law_command(law_params, law_state[b], task_model[b], n, m, cmd):
+            if impedance_at < 0:  # this tick's residual force (low-passed), committed once the tick runs
+                for i in range(n):
+                    rr[i] = push[b, i] if residual_alpha == 0.0 else (
+                        residual[b, i] + residual_alpha * (push[b, i] - residual[b, i]))
+            if has_law and not law_command(law_params, law_state[b], task_model[b], n, m, cmd, rr):
                 need_refresh[b] = 1
                 break
             if impedance_at >= 0:  # the action moves the law's impedance; no force is added
@@ -117,17 +127,21 @@ def advance_batch(mj_step, kind, n, substeps, pointers, walls, states, meas, sen
                 for i in range(n):
                     cmd[i] = cmd[i] + disturbance[b, k, i]
             else:
-                r = push[b]
                 if residual_alpha > 0.0:
-                    r = residual[b]
                     for i in range(n):
-                        r[i] += residual_alpha * (push[b, i] - r[i])
-                if has_law:
+                        residual[b, i] = rr[i]
+                if tank_at >= 0:  # the energy tank pays for the residual's work (fsmm_gym.passivity)
+                    tip_velocity(task_model[b], n, m, vel)
+                    tail[b, tank_at] = tank_step(tank_consts[0], tank_consts[1], tail[b, tank_at], rr, vel, n)
+                if not has_law:
                     for i in range(n):
-                        cmd[i] = (cmd[i] + disturbance[b, k, i]) + r[i]
+                        cmd[i] = rr[i]
+                elif pre_lag:  # the residual entered in front of Q^-1 (law_command)
+                    for i in range(n):
+                        cmd[i] = cmd[i] + disturbance[b, k, i]
                 else:
                     for i in range(n):
-                        cmd[i] = r[i]
+                        cmd[i] = (cmd[i] + disturbance[b, k, i]) + rr[i]
             for i in range(n):
                 commands[b, i] = cmd[i]
             sat = torque_map(kind, cmd, m, torque_consts, tq)
@@ -147,8 +161,8 @@ def advance_batch(mj_step, kind, n, substeps, pointers, walls, states, meas, sen
             measure(n, sensor_consts, stds[b], qpos[n:], force, qacc, targets[b, k], noise[b, k], m)
             if integral_dt > 0.0:
                 j = tail.shape[1] - 1
-                v = tail[b, j] + (m[4 * n] + m[2 * n]) / FORCE_SCALE_N * integral_dt  # F* - (-F/T_x)
-                tail[b, j] = max(-INTEGRAL_LIMIT_S, min(INTEGRAL_LIMIT_S, v))
+                e = tail[b, j] + (m[4 * n] + m[2 * n]) / FORCE_SCALE_N * integral_dt  # F* - (-F/T_x)
+                tail[b, j] = max(-INTEGRAL_LIMIT_S, min(INTEGRAL_LIMIT_S, e))
             k += 1
         progress[b] = k
         if need_refresh[b]:

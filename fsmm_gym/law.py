@@ -44,8 +44,8 @@ REFRESH_RAD = 1e-3  # joint motion (rad) after which J and M~ are re-evaluated
 
 # law parameters (one vector per law)
 (L_POSITION, L_BD, L_KD, L_INV_MD, L_KS, L_BS, L_HAS_Q, L_Q_TICK, L_HAS_BASE, L_WALL_X, L_CONTACT_Y,
- L_L1, L_L2, L_FIXED, L_VARIABLE) = range(15)
-L_Q = 15  # then four packed filters: Q⁻¹, K_b, G_s G_d, s² G_d
+ L_L1, L_L2, L_FIXED, L_VARIABLE, L_PRE_LAG) = range(16)
+L_Q = 16  # then four packed filters: Q⁻¹, K_b, G_s G_d, s² G_d
 L_BASE, L_SERVO, L_INERTIA = L_Q + N_FILTER, L_Q + 2 * N_FILTER, L_Q + 3 * N_FILTER
 N_LAW = L_Q + 4 * N_FILTER
 # law state (one row per episode): tick, Q active, started, the applied (b_d, k_d) of a variable
@@ -214,21 +214,30 @@ def _times_inertia(tm, n, u):
 
 
 @njit(cache=True)
-def law_command(lp, ls, tm, n, meas, out):
+def tip_velocity(tm, n, meas, v):
+    """``v = J(q) q̇`` (m/s, base axes) of a measurement row with the task model's J, into ``v[:n]``."""
+    j = T_JAC
+    if n == 1:
+        v[0] = tm[j] * meas[1]
+    else:
+        v[0] = tm[j] * meas[2] + tm[j + 1] * meas[3]
+        v[1] = tm[j + 2] * meas[2] + tm[j + 3] * meas[3]
+
+
+@njit(cache=True)
+def law_command(lp, ls, tm, n, meas, out, pre_lag):
     """Tip force (N, base axes) into ``out`` for a measurement row; False (nothing changed) if
-    the task model must first be re-evaluated (``refresh_task_model``) at these joints."""
+    the task model must first be re-evaluated (``refresh_task_model``) at these joints. With
+    ``L_PRE_LAG`` set (force-based), ``pre_lag`` (N) is added in front of ``Q⁻¹``."""
     if tm[T_HAS] == 0.0:
         return False
     if lp[L_FIXED] == 0.0 and (abs(meas[0] - tm[T_QREF]) > REFRESH_RAD or abs(meas[1] - tm[T_QREF + 1]) > REFRESH_RAD):
         return False
-    j = T_JAC
     x, v, x0 = np.empty(2), np.empty(2), np.empty(2)
+    tip_velocity(tm, n, meas, v)
     if n == 1:
-        v[0] = tm[j] * meas[1]
         x[0] = meas[0] + lp[L_WALL_X]
     else:
-        v[0] = tm[j] * meas[2] + tm[j + 1] * meas[3]
-        v[1] = tm[j + 2] * meas[2] + tm[j + 3] * meas[3]
         q1, q12 = meas[0], meas[0] + meas[1]
         x[0] = lp[L_L1] * math.cos(q1) + lp[L_L2] * math.cos(q12)
         x[1] = lp[L_L1] * math.sin(q1) + lp[L_L2] * math.sin(q12)
@@ -250,6 +259,9 @@ def law_command(lp, ls, tm, n, meas, out):
         _times_inertia(tm, n, u)
         for i in range(n):
             u[i] *= lp[L_INV_MD]
+        if lp[L_PRE_LAG] != 0.0:
+            for i in range(n):
+                u[i] += pre_lag[i]
         _q_stage(lp, ls, n, u)
         for i in range(n):
             out[i] = u[i] - fe[i]
@@ -277,8 +289,9 @@ def law_command(lp, ls, tm, n, meas, out):
 @njit(cache=True)
 def law_commands(lp, ls, tm, n, meas, out, need_refresh):
     """``law_command`` for every row of a batch; rows that need a refresh are flagged and left as they were."""
+    none = np.zeros(n)
     for b in range(meas.shape[0]):
-        need_refresh[b] = not law_command(lp, ls[b], tm[b], n, meas[b], out[b])
+        need_refresh[b] = not law_command(lp, ls[b], tm[b], n, meas[b], out[b], none)
 
 
 class LawRuntime:

@@ -65,7 +65,8 @@ def make_core(model: ContactModel, num_slots: int, *, agent_frequency_hz: float 
               initial_gap_m: float = 1e-3, cost_force_limit_n: float = COST_FORCE_LIMIT_N,
               cost_accel_limit_m_s2: float = COST_ACCEL_LIMIT_M_S2, residual_lowpass_hz: float | None = None,
               force_error_integral_observation: bool = False, action_mode: str = "residual",
-              impedance_bounds: Mapping[str, Any] | None = None,
+              impedance_bounds: Mapping[str, Any] | None = None, residual_entry: str = "after_law",
+              residual_energy_tank_j: float | None = None,
               task: Callable[..., ContactTask] | None = None, **unknown: Any) -> BatchedCore:
     """Validate the env kwargs (see the env docstrings) and build a core of ``num_slots`` slots.
 
@@ -108,7 +109,9 @@ def make_core(model: ContactModel, num_slots: int, *, agent_frequency_hz: float 
                            "residual_lowpass_hz", residual_lowpass_hz, positive=True),
                        force_error_integral_observation=_flag("force_error_integral_observation",
                                                               force_error_integral_observation),
-                       action_mode=action_mode, impedance_bounds=bounds)
+                       action_mode=action_mode, impedance_bounds=bounds,
+                       residual_entry=residual_entry, residual_energy_tank_j=None if residual_energy_tank_j is None
+                       else _number("residual_energy_tank_j", residual_energy_tank_j, positive=True))
 
 
 def as_action(action: Any) -> np.ndarray:

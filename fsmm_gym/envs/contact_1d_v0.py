@@ -19,14 +19,16 @@ class FSMMContact1DEnv(FSMMContactEnv):
     ## Action Space
     ``Box(-1, 1, (1,))``: a force along +X on the end-effector (into the wall). Without a
     controller it is scaled by ``max_command_force`` (N); with ``controller=`` it is a residual
-    scaled by ``residual_scale`` (N) and added to the controller's command. The actuator
-    saturates at ±500 N.
+    scaled by ``residual_scale`` (N) and added to the controller's command (with
+    ``action_mode="variable_impedance"``: ``Box(-1, 1, (2,))``, the law's damping and stiffness,
+    see below). The actuator saturates at ±500 N.
 
     ## Observation Space
     ``Box(-inf, inf, (5,))``: encoder position (m, from the nominal contact, / 0.01 m),
     encoder velocity (/ 0.1 m/s), F/T force X (/ 50 N), base acceleration X (/ 1.7 g), target
-    force (/ 50 N); ``privileged_observation=True`` appends 5 true parameters
-    (``fsmm_gym.observation``).
+    force (/ 50 N); then, in this order and only where enabled: 5 true parameters
+    (``privileged_observation=True``, ``fsmm_gym.observation``), the applied impedance (2, the
+    variable-impedance mode) or the energy-tank level (1), the integrated force error (1).
     """ + COMMON_SECTIONS
 
     model = OneDofModel()

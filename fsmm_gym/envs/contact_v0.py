@@ -23,13 +23,15 @@ class FSMMContactRigEnv(FSMMContactEnv):
     ``Box(-1, 1, (2,))``: a force (X, Y) at the tip in the base axes, mapped to joint torques
     by ``tau = J(q_measured)^T f`` and clipped to the motors' peak torques (271.8, 14.05 N·m).
     Without a controller it is scaled by ``max_command_force`` (N); with ``controller=`` it is a
-    residual scaled by ``residual_scale`` (N) added to the controller's command.
+    residual scaled by ``residual_scale`` (N) added to the controller's command (with
+    ``action_mode="variable_impedance"``: the law's damping and stiffness, see below).
 
     ## Observation Space
     ``Box(-inf, inf, (9,))``: encoder angles (rad, from the contact pose, / 0.05 rad), encoder
     velocities (/ 0.5 rad/s), F/T force X, Y (/ 50 N), base acceleration X, Y (/ 1.7 g), target
-    force (/ 50 N); ``privileged_observation=True`` appends 5 true parameters
-    (``fsmm_gym.observation``).
+    force (/ 50 N); then, in this order and only where enabled: 5 true parameters
+    (``privileged_observation=True``, ``fsmm_gym.observation``), the applied impedance (2, the
+    variable-impedance mode) or the energy-tank level (1), the integrated force error (1).
     """ + COMMON_SECTIONS
 
     model = RigModel()

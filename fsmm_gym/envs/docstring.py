@@ -1,6 +1,18 @@
 """The parts of the env docstrings that both models share (kept in one place)."""
 
 COMMON_SECTIONS = """
+    ## Variable-impedance action mode
+    With ``action_mode="variable_impedance"`` and a force-based ``controller`` the action is
+    ``Box(-1, 1, (2,))`` for every model: targets of the law's desired damping ``b_d`` and
+    stiffness ``k_d`` (both axes), linear over ``impedance_bounds`` (default b_d 100-1000 N·s/m,
+    k_d 10-2000 N/m, a box whose every frozen impedance keeps walls 1e3-1e6 N/m stable on the
+    nominal rig: ``fsmm_gym.evaluation.impedance_bounds``). Each episode starts at the law's own
+    impedance, which moves toward the targets at every control tick with ``|ḃ_d| <= 1000 N·s/m/s``
+    and ``k̇_d + α ḃ_d <= 2 α (k_d + 1e3 N/m)`` (Kronander & Billard 2016; ``fsmm_gym.impedance``).
+    No force is added to the law's command. The observation gains the applied ``(b_d, k_d)``
+    normalized to [-1, 1] over the box (after any privileged block), and ``info`` gains
+    ``desired_damping`` and ``desired_stiffness``.
+
     ## Reward
     The reward of an agent step is exactly the sum of four terms, each averaged over the
     control ticks of the step and reported in ``info``:
@@ -63,7 +75,12 @@ COMMON_SECTIONS = """
     ``max_command_force`` (100 N), ``force_weight`` (1), ``vibration_weight`` (1),
     ``effort_weight`` (0.01), ``contact_loss_weight`` (1), ``contact_grace_s`` (0.5),
     ``initial_gap_m`` (0.001), ``cost_force_limit_n`` (80), ``cost_accel_limit_m_s2`` (1),
-    ``residual_lowpass_hz`` (None), ``force_error_integral_observation`` (False: True appends
+    ``residual_lowpass_hz`` (None), ``residual_entry`` (``"after_law"``; ``"before_lag_inverse"``
+    adds the residual in front of a robust force-based law's ``Q⁻¹``), ``residual_energy_tank_j``
+    (None; a capacity in J puts an energy tank on the residual, ``fsmm_gym.passivity``, whose
+    level ``E/E_max`` is appended to the observation), ``action_mode`` (``"residual"``;
+    ``"variable_impedance"`` above), ``impedance_bounds`` (None: the defaults; a mapping of
+    ``fsmm_gym.impedance.ImpedanceBounds`` fields), ``force_error_integral_observation`` (False: True appends
     ``∫ (F* - F_measured)/50 N dt``, s, clipped to ±2), ``task`` (None: ``fsmm_gym.task.ContactTask``; a subclass or
     factory for another task), ``record_trace`` (False).
     ``gym.make_vec(id, num_envs=N, vectorization_mode="vector_entry_point")`` runs N episodes in
