@@ -7,7 +7,10 @@ the env itself adds the agent's action to the controller's command: at every con
 held over the agent step (10 ms). ``residual_scale`` (env kwarg, 20 N by default; the
 targets are 15-40 N) therefore bounds the residual to ``±residual_scale`` N per axis.
 Without a controller (``--base none``) the action is the whole command, scaled by
-``max_command_force`` (100 N). No wrapper changes the actions.
+``max_command_force`` (100 N). With ``action_mode: variable_impedance`` in the config's
+``env_kwargs`` the action instead sets the force-based controller's damping and stiffness
+(``fsmm_gym.impedance``; ``configs/agents/sac_variable_impedance.yaml``). No wrapper changes
+the actions.
 
 Observations. The env already scales every block to order one
 (``fsmm_gym.observation``: encoder angles / 0.05 rad, velocities / 0.5 rad/s, forces / 50

@@ -268,7 +268,8 @@ def train(algo: str, base: str = "robust_force", timesteps: int | None = None, s
         evaluator.evaluate_now()
     learn_wall = time.perf_counter() - t0
     scale = env.unwrapped.residual_scale if cfg.n_envs == 1 else env.get_attr("residual_scale")[0]
-    residual_scale = float(scale) if baseline else None
+    residual = (cfg.env_kwargs or {}).get("action_mode", "residual") == "residual"
+    residual_scale = float(scale) if baseline and residual else None  # no force residual in the variable-impedance mode
     eval_wall = evaluator.eval_wall_s if evaluator is not None else 0.0
     env.close()
 

@@ -7,7 +7,11 @@ isotropic); ``m_d`` stays the law's (the rate condition below is for a constant 
 applied values start each episode at the law's own and move toward the targets at every control
 tick (``impedance_tick``) under two bounds:
 
-* ``|ḃ_d| <= max_damping_rate`` (N·s/m per s);
+* ``|ḃ_d| <= max_damping_rate`` (N·s/m per s; 100 by default, 1 N·s/m per agent step: a policy
+  that modulates the damping quickly with what it observes closes a parametric loop, force
+  ``ḃ``-modulated by the relative velocity, that the frozen-impedance check cannot see; at
+  1000 N·s/m/s a trained SAC policy grew base or contact oscillations in 6 of 12,000 stress
+  episodes, at 100 in none of them, README issue 12);
 * ``k̇_d + α ḃ_d <= 2 α (k_d + k_w,min)``, with ``α = alpha_fraction · b_d,min / m_d``
   (1/s, so that ``α < b_d / m_d`` always). Lowering ``k_d`` is never limited.
 
@@ -69,7 +73,7 @@ class ImpedanceBounds:
 
     damping_n_s_per_m: tuple[float, float] = (100.0, 1000.0)
     stiffness_n_per_m: tuple[float, float] = (10.0, 2000.0)
-    max_damping_rate: float = 1000.0
+    max_damping_rate: float = 100.0
     min_wall_stiffness_n_per_m: float = 1e3
     alpha_fraction: float = 0.5
 

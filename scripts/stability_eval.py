@@ -31,25 +31,28 @@ import numpy as np
 
 import fsmm_gym  # noqa: F401  (registers the envs)
 from fsmm_gym.evaluation.aggregate import iqm, stratified_bootstrap_ci, wilson_interval
+from fsmm_gym.evaluation.cache import entry_fingerprint
 from fsmm_gym.evaluation.entries import Entry, load_entry, model_path
 from fsmm_gym.evaluation.metrics import episode_metrics
 from fsmm_gym.evaluation.rollout import lockstep_rollouts
 from fsmm_gym.evaluation.suites import Suite, load_suite, stable_hash
+from fsmm_gym.io import atomic_path, atomic_write_text
 
 BOOTSTRAP_RESAMPLES = 2000  # fewer than the leaderboard's 10,000: thousands of episodes make the CI tight anyway
 
 
 def cached_member(entry: Entry, member: str, suite: Suite, cache: Path) -> dict[str, np.ndarray]:
-    """``run_member``, stored in ``cache`` under what decides its episodes (model, base, env kwargs, suite)."""
-    model = entry.models[entry.members.index(member)] if entry.kind == "sb3" else None
-    key = stable_hash([entry.kind, entry.baseline, entry.policy, entry.env_kwargs, model, suite.to_dict()["hash"]])
+    """``run_member``, stored in ``cache`` under what decides its episodes: the leaderboard cache's
+    fingerprint of the entry (config, baseline file, model bytes, metrics version, simulation
+    sources; ``fsmm_gym.evaluation.cache``), the member and the suite."""
+    key = stable_hash([entry_fingerprint(entry), member, suite.to_dict()["hash"]])
     path = cache / f"{suite.name}-{member}-{key}.npz"
     if path.exists():
         with np.load(path) as data:
             return {k: data[k] for k in data.files}
     arrays = run_member(entry, member, suite)
-    cache.mkdir(parents=True, exist_ok=True)
-    np.savez(path, **arrays)
+    with atomic_path(path) as tmp, open(tmp, "wb") as fh:
+        np.savez(fh, **arrays)
     return arrays
 
 
@@ -151,8 +154,8 @@ def main(argv: list[str] | None = None) -> None:
     out = Path(args.out)
     results = evaluate(args.suites, args.entries, args.reference, out / "cache")
     out.mkdir(parents=True, exist_ok=True)
-    (out / f"{args.tag}.json").write_text(json.dumps(results, indent=1) + "\n")
-    (out / f"{args.tag}.md").write_text(markdown(results))
+    atomic_write_text(out / f"{args.tag}.json", json.dumps(results, indent=1) + "\n")
+    atomic_write_text(out / f"{args.tag}.md", markdown(results))
     print(f"wrote {out / args.tag}.json/.md in {time.perf_counter() - started:.0f} s")
 
 

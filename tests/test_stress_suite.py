@@ -17,14 +17,15 @@ DECADES = {"walls_1e3_1e4": (1e3, 1e4), "walls_1e4_1e5": (1e4, 1e5), "walls_1e5_
            "wide_base": (1e3, 3e6)}
 
 
-def test_stress_suite_sizes_and_seeds_disjoint_from_every_other_suite():
-    stress = load_suite("stress")
+@pytest.mark.parametrize("name, first_seed", [("stress", 5_000_000), ("stress_confirm", 6_000_000)])
+def test_stress_suite_sizes_and_seeds_disjoint_from_every_other_suite(name, first_seed):
+    stress = load_suite(name)
     parts = [e.part for e in stress.episodes]
     assert {p: parts.count(p) for p in DECADES} == dict.fromkeys(DECADES, 1000)
     seeds = {e.seed for e in stress.episodes}
-    assert min(seeds) >= 5_000_000 and len(seeds) == len(stress.episodes)
-    for name in set(shipped_suites()) - {"stress"}:
-        assert not seeds & {e.seed for e in load_suite(name).episodes}, name
+    assert min(seeds) >= first_seed and len(seeds) == len(stress.episodes)
+    for other in set(shipped_suites()) - {name}:
+        assert not seeds & {e.seed for e in load_suite(other).episodes}, other
 
 
 @pytest.mark.parametrize("part", sorted(DECADES))

@@ -7,7 +7,7 @@ COMMON_SECTIONS = """
     stiffness ``k_d`` (both axes), linear over ``impedance_bounds`` (default b_d 100-1000 N·s/m,
     k_d 10-2000 N/m, a box whose every frozen impedance keeps walls 1e3-1e6 N/m stable on the
     nominal rig: ``fsmm_gym.evaluation.impedance_bounds``). Each episode starts at the law's own
-    impedance, which moves toward the targets at every control tick with ``|ḃ_d| <= 1000 N·s/m/s``
+    impedance, which moves toward the targets at every control tick with ``|ḃ_d| <= 100 N·s/m/s``
     and ``k̇_d + α ḃ_d <= 2 α (k_d + 1e3 N/m)`` (Kronander & Billard 2016; ``fsmm_gym.impedance``).
     No force is added to the law's command. The observation gains the applied ``(b_d, k_d)``
     normalized to [-1, 1] over the box (after any privileged block), and ``info`` gains
