@@ -4,7 +4,10 @@ the frozen-impedance box check, the Gymnasium/SB3 faces and named errors."""
 
 from __future__ import annotations
 
+import importlib.util
+import json
 import math
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -145,3 +148,15 @@ def test_the_box_check_passes_the_robust_law_and_catches_the_law_without_q():
     assert not plain.stable
     lows = [r[0][0] for _, _, r in plain.unstable_points()]
     assert all(1e4 < lo < 3e4 for lo in lows)  # the base-coupled band of force_fig4_5 (2.1e4-7e4 at its own b_d, k_d)
+
+
+def test_the_bounds_script_writes_its_tables_and_plots(tmp_path):
+    path = Path(__file__).resolve().parents[1] / "scripts" / "impedance_bounds.py"
+    spec = importlib.util.spec_from_file_location("impedance_bounds_script", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    assert module.main(["--out", str(tmp_path), "--n-grid", "2"]) == 0
+    data = json.loads((tmp_path / "bounds.json").read_text())
+    assert [c["stable"] for c in data["cases"]] == [True, True, False]
+    assert (tmp_path / "bounds_robust_force_fig4_7.png").stat().st_size > 0
+    assert "robust_force_fig4_7 | FSMMContact-v0 | yes" in (tmp_path / "bounds.md").read_text()
