@@ -16,7 +16,10 @@ import pytest
 import fsmm_gym  # noqa: F401
 from fsmm_gym.baselines import load_baseline
 from fsmm_gym.errors import InvalidParameterError, UnknownParameterError
+from fsmm_gym.evaluation.entries import load_entry
 from fsmm_gym.evaluation.impedance_bounds import analyze_impedance_bounds
+from fsmm_gym.evaluation.rollout import lockstep_rollouts
+from fsmm_gym.evaluation.suites import EpisodeSpec
 from fsmm_gym.impedance import ImpedanceBounds
 
 BOUNDS = ImpedanceBounds()
@@ -160,3 +163,41 @@ def test_the_bounds_script_writes_its_tables_and_plots(tmp_path):
     assert [c["stable"] for c in data["cases"]] == [True, True, False]
     assert (tmp_path / "bounds_robust_force_fig4_7.png").stat().st_size > 0
     assert "robust_force_fig4_7 | FSMMContact-v0 | yes" in (tmp_path / "bounds.md").read_text()
+
+
+class _ObservingPolicy:
+    """Impedance targets that depend on the observation (as a learned policy's do)."""
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        obs = np.asarray(observation)
+        return np.tanh(np.stack([obs[:, 4] * 3.0, obs[:, 8] - 0.5], axis=1)).astype(np.float32), state
+
+
+def test_lockstep_episodes_equal_single_env_episodes_in_the_variable_impedance_mode():
+    kwargs = {"controller": load_baseline("robust_force_fig4_7"), "action_mode": "variable_impedance"}
+    episodes = [EpisodeSpec("t", "p", i, 300 + i, {}) for i in range(3)]
+    policy = _ObservingPolicy()
+    results = lockstep_rollouts("FSMMContact-v0", kwargs, episodes, policy)
+    for ep, (params, trace) in zip(episodes, results):
+        env = gym.make("FSMMContact-v0", record_trace=True, **kwargs)
+        obs, info = env.reset(seed=ep.seed)
+        forces, done = [], False
+        while not done:
+            obs, _, terminated, truncated, step_info = env.step(policy.predict(obs[None, :])[0][0])
+            forces += step_info["trace"]["contact_force"]
+            done = terminated or truncated
+        assert info["params"] == params and np.array_equal(forces, trace.contact_force)
+
+
+def test_the_schedules_script_records_the_applied_impedance(tmp_path):
+    path = Path(__file__).resolve().parents[1] / "scripts" / "impedance_schedules.py"
+    spec = importlib.util.spec_from_file_location("impedance_schedules_script", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    data = module.schedules(load_entry("sac_variable_impedance_robust_force"), walls=(1e4,))
+    rows = data["members"]["seed0"]["10000"]
+    assert len(rows["desired_stiffness"]) == len(data["time_s"]) == 300
+    assert all(10.0 - 1e-9 <= k <= 2000.0 + 1e-9 for k in rows["desired_stiffness"])
+    assert module.plot_schedules(data, tmp_path / "s.png").stat().st_size > 0
+    with pytest.raises(ValueError, match="variable_impedance"):
+        module.schedules(load_entry("robust_force_fig4_7"))
