@@ -17,7 +17,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from fsmm_gym.errors import BatchMismatchError, InvalidActionError, InvalidParameterError
+from fsmm_gym.errors import BatchMismatchError, InvalidActionError, InvalidParameterError, require_positive_number
 from fsmm_gym.impedance import ACTION_MODES, IMPEDANCE_ACTION_SIZE, ImpedanceBounds, impedance_observation
 from fsmm_gym.kernel import N_OUT, O_CLIPPED, O_DIVERGED, O_REWARD, O_SATURATED, O_TICKS, advance_batch
 from fsmm_gym.law import (FORCE_BASED, L_PRE_LAG, L_VARIABLE, N_LAW, N_LAW_STATE, N_TASK, S_BD, S_KD, ImpedanceLaw, law_parameters,
@@ -50,13 +50,7 @@ class Timing:
 
     def __post_init__(self) -> None:
         for name in ("agent_frequency_hz", "control_frequency_hz", "physics_timestep_s"):
-            value = getattr(self, name)
-            try:
-                ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value) and value > 0
-            except OverflowError:
-                ok = False
-            if not ok:
-                raise InvalidParameterError(name, value, "must be a finite number > 0")
+            require_positive_number(name, getattr(self, name))
         ticks = self.control_frequency_hz / self.agent_frequency_hz
         if not (abs(ticks - round(ticks)) < 1e-9 and 1 <= ticks <= MAX_TICKS_PER_STEP):
             raise InvalidParameterError("agent_frequency_hz", self.agent_frequency_hz,
@@ -236,9 +230,7 @@ class BatchedCore:
             raise InvalidParameterError("residual_entry", entry, "needs residual actions on a force-based law with "
                                         "a lag filter Q (a robust force-based controller)")
         if tank_j is not None:
-            ok = isinstance(tank_j, (int, float)) and not isinstance(tank_j, bool) and math.isfinite(tank_j) and tank_j > 0
-            if not ok:
-                raise InvalidParameterError("residual_energy_tank_j", tank_j, "must be a finite number > 0 (J) or None")
+            require_positive_number("residual_energy_tank_j", tank_j, "must be a finite number > 0 (J) or None")
             if variable or law is None or entry != "after_law":
                 raise InvalidParameterError("residual_energy_tank_j", tank_j, "applies to a residual added after a "
                                             "controller's law (it needs the law's task-space velocity)")

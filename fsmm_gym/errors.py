@@ -6,6 +6,8 @@ caught before any simulation runs.
 
 from __future__ import annotations
 
+import math
+
 
 def _rebuild(cls: type[BaseException], args: tuple) -> BaseException:
     """Unpickle an error without calling its ``__init__`` (whose arguments differ from ``args``)."""
@@ -40,6 +42,17 @@ class InvalidParameterError(FSMMError, ValueError):
         self.value = value
         self.reason = reason
         super().__init__(f"invalid {name}={value!r}: {reason}")
+
+
+def require_positive_number(name: str, value: object, reason: str = "must be a finite number > 0") -> None:
+    """Raise ``InvalidParameterError(name, value, reason)`` unless ``value`` is a finite real number
+    > 0 (an ``int`` or ``float``, not a ``bool``)."""
+    try:
+        ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value) and value > 0
+    except OverflowError:  # an int too large for a float
+        ok = False
+    if not ok:
+        raise InvalidParameterError(name, value, reason)
 
 
 class UnknownParameterError(FSMMError, KeyError):

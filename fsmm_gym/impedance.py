@@ -35,7 +35,7 @@ from typing import Any, Mapping
 import numpy as np
 from numba import njit
 
-from fsmm_gym.errors import InvalidParameterError, UnknownParameterError
+from fsmm_gym.errors import InvalidParameterError, UnknownParameterError, require_positive_number
 from fsmm_gym.law import FORCE_BASED, S_BD, S_KD, ImpedanceLaw
 
 ACTION_MODES = ("residual", "variable_impedance")
@@ -83,10 +83,7 @@ class ImpedanceBounds:
         object.__setattr__(self, "stiffness_n_per_m", _range("stiffness_n_per_m", self.stiffness_n_per_m, 0.0,
                                                              strict=False))
         for name in ("max_damping_rate", "min_wall_stiffness_n_per_m", "alpha_fraction"):
-            value = getattr(self, name)
-            ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value) and value > 0
-            if not ok:
-                raise InvalidParameterError(name, value, "must be a finite number > 0")
+            require_positive_number(name, getattr(self, name))
         if self.alpha_fraction >= 1.0:
             raise InvalidParameterError("alpha_fraction", self.alpha_fraction, "must be < 1 (alpha < b_d / m_d)")
         if self.max_damping_rate >= 2.0 * self.min_wall_stiffness_n_per_m:
