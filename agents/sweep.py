@@ -158,7 +158,7 @@ def promote(experiment: str | Path, name: str, entry_file: str | Path | None = N
         RunStateError: The folder holds no sweep or no finished trial.
         ConfigFileError: ``name`` is not a plain name.
     """
-    from fsmm_gym.config import check_name
+    from fsmm_gym.config import check_name, load_yaml
     from fsmm_gym.evaluation.entries import load_entry
 
     folder = Path(experiment).resolve()
@@ -170,7 +170,7 @@ def promote(experiment: str | Path, name: str, entry_file: str | Path | None = N
         raise RunStateError(f"{folder}: no finished trial to promote; run or resume the sweep first")
     best, meta = scores[0], scores[0].meta
     baseline = BASES.get(meta["base"], meta["baseline"])
-    sweep = {"eval_suite": "validation", **yaml.safe_load((folder / "sweep.yaml").read_text())}
+    sweep = {"eval_suite": "validation", **load_yaml(folder / "sweep.yaml")}
     entry = {"name": name, "kind": "sb3", "algo": meta["algo"], "baseline": baseline,
              "models": [str(best.folder / "model" / "model.zip")], "env_kwargs": meta["env_kwargs"],
              "description": f"Best trial {best.name} of sweep {sweep['name']} ({meta['training_steps']} steps, "

@@ -35,7 +35,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from fsmm_gym.config import check_keys, check_name, config_path, load_yaml
+from fsmm_gym.config import check_keys, check_name, config_path, load_yaml, parse_yaml
 from fsmm_gym.errors import ConfigFileError
 
 from .config import ALGOS, BASES, load_agent_config
@@ -66,7 +66,7 @@ class SweepSpec:
 
     def trial_config_text(self, point: dict[str, Any], suite: str | None = None) -> str:
         """The agent config YAML of ``point``, evaluating on ``suite`` (default ``eval_suite``)."""
-        data = yaml.safe_load(self.base_config_text)
+        data = parse_yaml(self.base_config_text, "the sweep's agent config")  # no anchors or aliases
         for key, value in point.items():
             section, _, name = key.partition(".")
             data.setdefault(section, {})[name] = value

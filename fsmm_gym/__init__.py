@@ -5,9 +5,14 @@ Importing the package registers the environments with Gymnasium:
 * ``FSMMContact-v0``: the 2-DOF lab rig of the report (Table 4.1) against a wall;
 * ``FSMMContact1D-v0``: the 1-DOF contact model of the report (Fig 3.2).
 
-Compiled code (numba) is cached in a folder named by a hash of the sources of every compiled
-module (``COMPILED_MODULES``): numba's own cache tracks only the file of each function, not the
-files of the functions it calls, so an edited physics or law would otherwise run stale.
+Compiled code (numba) is cached in a folder named by a hash of every ``.py`` file of the package
+(``compiled_sources_digest``): numba's own cache tracks only the file of each function, not the
+files of the functions it calls nor the module constants compiled in (``rig.py``'s link lengths),
+so an edited physics, law or rig would otherwise run stale. The folder is under
+``NUMBA_CACHE_DIR`` or ``$XDG_CACHE_HOME/fsmm_gym/numba``; if that cannot be written (numba would
+then fall back to the in-tree ``__pycache__``, keyed per file), a ``CompiledCacheWarning`` says
+so and a private temporary folder is used instead, also by worker processes (through
+``NUMBA_CACHE_DIR``), and removed at exit.
 
 It also routes MuJoCo's warnings (for example "Nan, Inf or huge value in QACC") to the
 ``fsmm_gym.mujoco`` logger instead of MuJoCo's default, which appends them to
@@ -16,10 +21,14 @@ It also routes MuJoCo's warnings (for example "Nan, Inf or huge value in QACC") 
 renders offscreen (``fsmm_gym.rendering``).
 """
 
+import atexit
 import hashlib
 import logging
 import os
+import shutil
 import sys
+import tempfile
+import warnings
 from pathlib import Path
 
 if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
@@ -33,20 +42,58 @@ __version__ = "0.1.0"
 
 EPISODE_STEPS = 300  # 3 s at the default 100 Hz agent rate
 
-# every module with compiled (numba) functions, relative to this folder
-COMPILED_MODULES = ("native.py", "physics.py", "sensors.py", "discrete.py", "law.py", "observation.py", "task.py",
-                    "impedance.py", "passivity.py", "kernel.py", "evaluation/policies.py")
+
+class CompiledCacheWarning(UserWarning):
+    """The compiled-code cache folder cannot be written; a private temporary folder is used instead."""
+
+
+def compiled_sources_digest(package: Path) -> str:
+    """Short SHA-256 over the relative paths and bytes of every ``.py`` file under ``package`` (sorted),
+    and the numba and mujoco versions: the name of the compiled-code cache folder.
+
+    Every source counts, not a hand-kept list of compiled modules: a kernel also reads the
+    functions and constants of the modules it imports.
+    """
+    digest = hashlib.sha256()
+    for path in sorted(package.rglob("*.py")):
+        digest.update(path.relative_to(package).as_posix().encode() + b"\0" + path.read_bytes() + b"\0")
+    digest.update(f"{numba.__version__} {mujoco.__version__}".encode())
+    return digest.hexdigest()[:16]
+
+
+def _writable(folder: str) -> bool:
+    """Whether ``folder`` exists or can be made, and a file can be created in it (tried, not guessed)."""
+    try:
+        os.makedirs(folder, exist_ok=True)
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+    except OSError:
+        return False
+    return True
 
 
 def _compiled_cache_dir() -> str:
-    here = Path(__file__).resolve().parent
-    digest = hashlib.sha256()
-    for name in COMPILED_MODULES:
-        digest.update(name.encode() + b"\0" + (here / name).read_bytes())
-    digest.update(f"{numba.__version__} {mujoco.__version__}".encode())
+    """The compiled-code cache folder of this package's sources, made and checked writable.
+
+    If the folder under ``NUMBA_CACHE_DIR`` (or the XDG default) cannot be written, warns
+    (``CompiledCacheWarning``) and points ``NUMBA_CACHE_DIR`` at a private temporary folder,
+    which worker processes then share, and which is removed at exit.
+    """
+    digest = compiled_sources_digest(Path(__file__).resolve().parent)
     root = os.environ.get("NUMBA_CACHE_DIR") or os.path.join(
         os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"), "fsmm_gym", "numba")
-    return os.path.join(root, digest.hexdigest()[:16])
+    folder = os.path.join(root, digest)
+    if _writable(folder):
+        return folder
+    private = tempfile.mkdtemp(prefix="fsmm_gym-numba-")
+    atexit.register(shutil.rmtree, private, True)
+    warnings.warn(f"the compiled-code cache folder {folder!r} cannot be written; compiling into the private "
+                  f"temporary folder {private!r} instead, for this process and its workers (compiled code is "
+                  "not kept after exit: set NUMBA_CACHE_DIR to a writable folder to keep it)",
+                  CompiledCacheWarning, stacklevel=2)
+    os.environ["NUMBA_CACHE_DIR"] = private
+    numba.config.reload_config()  # now, so that the compiler's reload does not reset CACHE_DIR to the bare root
+    return os.path.join(private, digest)
 
 
 numba.config.CACHE_DIR = _compiled_cache_dir()

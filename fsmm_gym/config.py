@@ -19,15 +19,49 @@ def config_path(*parts: str) -> Path:
     return Path(str(resources.files("fsmm_gym.configs").joinpath(*parts)))
 
 
+class _AnchorRefused(yaml.YAMLError):
+    """An anchor (``&name``) or alias (``*name``, ``<<: *name``) in a config file."""
+
+
+class _NoAnchorLoader(yaml.SafeLoader):
+    """PyYAML's SafeLoader that refuses anchors and aliases before composing them.
+
+    A few hundred bytes of nested aliases expand to gigabytes (a "billion laughs" file);
+    fsmm_gym's configs need neither, so the first anchor or alias stops the parse.
+    """
+
+    def compose_node(self, parent: Any, index: Any) -> Any:
+        event = self.peek_event()
+        if event.anchor is not None:  # AliasEvent and the events that can carry an anchor
+            sign = "*" if isinstance(event, yaml.AliasEvent) else "&"
+            raise _AnchorRefused(f"YAML anchors and aliases are not allowed (found {sign}{event.anchor} at line "
+                                 f"{event.start_mark.line + 1}, column {event.start_mark.column + 1}); "
+                                 "write the values out")
+        return super().compose_node(parent, index)
+
+
+def parse_yaml(text: str, source: str) -> Any:
+    """Parse YAML ``text`` with safe tags only and no anchors or aliases (``_NoAnchorLoader``).
+
+    Raises:
+        ConfigFileError: Naming ``source``, for malformed YAML or an anchor or alias.
+    """
+    try:
+        return yaml.load(text, Loader=_NoAnchorLoader)  # a SafeLoader: safe tags only
+    except _AnchorRefused as exc:
+        raise ConfigFileError(source, None, str(exc)) from None
+    except yaml.YAMLError as exc:
+        raise ConfigFileError(source, None, f"malformed YAML: {exc}") from None
+
+
 def load_yaml(path: str | Path) -> dict[str, Any]:
-    """Read a YAML mapping; a missing, unreadable or non-mapping file raises ConfigFileError."""
+    """Read a YAML mapping (``parse_yaml``); a missing, unreadable or non-mapping file raises ConfigFileError."""
     path = Path(path)
     try:
-        data = yaml.safe_load(path.read_text())
+        text = path.read_text()
     except FileNotFoundError:
         raise ConfigFileError(str(path), None, "file not found") from None
-    except yaml.YAMLError as exc:
-        raise ConfigFileError(str(path), None, f"malformed YAML: {exc}") from None
+    data = parse_yaml(text, str(path))
     if not isinstance(data, dict):
         raise ConfigFileError(str(path), None, f"expected a mapping at top level, got {type(data).__name__}")
     return data

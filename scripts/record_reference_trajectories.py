@@ -1,21 +1,32 @@
 """Record reference trajectories of the envs (run once against a trusted version).
 
-The arrays in ``tests/data/reference_trajectories.npz`` were recorded with the per-episode
-Python env of fsmm_gym 0.1.0 (commit c8143d9); ``tests/test_core_reference.py`` holds the
-batched core to them bit for bit. Run ``python scripts/record_reference_trajectories.py`` only
-when a change is meant to move every trajectory, and say why in the commit.
+``tests/data/reference_trajectories.npz`` holds, per case, the observations, rewards, actions,
+info scalars and 1 kHz traces, and under ``__platform__`` the platform fingerprint
+(``fsmm_gym.platform_info``) of the machine that recorded them. ``tests/test_reference_trajectories.py``
+compares the envs with them bit for bit on a machine with that fingerprint and with stated
+tolerances on any other (another CPU or libm changes the last bits).
+
+History: first recorded with the per-episode Python env of fsmm_gym 0.1.0 (commit c8143d9,
+mujoco 4.0.1); re-recorded with the batched core (mujoco 4.1.0, AMD EPYC znver3, glibc 2.36)
+to store the fingerprint, after checking that it matched the first recording within the
+test's tolerances (largest deviation on the stable cases 6e-13 of the peak).
+Run ``python scripts/record_reference_trajectories.py`` only when a change is meant to move
+trajectories, and say why in the commit.
 """
 
 from __future__ import annotations
 
+import json
 import sys
-from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
 
 import fsmm_gym  # noqa: F401
 from fsmm_gym.baselines import load_baseline
+from fsmm_gym.platform_info import platform_fingerprint
+
+PLATFORM_KEY = "__platform__"  # the recording machine's fingerprint, as JSON
 
 # (label, env id, baseline or None, reset seed, options, env kwargs, steps)
 CASES = [
@@ -63,6 +74,7 @@ def main(path: str = "tests/data/reference_trajectories.npz") -> None:
         for key, value in record(env_id, baseline, seed, options, kwargs, steps).items():
             arrays[f"{label}/{key}"] = value
         print(label, len(arrays[f"{label}/reward"]), "steps")
+    arrays[PLATFORM_KEY] = np.array(json.dumps(platform_fingerprint(), sort_keys=True))
     np.savez_compressed(path, **arrays)
 
 

@@ -44,8 +44,8 @@ BOOTSTRAP_RESAMPLES = 2000  # fewer than the leaderboard's 10,000: thousands of 
 def cached_member(entry: Entry, member: str, suite: Suite, cache: Path) -> dict[str, np.ndarray]:
     """``run_member``, stored in ``cache`` under what decides its episodes: the leaderboard cache's
     fingerprint of the entry (config, baseline file, model bytes, metrics version, simulation
-    sources; ``fsmm_gym.evaluation.cache``), the member and the suite."""
-    key = stable_hash([entry_fingerprint(entry), member, suite.to_dict()["hash"]])
+    sources; ``fsmm_gym.evaluation.cache``), the member and the suite (its env and episodes)."""
+    key = stable_hash([entry_fingerprint(entry), member, suite.env_id, suite.to_dict()["hash"]])
     path = cache / f"{suite.name}-{member}-{key}.npz"
     if path.exists():
         with np.load(path) as data:

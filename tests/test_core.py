@@ -1,10 +1,10 @@
-"""The batched core and its faces: bit-identical to the per-episode envs, independent of the batch,
-a native Gymnasium vector env with NEXT_STEP autoreset, an SB3 VecEnv, named errors."""
+"""The batched core and its faces: independent of the batch, a native Gymnasium vector env with
+NEXT_STEP autoreset, an SB3 VecEnv, named errors. The equalities here are between two runs on one
+machine (exact); recorded references are in test_reference_trajectories.py (tolerances off the
+recording platform)."""
 
 from __future__ import annotations
 
-import sys
-from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -16,20 +16,6 @@ from fsmm_gym.errors import BatchMismatchError, ControllerMismatchError, Invalid
 from fsmm_gym.evaluation.rollout import lockstep_rollouts
 from fsmm_gym.evaluation.suites import EpisodeSpec
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "scripts"))
-from record_reference_trajectories import CASES, record  # noqa: E402
-
-
-@pytest.mark.parametrize("case", CASES, ids=[c[0] for c in CASES])
-def test_trajectories_are_bit_identical_to_the_per_episode_envs(case):
-    """Observations, rewards, infos and traces equal, bit for bit, those of fsmm_gym 0.1.0's per-episode
-    Python envs (recorded in tests/data/reference_trajectories.npz by scripts/record_reference_trajectories.py)."""
-    label, *args = case
-    reference = np.load(ROOT / "tests" / "data" / "reference_trajectories.npz")
-    for key, value in record(*args).items():
-        expected = reference[f"{label}/{key}"]
-        assert value.shape == expected.shape and np.array_equal(value, expected), f"{label}/{key}"
 
 
 def _episodes(n: int, seed: int = 40, **options) -> list[EpisodeSpec]:
@@ -37,7 +23,7 @@ def _episodes(n: int, seed: int = 40, **options) -> list[EpisodeSpec]:
 
 
 @pytest.mark.parametrize("baseline", ["robust_force_fig4_7", "position_fig4_8"])
-def test_an_episode_does_not_depend_on_its_batch(baseline):
+def test_an_episode_is_bit_identical_in_any_batch_on_one_machine(baseline):
     """The same episode alone, and third in a batch of five others, gives the same trace."""
     kwargs = {"controller": load_baseline(baseline)}
     policy = _NoisyPolicy()
@@ -68,7 +54,7 @@ class _PushPolicy:
     ("FSMMContact-v0", "robust_force_fig4_7", {}, _NoisyPolicy()),
     ("FSMMContact1D-v0", "force_1d", {"base_mass": 1e-3}, _PushPolicy()),  # diverges
 ])
-def test_lockstep_rollout_equals_single_env_rollout(env_id, baseline, options, policy):
+def test_lockstep_rollout_is_bit_identical_to_the_single_env_on_one_machine(env_id, baseline, options, policy):
     ep = EpisodeSpec("t", "p", 0, 77, options)
     (params, trace), = lockstep_rollouts(env_id, {"controller": load_baseline(baseline)}, [ep], policy)
     env = gym.make(env_id, controller=load_baseline(baseline), record_trace=True)
@@ -84,7 +70,7 @@ def test_lockstep_rollout_equals_single_env_rollout(env_id, baseline, options, p
 
 
 @pytest.mark.parametrize("env_id", fsmm_gym.ENV_IDS)
-def test_vector_env_is_n_single_envs_with_next_step_autoreset(env_id):
+def test_vector_env_is_n_single_envs_bit_for_bit_with_next_step_autoreset(env_id):
     n, controller = 3, ("robust_force_fig4_7" if env_id == "FSMMContact-v0" else "robust_force_1d")
     venv = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point",
                         controller=load_baseline(controller), max_episode_steps=20)
@@ -187,13 +173,6 @@ def test_mlp_actor_is_batch_invariant_and_is_the_sb3_actor(algo, model):
     assert np.array_equal(batch, np.stack([actor.predict(o)[0] for o in obs]))
     assert np.array_equal(batch[:7], actor.predict(obs[:7])[0])
     np.testing.assert_allclose(batch, sb3_model.predict(obs, deterministic=True)[0], atol=2e-6)
-
-
-def test_every_compiled_module_keys_the_compiled_cache():
-    """numba caches a function by its own file only; the cache folder is keyed by all compiled sources."""
-    package = ROOT / "fsmm_gym"
-    compiled = {str(p.relative_to(package)) for p in package.rglob("*.py") if "@njit" in p.read_text()}
-    assert compiled <= set(fsmm_gym.COMPILED_MODULES)
 
 
 @pytest.mark.parametrize("env_id, controller", [("FSMMContact1D-v0", "force_1d"), ("FSMMContact-v0", None)])

@@ -95,7 +95,7 @@ def test_privileged_observation_appends_true_parameters(env_id):
 
 # ---------------------------------------------------------------------------------------
 @pytest.mark.parametrize("env_id", fsmm_gym.ENV_IDS)
-def test_same_seed_same_trajectory(env_id):
+def test_same_seed_same_trajectory_bit_for_bit_on_one_machine(env_id):
     env_a, env_b = gym.make(env_id), gym.make(env_id)
     acts = actions_for(env_a, 50)
     obs_a, info_a = env_a.reset(seed=123)
@@ -204,7 +204,7 @@ def test_reward_is_sum_of_terms(env_id):
 # ---------------------------------------------------------------------------------------
 @pytest.mark.parametrize("clone", ["pickle", "deepcopy"])
 @pytest.mark.parametrize("env_id", fsmm_gym.ENV_IDS)
-def test_clone_mid_episode_continues_identically(env_id, clone):
+def test_clone_mid_episode_continues_bit_identically_on_one_machine(env_id, clone):
     env = gym.make(env_id, record_trace=True).unwrapped
     env.reset(seed=9)
     acts = actions_for(env, 40, seed=9)

@@ -173,7 +173,7 @@ class _ObservingPolicy:
         return np.tanh(np.stack([obs[:, 4] * 3.0, obs[:, 8] - 0.5], axis=1)).astype(np.float32), state
 
 
-def test_lockstep_episodes_equal_single_env_episodes_in_the_variable_impedance_mode():
+def test_lockstep_episodes_are_bit_identical_to_single_env_episodes_in_the_variable_impedance_mode():
     kwargs = {"controller": load_baseline("robust_force_fig4_7"), "action_mode": "variable_impedance"}
     episodes = [EpisodeSpec("t", "p", i, 300 + i, {}) for i in range(3)]
     policy = _ObservingPolicy()

@@ -8,8 +8,9 @@ fingerprint (``entry_fingerprint``) covers all of them:
 * the source file of a ``kind: policy`` module (found without importing it);
 * the bytes of its model files;
 * ``METRICS_VERSION``;
-* the source of the simulation (``simulation_sources()``: the package's top-level
-  modules, ``envs/``, ``baselines/``, the MJCF assets and the randomization configs).
+* the source of the simulation and of its evaluation (``simulation_sources()``: every
+  module of the package, ``evaluation/metrics.py`` and ``rollout.py`` among them, every
+  module of ``baselines/``, the MJCF assets and the randomization configs).
 
 ``write_record`` stores the fingerprint inside each record and writes it atomically;
 ``read_record`` returns a record only if it parses, is complete, and matches the
@@ -78,13 +79,16 @@ def _package_dir(package: str) -> Path:
 
 
 def simulation_sources() -> list[tuple[str, Path]]:
-    """``(label, path)`` of every file that determines a simulation, sorted by label.
+    """``(label, path)`` of every file that determines an episode's record, sorted by label.
 
-    The labels (``fsmm_gym/physics.py``, ``fsmm_gym.baselines/filters.py``, ...) do not
-    depend on where the package is installed, so neither does ``simulation_hash()``.
+    Every ``.py`` file of the package and of its baselines (found, not listed: a new module
+    or an edited metric counts without a ``METRICS_VERSION`` bump), the MJCF assets and the
+    randomization configs. The labels (``fsmm_gym/physics.py``,
+    ``fsmm_gym/evaluation/metrics.py``, ``fsmm_gym.baselines/filters.py``, ...) do not depend
+    on where the package is installed, so neither does ``simulation_hash()``.
     """
-    groups = (("fsmm_gym", "fsmm_gym", "*.py"), ("fsmm_gym", "fsmm_gym", "envs/*.py"),
-              ("fsmm_gym", "fsmm_gym", "assets/*.xml"), ("fsmm_gym.baselines", "fsmm_gym.baselines", "*.py"),
+    groups = (("fsmm_gym", "fsmm_gym", "**/*.py"), ("fsmm_gym", "fsmm_gym", "assets/*.xml"),
+              ("fsmm_gym.baselines", "fsmm_gym.baselines", "**/*.py"),
               ("fsmm_gym.configs", "fsmm_gym.configs", "randomization/*.yaml"))
     files = {}
     for label, package, pattern in groups:

@@ -46,10 +46,10 @@ from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
-import numpy as np
 
 from fsmm_gym.config import check_keys, check_name, config_path, load_yaml
 from fsmm_gym.errors import ConfigFileError, ModelMismatchError, UnknownParameterError
+from fsmm_gym.evaluation.model_files import load_sb3_zip
 from fsmm_gym.evaluation.policies import MLPActor, ZeroPolicy
 from fsmm_gym.evaluation.suites import stable_hash
 
@@ -83,8 +83,8 @@ class Entry:
 
     @property
     def members(self) -> tuple[str, ...]:
-        """One label per independently evaluated member (training seed) of the entry."""
-        return tuple(Path(m).parent.name or Path(m).stem for m in self.models) if self.kind == "sb3" else ("single",)
+        """One label per independently evaluated member (training seed) of the entry (``member_label``)."""
+        return tuple(member_label(m) for m in self.models) if self.kind == "sb3" else ("single",)
 
     def env_config(self, env_kwargs: dict[str, Any] | None = None, **extra: Any) -> dict[str, Any]:
         """The env kwargs of this entry's episodes, with its inner controller (``controller=``)."""
@@ -162,6 +162,38 @@ def _checked_policy(data: dict[str, Any], src: str, folder: Path) -> str:
     return f"{target}:{attr}"
 
 
+def member_label(model: str) -> str:
+    """A model's member label, the name of its folder of cached episodes: the name of the model
+    file's folder (``seed0`` of ``models/sac/seed0/model.zip``), or the file's stem if it has none."""
+    path = Path(model)
+    return path.parent.name or path.stem
+
+
+def _check_models(models: Any, src: str) -> None:
+    """Check that an sb3 entry's model paths each give a label of its own that names a folder (``member_label``).
+
+    Raises:
+        ConfigFileError: Field ``models``: not a non-empty list of paths; a label that is empty,
+            ``.``, ``..`` or holds a path separator (its records would land outside the entry's
+            folder); two paths with the same label (the second would never run).
+    """
+    if not isinstance(models, list) or not models or not all(isinstance(m, str) and m for m in models):
+        raise ConfigFileError(src, "models", "a non-empty list of model file paths is required")
+    seen: dict[str, str] = {}
+    for model in models:
+        label = member_label(model)
+        if label in ("", ".", "..") or "/" in label or "\\" in label:
+            raise ConfigFileError(src, "models", f"{model!r} gives the member label {label!r} (its folder's name), "
+                                                 "which cannot name a folder of records: put each model file in "
+                                                 "a folder named after its seed, such as seed0/model.zip")
+        if label in seen:
+            raise ConfigFileError(src, "models", f"{seen[label]!r} and {model!r} give the same member label "
+                                                 f"{label!r} (their folder's name), so only one would run: put "
+                                                 "each model file in a folder of its own name, such as seed0/, "
+                                                 "seed1/")
+        seen[label] = model
+
+
 def model_path(path: str) -> Path:
     """A model path as written in an entry: absolute, or relative to the agents/ folder."""
     p = Path(path)
@@ -169,22 +201,13 @@ def model_path(path: str) -> Path:
 
 
 def load_sb3_model(algo: str, path: Path, env: gym.Env):
-    """Load a stable-baselines3 model and check that it fits ``env``'s spaces."""
+    """Load a stable-baselines3 model for ``env``'s spaces without unpickling code from the file
+    (``fsmm_gym.evaluation.model_files``: size caps, spaces checked, weights as tensors only)."""
     import stable_baselines3 as sb3
 
     if algo not in SB3_ALGOS:
         raise ModelMismatchError(f"{path}: unknown algo {algo!r}; expected one of {SB3_ALGOS}")
-    if not path.exists():
-        raise ModelMismatchError(f"{path}: model file not found")
-    try:
-        model = getattr(sb3, algo.upper()).load(path, device="cpu")
-    except Exception as exc:  # SB3 raises many types for foreign or corrupt zips
-        raise ModelMismatchError(f"{path}: cannot be loaded as a {algo.upper()} model ({exc})") from None
-    for which in ("observation_space", "action_space"):
-        expected, got = getattr(env, which), getattr(model, which)
-        if expected.shape != got.shape or not np.allclose(expected.low, got.low) or not np.allclose(expected.high, got.high):
-            raise ModelMismatchError(f"{path}: model {which} {got} does not match the env's {expected}")
-    return model
+    return load_sb3_zip(getattr(sb3, algo.upper()), path, env)
 
 
 def load_entry(name_or_path: str | Path) -> Entry:
@@ -211,9 +234,7 @@ def load_entry(name_or_path: str | Path) -> Entry:
     if kind == "sb3":
         if data.get("algo") not in SB3_ALGOS:
             raise ConfigFileError(src, "algo", f"must be one of {SB3_ALGOS}")
-        models = data.get("models")
-        if not isinstance(models, list) or not models or not all(isinstance(m, str) and m for m in models):
-            raise ConfigFileError(src, "models", "a non-empty list of model file paths is required")
+        _check_models(data.get("models"), src)
     policy = _checked_policy(data, src, path.parent) if kind == "policy" else data.get("policy")
     policy_kwargs = data.get("policy_kwargs") or {}
     if not isinstance(policy_kwargs, dict) or not all(isinstance(k, str) and k.isidentifier() for k in policy_kwargs):
@@ -223,10 +244,13 @@ def load_entry(name_or_path: str | Path) -> Entry:
     env_kwargs = data.get("env_kwargs") or {}
     if not isinstance(env_kwargs, dict) or not all(isinstance(k, str) for k in env_kwargs):
         raise ConfigFileError(src, "env_kwargs", "expected a mapping with kwarg names as keys")
+    description = data.get("description", "")
+    if not isinstance(description, str):
+        raise ConfigFileError(src, "description", f"expected a string, got {type(description).__name__} {description!r:.80}")
     source = f"configs/entries/{path.name}" if path.parent == config_path("entries") else src
     return Entry(name=name, kind=kind, baseline=data.get("baseline"), algo=data.get("algo"),
                  models=tuple(data.get("models") or ()), policy=policy, policy_kwargs=dict(policy_kwargs),
-                 env_kwargs=dict(data.get("env_kwargs") or {}), description=str(data.get("description", "")),
+                 env_kwargs=dict(data.get("env_kwargs") or {}), description=description,
                  source=source)
 
 

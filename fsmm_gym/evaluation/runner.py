@@ -5,7 +5,8 @@ core (``fsmm_gym.evaluation.rollout``): env, controller and model are built once
 policy predicts once per agent step for the whole batch; worker processes take members.
 
 Each finished episode is written atomically to
-``<out>/episodes/<suite>/<entry>-<fingerprint>/<member>/<episode key>.json``; a later run
+``<out>/episodes/<suite>/<env id>/<entry>-<fingerprint>/<member>/<episode key>.json`` (a
+suite of the same name on another env keeps its own records); a later run
 with the same suite and entries reads those files instead of recomputing them, so an
 interrupted run resumes and a finished one can be extended. The fingerprint covers every
 input of the entry's episodes and each file is checked before it is used
@@ -16,7 +17,12 @@ do not depend on the number of worker processes.
 
 from __future__ import annotations
 
+import ctypes
 import os
+import signal
+import sys
+import threading
+import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from multiprocessing import get_context
@@ -61,8 +67,8 @@ def run_member(task: Task) -> list[tuple[dict[str, Any], EpisodeTrace]]:
     results = lockstep_rollouts(task.env_id, entry.env_config(), task.episodes, policy)
     out = []
     for ep, (params, trace) in zip(task.episodes, results):
-        record = {"entry": entry.name, "member": task.member, "suite": ep.suite, "part": ep.part,
-                  "index": ep.index, "seed": ep.seed, "key": ep.key, "params": params,
+        record = {"entry": entry.name, "member": task.member, "suite": ep.suite, "env_id": task.env_id,
+                  "part": ep.part, "index": ep.index, "seed": ep.seed, "key": ep.key, "params": params,
                   "metrics": episode_metrics(trace).to_dict()}
         out.append((record, trace))
     return out
@@ -85,6 +91,45 @@ def _init_worker() -> None:
     torch.set_num_threads(1)
 
 
+PARENT_POLL_S = 1.0  # how often a worker process checks that the process that started it lives
+_PR_SET_PDEATHSIG = 1  # prctl option (linux/prctl.h)
+
+
+def _exit_with_parent(parent_pid: int) -> None:
+    """End this worker process when ``parent_pid``, the process that started it, dies.
+
+    A worker of a killed (``kill -9``) leaderboard would otherwise wait on its task pipe
+    forever. On Linux the kernel kills the worker at once (``PR_SET_PDEATHSIG``); on every
+    platform a daemon thread also checks every ``PARENT_POLL_S`` seconds whether the worker has
+    been handed to another parent, and exits if so (the kernel's signal is tied to the thread
+    that started the worker, and is missing where there is no ``prctl``).
+    """
+    if sys.platform.startswith("linux"):
+        try:
+            ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+        except (OSError, AttributeError):  # no libc to call: the thread below does it alone
+            pass
+
+    def watch() -> None:  # also catches a parent that died before the signal was asked for
+        while os.getppid() == parent_pid:
+            time.sleep(PARENT_POLL_S)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="fsmm-parent-watch", daemon=True).start()
+
+
+def _init_pool_worker(parent_pid: int) -> None:
+    """Initializer of a worker process of ``worker_pool``."""
+    _exit_with_parent(parent_pid)
+    _init_worker()
+
+
+def worker_pool(workers: int) -> ProcessPoolExecutor:
+    """Spawned worker processes for members, each ending by itself if this process dies."""
+    return ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"), initializer=_init_pool_worker,
+                               initargs=(os.getpid(),))
+
+
 BACKENDS = ("process", "ray")  # how evaluate runs the members: local worker processes, or Ray tasks
 
 
@@ -98,7 +143,7 @@ def evaluate(entries: list[Entry], suite: Suite, out_dir: str | Path, workers: i
     """
     if backend not in BACKENDS:
         raise UnknownParameterError(backend, BACKENDS, where="backend")
-    out = Path(out_dir) / "episodes" / suite.name
+    out = Path(out_dir) / "episodes" / suite.name / suite.env_id
     tasks: list[tuple[Task, Path]] = []
     fingerprints = {entry.name: entry_fingerprint(entry) for entry in entries}
     for entry in entries:
@@ -111,7 +156,7 @@ def evaluate(entries: list[Entry], suite: Suite, out_dir: str | Path, workers: i
     for task, path in tasks:
         (ep,) = task.episodes
         expected = {"fingerprint": fingerprints[task.entry.name], "entry": task.entry.name, "member": task.member,
-                    "suite": ep.suite, "key": ep.key}
+                    "suite": ep.suite, "env_id": suite.env_id, "key": ep.key}
         cached = read_record(path, expected)
         if cached is not None:
             records[path] = cached
@@ -137,8 +182,7 @@ def evaluate(entries: list[Entry], suite: Suite, out_dir: str | Path, workers: i
             bar.update(len(job[1]))
     else:
         compile_kernels()  # once here, so that the workers load the compiled code from the cache
-        with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"),
-                                 initializer=_init_worker) as pool:
+        with worker_pool(workers) as pool:
             futures = {pool.submit(_run_and_store, *job): job for job in jobs}
             for fut in as_completed(futures):
                 for path, record in zip(futures[fut][1], fut.result()):

@@ -16,7 +16,10 @@ YAML layout::
         env_kwargs: {randomize: false}
         sweep: {wall_stiffness: {start: 1.0e+3, stop: 1.0e+6, num: 13}}   # log-spaced
 
-Episode ``i`` of a part resets with ``seed = part.seed + i``.
+Episode ``i`` of a part resets with ``seed = part.seed + i``. A suite holds at most
+``MAX_SUITE_EPISODES`` (100 000) episodes over all its parts (``episodes`` and sweep ``num``
+summed; the largest shipped suite, ``stress``, has 4000): a larger one is refused when it is
+loaded, before its episodes are listed.
 """
 
 from __future__ import annotations
@@ -36,6 +39,7 @@ from fsmm_gym.errors import ConfigFileError, UnknownParameterError
 _SUITE_KEYS = {"name", "env_id", "description", "parts"}
 _PART_KEYS = {"episodes", "seed", "env_kwargs", "options", "sweep"}
 _SWEEP_KEYS = {"start", "stop", "num"}
+MAX_SUITE_EPISODES = 100_000
 
 
 def stable_hash(obj: Any) -> str:
@@ -81,6 +85,15 @@ def _integer(value: Any, low: int, path: str, field: str) -> int:
     return value
 
 
+def _count(value: Any, already: int, path: str, field: str) -> int:
+    """``value`` as a part's episode count (an int >= 1) that keeps the suite within ``MAX_SUITE_EPISODES``."""
+    n = _integer(value, 1, path, field)
+    if already + n > MAX_SUITE_EPISODES:
+        raise ConfigFileError(path, field, f"{n} episodes would make the suite hold {already + n}, over the cap of "
+                                           f"{MAX_SUITE_EPISODES} episodes per suite")
+    return n
+
+
 def _mapping(spec: dict[str, Any], key: str, path: str, field: str) -> dict[str, Any]:
     """``spec[key]`` as a dict with string keys (absent or null: empty), else ConfigFileError."""
     value = spec.get(key) or {}
@@ -101,7 +114,8 @@ def _positive(grid: dict[str, Any], key: str, path: str, field: str) -> float:
     return x
 
 
-def _expand_part(suite: str, part: str, spec: dict[str, Any], path: str) -> list[EpisodeSpec]:
+def _expand_part(suite: str, part: str, spec: dict[str, Any], path: str, already: int) -> list[EpisodeSpec]:
+    """The episodes of one part, after the ``already`` listed of the suite's earlier parts."""
     check_name(part, path, f"parts.{part}")  # part names go into the episodes' file names
     check_keys(spec, _PART_KEYS, path, where=f"parts.{part}")
     if "seed" not in spec:
@@ -121,11 +135,11 @@ def _expand_part(suite: str, part: str, spec: dict[str, Any], path: str) -> list
             raise ConfigFileError(path, field, "expected a parameter name mapped to {start, stop, num}")
         check_keys(grid, _SWEEP_KEYS, path, where=field)
         start, stop = _positive(grid, "start", path, field), _positive(grid, "stop", path, field)
-        num = _integer(grid.get("num"), 1, path, f"{field}.num")
+        num = _count(grid.get("num"), already, path, f"{field}.num")
         values = np.logspace(np.log10(start), np.log10(stop), num)
         return [EpisodeSpec(suite, part, i, seed + i, {**options, name: float(v)}, env_kwargs)
                 for i, v in enumerate(values)]
-    n = _integer(spec.get("episodes"), 1, path, f"parts.{part}.episodes")
+    n = _count(spec.get("episodes"), already, path, f"parts.{part}.episodes")
     return [EpisodeSpec(suite, part, i, seed + i, options, env_kwargs) for i in range(n)]
 
 
@@ -149,7 +163,7 @@ def load_suite(name_or_path: str | Path) -> Suite:
     for part, spec in data["parts"].items():
         if not isinstance(spec, dict):
             raise ConfigFileError(str(path), f"parts.{part}", "expected a mapping")
-        episodes += _expand_part(name, part, spec, str(path))
+        episodes += _expand_part(name, part, spec, str(path), len(episodes))
     source = f"configs/suites/{path.name}" if path.parent == config_path("suites") else str(path)
     return Suite(name, data["env_id"], str(data.get("description", "")), tuple(episodes), source)
 
