@@ -2,7 +2,7 @@
 
 Scratch (``runs/<algo>_<base>/seed<S>/``, gitignored)::
 
-    run.json                  what the run is (algo, base, seed, env, config hash)
+    run.json                  what the run is (algo, base, seed, env, config hash; ``read_run_json``)
     monitor.csv               SB3 Monitor: one row per training episode, with EPISODE_KEYS
     tb/                       TensorBoard logs
     checkpoints/              rl_model_<N>_steps.zip (+ _replay_buffer_, _state_ files)
@@ -24,7 +24,9 @@ written atomically, ``meta.json`` last)::
 from __future__ import annotations
 
 import csv
+import io
 import json
+import pickletools
 import platform
 import re
 import shutil
@@ -34,6 +36,8 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from fsmm_gym.errors import ModelMismatchError, RunStateError
+from fsmm_gym.evaluation.model_files import read_model_zip
 from fsmm_gym.io import atomic_path, atomic_write_json, atomic_write_text
 
 _CKPT = re.compile(r"^rl_model_(\d+)_steps\.zip$")
@@ -107,15 +111,36 @@ def remove_temporaries(folder: Path) -> list[Path]:
 
 
 def checkpoint_problem(folder: Path, step: int) -> str | None:
-    """Why the checkpoint at ``step`` cannot be resumed from (unreadable zip or state), or None."""
-    model_file, _, state_file = checkpoint_files(folder, step)
+    """Why the checkpoint at ``step`` cannot be resumed from (unreadable zip, state or replay
+    buffer), or None."""
+    model_file, buffer_file, state_file = checkpoint_files(folder, step)
     try:
-        with zipfile.ZipFile(model_file) as z:
+        raw = read_model_zip(model_file)  # sizes checked before anything is unpacked
+        with zipfile.ZipFile(io.BytesIO(raw)) as z:
             bad = z.testzip()
         read_json(state_file)
+    except ModelMismatchError as exc:
+        return str(exc)
     except (OSError, zipfile.BadZipFile, json.JSONDecodeError, UnicodeDecodeError) as exc:
         return f"{exc.__class__.__name__}: {exc}"
-    return f"corrupt member {bad} in {model_file.name}" if bad is not None else None
+    if bad is not None:
+        return f"corrupt member {bad} in {model_file.name}"
+    return incomplete_pickle(buffer_file) if buffer_file.exists() else None
+
+
+def incomplete_pickle(path: Path) -> str | None:
+    """Why ``path`` is not one whole pickle (truncated, as by a full disk, or not a pickle), or None.
+
+    Reads the opcodes only (``pickletools``): nothing is unpickled, no code runs.
+    """
+    try:
+        with path.open("rb") as f:
+            for _ in pickletools.genops(f):
+                pass
+            trailing = bool(f.read(1))
+    except (OSError, ValueError) as exc:  # ValueError: truncated ("pickle exhausted before seeing STOP"), bad opcode
+        return f"{path.name} is not a complete pickle ({exc.__class__.__name__}: {exc})"
+    return f"{path.name} has bytes after its pickle's end" if trailing else None
 
 
 def read_monitor(path: Path) -> list[dict[str, str]]:
@@ -235,3 +260,16 @@ def write_model_dir(out: Path, model_file: Path, config_text: str, history: list
 
 def read_json(path: Path) -> Any:
     return json.loads(path.read_text())
+
+
+def read_run_json(path: Path) -> dict[str, Any]:
+    """A run's ``run.json`` (what the run is), or RunStateError naming the file and why it cannot be read."""
+    try:
+        run = read_json(path)
+    except (OSError, json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise RunStateError(f"{path}: cannot read the run's identity ({exc.__class__.__name__}: {exc}); "
+                            "fix or remove the file, or use another --runs-dir") from None
+    if not isinstance(run, dict):
+        raise RunStateError(f"{path}: holds {type(run).__name__}, not the run's identity (a JSON object); "
+                            "fix or remove the file, or use another --runs-dir")
+    return run

@@ -21,6 +21,8 @@ from __future__ import annotations
 import argparse
 import json
 
+from fsmm_gym.io import output_folder
+
 from .config import ALGOS, BASES, CHECKPOINT_INTERVAL_S
 
 
@@ -33,9 +35,11 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--timesteps", type=int, default=None, help="total env steps (default: the config's n_timesteps)")
     p.add_argument("--seed", type=int, default=0, help="training seed, 0 <= S < 100000 (default 0)")
     p.add_argument("--config", default=None, help="agent config YAML (default configs/agents/<algo>.yaml)")
-    p.add_argument("--out", default=None, help="model folder (default runs/models/<algo>_<base>/seed<S>)")
+    p.add_argument("--out", type=output_folder, default=None,
+                   help="model folder (default runs/models/<algo>_<base>/seed<S>)")
     p.add_argument("--force", action="store_true", help="allow --out to overwrite a shipped model (agents/models)")
-    p.add_argument("--runs-dir", default=None, help="scratch folder (default runs/<algo>_<base>/seed<S>)")
+    p.add_argument("--runs-dir", type=output_folder, default=None,
+                   help="scratch folder (default runs/<algo>_<base>/seed<S>)")
     p.add_argument("--resume", action="store_true", help="continue the run from its newest checkpoint")
     p.add_argument("--eval-freq", type=int, default=None,
                    help="env steps between evaluations on the config's suite (default: config; 0 = none)")

@@ -19,6 +19,8 @@ from __future__ import annotations
 
 import argparse
 
+from fsmm_gym.io import output_folder
+
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser("sweep", help="search training settings x seeds with Ray Tune (the ray extra)",
@@ -28,7 +30,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     what.add_argument("--promote", metavar="EXPERIMENT", help="experiment folder whose best trial becomes an entry")
     p.add_argument("--name", help="with --promote: the entry's name")
     p.add_argument("--entry-out", default=None, help="with --promote: entry file (default <experiment>/<name>.yaml)")
-    p.add_argument("--out", default="runs/sweeps", help="folder of the experiment folders (default runs/sweeps)")
+    p.add_argument("--out", type=output_folder, default="runs/sweeps",
+                   help="folder of the experiment folders (default runs/sweeps)")
     p.add_argument("--workers", type=int, default=None, help="CPUs of the local Ray (default: number of cores)")
     p.add_argument("--address", default=None, metavar="ADDR", help="Ray cluster to join (default: a local Ray)")
     p.add_argument("--no-progress", action="store_true", help="no Tune progress tables")

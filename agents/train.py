@@ -24,7 +24,8 @@ from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
 
-from fsmm_gym.errors import InvalidParameterError, ModelMismatchError, RunStateError
+from fsmm_gym.errors import InvalidParameterError, RunStateError
+from fsmm_gym.evaluation.model_files import load_sb3_zip
 from fsmm_gym.io import atomic_path, atomic_write_json
 
 from .artifacts import (
@@ -35,6 +36,7 @@ from .artifacts import (
     default_model_dir,
     is_shipped_model,
     read_json,
+    read_run_json,
     remove_temporaries,
     truncate_monitor,
     versions,
@@ -65,7 +67,7 @@ def _identity(cfg: AgentConfig, label: str, baseline: str | None, seed: int) -> 
 
 def _check_run_dir(paths: RunPaths, identity: dict[str, Any], resume: bool) -> None:
     if paths.run_json.exists():
-        old = read_json(paths.run_json)
+        old = read_run_json(paths.run_json)
         if resume and any(old.get(k) != v for k, v in identity.items()):
             diff = {k: (old.get(k), v) for k, v in identity.items() if old.get(k) != v}
             raise RunStateError(f"{paths.root}: holds another run than the one to resume "
@@ -112,14 +114,16 @@ def _stop_on_signals(stop: Callable[[], None] | None) -> Iterator[None]:
 
 def _load_checkpoint(cls: type, paths: RunPaths, step: int, env, seed: int):
     model_file, buffer_file, _ = checkpoint_files(paths.checkpoints, step)
-    try:
-        model = cls.load(model_file, env=env, device="cpu", tensorboard_log=str(paths.tensorboard))
-    except Exception as exc:  # SB3 raises ValueError for other spaces, KeyError/zip errors for foreign files
-        raise ModelMismatchError(f"{model_file}: cannot resume from it ({exc})") from None
+    # without unpickling code from the zip; ModelMismatchError naming it for other spaces or foreign files
+    model = load_sb3_zip(cls, model_file, env, attach_env=True, tensorboard_log=str(paths.tensorboard))
     if hasattr(model, "replay_buffer"):
         if not buffer_file.exists():
             raise RunStateError(f"{buffer_file}: replay buffer of the checkpoint is missing")
-        model.load_replay_buffer(buffer_file)
+        try:
+            model.load_replay_buffer(buffer_file)
+        except Exception as exc:  # whole (checkpoint_problem) but not a buffer: pickle or SB3 errors of any kind
+            raise RunStateError(f"{buffer_file}: cannot load the checkpoint's replay buffer "
+                                f"({exc.__class__.__name__}: {exc})") from None
     model.set_random_seed(seed + step)
     return model
 

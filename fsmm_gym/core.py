@@ -38,6 +38,12 @@ RESIDUAL_ENTRIES = ("after_law", "before_lag_inverse")
 MAX_TICKS_PER_STEP = 100_000  # control ticks in one agent step (bounds memory and time per call)
 MAX_SUBSTEPS = 1_000  # physics steps per control tick
 MAX_PHYSICS_STEPS_PER_STEP = 100_000  # physics steps per agent step (the defaults: 20)
+# A slot takes about 0.6 MB (its MuJoCo model and data) and 2 ms to build: 16384 slots about 10 GB, 35 s.
+MAX_SLOTS = 16_384
+# Work of one ``step`` call, slots x physics steps per agent step: about 3 us each (100 s), with
+# trace buffers of at most about 80 B per slot and tick (2.4 GB); the leaderboard's batches of
+# 256 episodes stay below it at MAX_PHYSICS_STEPS_PER_STEP.
+MAX_PHYSICS_STEPS_PER_CALL = 30_000_000
 
 
 @dataclass(frozen=True)
@@ -157,8 +163,7 @@ class BatchedCore:
                  residual_lowpass_hz: float | None = None, force_error_integral_observation: bool = False,
                  action_mode: str = "residual", impedance_bounds: ImpedanceBounds | None = None,
                  residual_entry: str = "after_law", residual_energy_tank_j: float | None = None) -> None:
-        if isinstance(num_slots, bool) or not isinstance(num_slots, (int, np.integer)) or num_slots < 1:
-            raise InvalidParameterError("num_envs", num_slots, "must be an integer >= 1")
+        self._check_num_slots(num_slots, timing)
         B, d = int(num_slots), model.task_dim
         self.model, self.task, self.timing, self.law, self.num_slots, self.task_dim = model, task, timing, law, B, d
         self.rig_spec = model.rig_spec(task.space, timing.control_dt, timing.agent_dt, max_command_force)
@@ -220,6 +225,21 @@ class BatchedCore:
         self._no_disturbance = np.zeros((B, T, d))
         self._tick_offsets = np.arange(1, T + 1)
         self._all = np.ones(B, np.bool_)
+
+    @staticmethod
+    def _check_num_slots(num_slots: Any, timing: Timing) -> None:
+        """Refuse a batch size that is not an integer in [1, MAX_SLOTS] or whose step would exceed
+        MAX_PHYSICS_STEPS_PER_CALL (InvalidParameterError naming ``num_envs``)."""
+        if isinstance(num_slots, bool) or not isinstance(num_slots, (int, np.integer)) or num_slots < 1:
+            raise InvalidParameterError("num_envs", num_slots, "must be an integer >= 1")
+        if num_slots > MAX_SLOTS:
+            raise InvalidParameterError("num_envs", num_slots, f"must be <= {MAX_SLOTS} (each sub-env holds "
+                                        "about 0.6 MB; run larger batches as several envs)")
+        per_step = timing.ticks_per_step * timing.substeps
+        if num_slots * per_step > MAX_PHYSICS_STEPS_PER_CALL:
+            raise InvalidParameterError("num_envs", num_slots, f"times {per_step} physics steps per agent step "
+                                        f"must be <= {MAX_PHYSICS_STEPS_PER_CALL} (the work of one step call): at "
+                                        f"most {MAX_PHYSICS_STEPS_PER_CALL // per_step} sub-envs at these rates")
 
     @staticmethod
     def _check_residual_options(law: ImpedanceLaw | None, variable: bool, entry: str, tank_j: float | None) -> None:

@@ -1,7 +1,9 @@
-"""Atomic file writes: a reader sees the old file or the new one, never half of one."""
+"""Atomic file writes (a reader sees the old file or the new one, never half of one), and the
+check of every command's output-folder option."""
 
 from __future__ import annotations
 
+import argparse
 import json
 import os
 import tempfile
@@ -50,3 +52,12 @@ def atomic_write_text(path: str | Path, text: str) -> None:
 
 def atomic_write_json(path: str | Path, data: Any) -> None:
     atomic_write_text(path, json.dumps(data, indent=2, sort_keys=True, default=float) + "\n")
+
+
+def output_folder(text: str) -> Path:
+    """The argparse ``type`` of every output-folder option (``--out``): refuses an empty or blank
+    path, which would write into the current directory (name it ``.`` to mean that)."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError(f"{text!r} names no folder (it would write into the current directory; "
+                                         "pass . to mean that)")
+    return Path(text)

@@ -1,4 +1,5 @@
-"""The seeded, bounded-time fuzz of ``bench/fuzz.py`` (issue 9): its four failure counts must be 0."""
+"""The seeded, bounded-time fuzz of ``bench/fuzz.py`` (issues 9, 16) on the single env, the vector env
+and the SB3 ``VecEnv``, in both action modes: its failure counts must be 0."""
 
 from __future__ import annotations
 
@@ -8,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-STEPS, SEED = 20_000, 0  # ~20 s on one core; reaches the 1-D base_mass=1e-3 divergence of issue 9
+STEPS, SEED = 20_000, 0  # (sub-)env steps over the three faces: ~15 s on one core
 
 
 @pytest.fixture(scope="module")
@@ -22,8 +23,18 @@ def tally():
 
 
 def test_the_fuzz_covers_both_envs_and_rejects_bad_input_by_name(tally):
-    assert tally.steps >= STEPS and tally.constructions > 100 and tally.resets > 100
-    assert {"InvalidActionError", "InvalidParameterError", "UnknownParameterError"} <= set(tally.named_rejections)
+    assert tally.steps >= STEPS and tally.constructions > 100 and tally.resets > 90
+    assert {"InvalidActionError", "InvalidParameterError", "UnknownParameterError",
+            "ResetNeeded"} <= set(tally.named_rejections)
+
+
+def test_the_fuzz_steps_every_face_and_the_variable_impedance_mode(tally):
+    assert set(tally.steps_by_face) == {"single", "vector", "sb3"}
+    assert min(tally.steps_by_face.values()) > STEPS // 20 and tally.variable_impedance_steps > STEPS // 50
+
+
+def test_no_malformed_action_is_accepted(tally):
+    assert tally.accepted_malformed == 0, tally.examples.get("accepted malformed action")
 
 
 def test_no_unnamed_exceptions(tally):

@@ -14,6 +14,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from fsmm_gym.io import output_folder
+
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
     """Register the ``analyze`` subcommand."""
@@ -21,7 +23,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         "analyze", help="unstable wall-stiffness ranges with/without Q, and the report's chapter-3 figures",
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("--out", type=Path, default=Path("analysis_figures"), metavar="DIR",
+    p.add_argument("--out", type=output_folder, default=Path("analysis_figures"), metavar="DIR",
                    help="folder for the PNG figures (default ./analysis_figures)")
     p.add_argument("--no-figures", action="store_true", help="only print the stiffness ranges")
     p.add_argument("--k-min", type=float, default=1e-2, metavar="N_PER_M", help="smallest wall stiffness analysed, N/m (default 1e-2)")

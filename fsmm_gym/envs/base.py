@@ -24,7 +24,8 @@ from fsmm_gym.models import ContactModel
 from fsmm_gym.rendering import DEFAULT_SIZE, RENDER_MODES, SlotRenderer, available_render_modes
 from fsmm_gym.task import COST_ACCEL_LIMIT_M_S2, COST_FORCE_LIMIT_N, REWARD_TERMS, ContactTask, RewardWeights
 
-__all__ = ["FSMMContactEnv", "REWARD_TERMS", "as_action", "env_class", "make_core", "require"]
+__all__ = ["FSMMContactEnv", "MAX_REWARD_WEIGHT", "REWARD_TERMS", "as_action", "env_class", "make_core", "require",
+           "require_options", "require_seed"]
 
 
 def require(name: str, value: Any, ok: bool, reason: str) -> None:
@@ -43,6 +44,21 @@ def _number(name: str, value: Any, low: float = 0.0, *, positive: bool = False) 
     require(name, value, math.isfinite(x) and (x > low if positive else x >= low),
             f"must be finite and {'>' if positive else '>='} {low}")
     return x
+
+
+# Each reward term lies in [-1, 0] times its weight (fsmm_gym.task), so |reward| <= the weights' sum:
+# at this bound 4e6 per step, 1.2e9 per 300-step episode, far inside float32 (3.4e38), which SB3
+# stores rewards in (1e39 would be -inf there).
+MAX_REWARD_WEIGHT = 1e6
+
+
+def _weight(name: str, value: Any) -> float:
+    """A reward weight: a real number in [0, MAX_REWARD_WEIGHT]."""
+    w = _number(name, value)
+    require(name, value, w <= MAX_REWARD_WEIGHT,
+            f"must be <= {MAX_REWARD_WEIGHT:g}: a step's reward is up to the sum of the weights in size, and SB3 "
+            "keeps it in float32")
+    return w
 
 
 def _flag(name: str, value: Any) -> bool:
@@ -79,7 +95,7 @@ def make_core(model: ContactModel, num_slots: int, *, agent_frequency_hz: float 
         known = [n for n in inspect.signature(make_core).parameters if n not in ("model", "num_slots", "unknown")]
         raise UnknownParameterError(next(iter(unknown)), known, where="env kwarg")
     timing = Timing(agent_frequency_hz, control_frequency_hz, physics_timestep_s)
-    weights = RewardWeights(*(_number(n, v) for n, v in (
+    weights = RewardWeights(*(_weight(n, v) for n, v in (
         ("force_weight", force_weight), ("vibration_weight", vibration_weight), ("effort_weight", effort_weight),
         ("contact_loss_weight", contact_loss_weight))))
     gap = _number("initial_gap_m", initial_gap_m)
@@ -114,15 +130,38 @@ def make_core(model: ContactModel, num_slots: int, *, agent_frequency_hz: float 
                        else _number("residual_energy_tank_j", residual_energy_tank_j, positive=True))
 
 
-def as_action(action: Any) -> np.ndarray:
-    """``action`` as a float64 array, or InvalidActionError if it is not an array of real numbers."""
+def as_action(action: Any, shape: tuple[int, ...]) -> np.ndarray:
+    """``action`` as a float64 array of ``shape``; the one action check of every face.
+
+    Raises:
+        InvalidActionError: ``action`` is not an array of real numbers, or has another shape
+            (nothing is reshaped: (d,) or (1, d) for a batch of N != 1 is refused). NaN and inf
+            are refused by the core, for the slots it steps.
+    """
     try:
         raw = np.asarray(action)
         if raw.dtype.kind not in "biuf":
             raise TypeError(raw.dtype)
-        return raw.astype(np.float64)
+        a = raw.astype(np.float64)
     except (TypeError, ValueError, OverflowError):
         raise InvalidActionError(f"action {action!r} is not an array of real numbers") from None
+    if a.shape != shape:
+        raise InvalidActionError(f"action has shape {a.shape}, expected {shape}")
+    return a
+
+
+def require_seed(name: str, seed: Any) -> int | None:
+    """``seed`` unless it is neither None nor an integer >= 0 (InvalidParameterError naming ``name``)."""
+    require(name, seed, seed is None or (isinstance(seed, (int, np.integer)) and not isinstance(seed, (bool, np.bool_))
+                                         and seed >= 0), "must be None or an integer >= 0")
+    return None if seed is None else int(seed)
+
+
+def require_options(options: Any) -> Mapping[str, Any] | None:
+    """``options`` unless it is neither None nor a mapping (InvalidParameterError)."""
+    require("options", options, options is None or isinstance(options, Mapping),
+            "must be a mapping of parameter names to values")
+    return options
 
 
 class FSMMContactEnv(gym.Env):
@@ -169,18 +208,12 @@ class FSMMContactEnv(gym.Env):
 
     # -- episode ------------------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
-        require("seed", seed, seed is None or (isinstance(seed, (int, np.integer)) and not isinstance(seed, bool)
-                                               and seed >= 0), "must be None or an integer >= 0")
-        super().reset(seed=seed)
-        require("options", options, options is None or isinstance(options, Mapping),
-                "must be a mapping of parameter names to values")
-        p = self.core.reset_slot(0, self.np_random, options)
+        super().reset(seed=require_seed("seed", seed))
+        p = self.core.reset_slot(0, self.np_random, require_options(options))
         return self.core.obs[0].copy(), {"params": dict(p), "time_s": 0.0, "target_force": self.core.target_force(0)}
 
     def step(self, action):
-        a = as_action(action)
-        if a.shape != self.action_space.shape:
-            raise InvalidActionError(f"action has shape {a.shape}, expected {self.action_space.shape}")
+        a = as_action(action, self.action_space.shape)
         r = self.core.step(a[None, :], (self.np_random,))
         info = self.core.slot_info(r, 0)
         if self.record_trace:

@@ -5,7 +5,9 @@ episodes advanced together in one compiled call, instead of N Python envs. It fo
 conventions: a finished episode is reset at once, its last observation is in
 ``info["terminal_observation"]`` and ``info["TimeLimit.truncated"]`` tells a time-limit end
 from a divergence. Sub-env ``i`` is seeded with ``seed + i`` (``VecEnv.seed``), so its episodes
-are those of a single env with that seed.
+are those of a single env with that seed. Actions must have shape (N, d) (nothing is reshaped;
+``InvalidActionError``), stepping before ``reset()`` raises Gymnasium's ``ResetNeeded``, and N
+has the vector env's bounds (``fsmm_gym.envs.vector``).
 """
 
 from __future__ import annotations
@@ -14,11 +16,12 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+from gymnasium.error import ResetNeeded
 from gymnasium.utils import seeding
 from stable_baselines3.common.vec_env import VecEnv
 
 from fsmm_gym import EPISODE_STEPS
-from fsmm_gym.envs.base import env_class, make_core, require
+from fsmm_gym.envs.base import as_action, env_class, make_core, require, require_options, require_seed
 
 
 class FSMMVecEnv(VecEnv):
@@ -46,6 +49,25 @@ class FSMMVecEnv(VecEnv):
         self._rngs: list[np.random.Generator | None] = [None] * self.num_envs
         self._elapsed = np.zeros(self.num_envs, np.int64)
         self._actions = np.zeros((self.num_envs, d))
+        self._started = False  # reset() was called
+
+    def seed(self, seed: int | None = None) -> list[int | None]:
+        """Seed sub-env ``i`` with ``seed + i`` at the next reset (InvalidParameterError unless
+        ``seed`` is None or an integer >= 0)."""
+        return super().seed(require_seed("seed", seed))
+
+    def set_options(self, options: list[dict] | dict | None = None) -> None:
+        """Options of the next reset: one mapping for every sub-env, or a list of N (InvalidParameterError
+        otherwise; SB3 reads a mapping that is not a ``dict`` as a list)."""
+        if isinstance(options, list):
+            require("options", options, len(options) == self.num_envs,
+                    f"needs one mapping per sub-env ({self.num_envs})")
+            for o in options:
+                require_options(o)
+        else:
+            require("options", options, options is None or isinstance(options, dict),
+                    "must be a dict of parameter names to values, or a list of one per sub-env")
+        super().set_options(options)
 
     def _reset_one(self, i: int) -> None:
         if self._seeds[i] is not None or self._rngs[i] is None:
@@ -54,16 +76,32 @@ class FSMMVecEnv(VecEnv):
         self._elapsed[i] = 0
 
     def reset(self) -> np.ndarray:
+        """Reset every sub-env, with the seeds and options of ``seed`` and ``set_options`` (once)."""
         for i in range(self.num_envs):
             self._reset_one(i)
+        self._started = True
         self._reset_seeds()
         self._reset_options()
         return self.core.obs.copy()
 
     def step_async(self, actions: np.ndarray) -> None:
-        self._actions = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, -1)
+        """Take the actions of the next ``step_wait``.
+
+        Raises:
+            InvalidActionError: For actions that are not real numbers of shape (N, d) (NaN and inf:
+                at ``step_wait``).
+        """
+        self._actions = as_action(actions, (self.num_envs, self.core.action_size))
 
     def step_wait(self):
+        """Step every sub-env with the actions of ``step_async``; reset those that end.
+
+        Raises:
+            gymnasium.error.ResetNeeded: Before the first ``reset``.
+            InvalidActionError: For NaN or inf in the actions.
+        """
+        if not self._started:
+            raise ResetNeeded("FSMMVecEnv stepped before reset(): call reset() first")
         core = self.core
         r = core.step(self._actions, self._rngs)
         self._elapsed += 1

@@ -6,6 +6,11 @@ this class. Sub-env ``i`` is the same episode sequence as a single env seeded wi
 episode that ends (diverged: terminated; ``max_episode_steps``: truncated) is reset by the
 *next* ``step`` call (``AutoresetMode.NEXT_STEP``): that call ignores the sub-env's action and
 returns its reset observation with reward 0 and both flags False.
+
+Input is checked as the single env checks it: actions of shape (N, d) exactly (nothing is
+reshaped), ``ResetNeeded`` before a sub-env's first reset, seeds None, an int >= 0 or N such,
+``options["reset_mask"]`` a (N,) bool array. N is at most ``fsmm_gym.core.MAX_SLOTS`` and the
+work of one step (N x physics steps per agent step) at most ``MAX_PHYSICS_STEPS_PER_CALL``.
 """
 
 from __future__ import annotations
@@ -15,13 +20,13 @@ from typing import Any
 
 import numpy as np
 from gymnasium import spaces
+from gymnasium.error import ResetNeeded
 from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from fsmm_gym import EPISODE_STEPS
-from fsmm_gym.envs.base import as_action, require
-from fsmm_gym.errors import InvalidActionError
+from fsmm_gym.envs.base import as_action, require, require_options, require_seed
 from fsmm_gym.models import ContactModel
 
 class FSMMContactVectorEnv(VectorEnv):
@@ -52,14 +57,19 @@ class FSMMContactVectorEnv(VectorEnv):
         self._rngs: list[np.random.Generator | None] = [None] * self.num_envs
         self._elapsed = np.zeros(self.num_envs, np.int64)
         self._autoreset = np.zeros(self.num_envs, np.bool_)
+        self._started = np.zeros(self.num_envs, np.bool_)  # reset at least once
         self._options: Mapping[str, Any] | None = None
 
     def reset(self, *, seed: int | Sequence[int | None] | None = None, options: dict[str, Any] | None = None):
-        """Reset every sub-env (or those of ``options["reset_mask"]``); ``seed`` int gives sub-env i ``seed + i``."""
-        require("options", options, options is None or isinstance(options, Mapping),
-                "must be a mapping of parameter names to values")
-        opts = dict(options or {})
-        mask = np.asarray(opts.pop("reset_mask", np.ones(self.num_envs, np.bool_)), dtype=np.bool_)
+        """Reset every sub-env (or those of ``options["reset_mask"]``); ``seed`` int gives sub-env i ``seed + i``.
+
+        Raises:
+            InvalidParameterError: For a seed that is not None, an integer >= 0 or one such per
+                sub-env, options that are not a mapping, or a ``reset_mask`` that is not a bool
+                array of shape (N,) with at least one True.
+        """
+        opts = dict(require_options(options) or {})
+        mask = self._mask(opts.pop("reset_mask")) if "reset_mask" in opts else np.ones(self.num_envs, np.bool_)
         seeds = self._seeds(seed)
         for i in np.flatnonzero(mask):
             if seeds[i] is not None or self._rngs[i] is None:
@@ -71,24 +81,41 @@ class FSMMContactVectorEnv(VectorEnv):
             info["params"][i] = p
         return self.core.obs.copy(), info
 
-    def _seeds(self, seed) -> list[int | None]:
-        if seed is None:
-            return [None] * self.num_envs
-        if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
-            return [int(seed) + i for i in range(self.num_envs)]
-        seeds = list(seed)
-        require("seed", seed, len(seeds) == self.num_envs, f"needs one seed per sub-env ({self.num_envs})")
-        return seeds
+    def _mask(self, mask: Any) -> np.ndarray:
+        """``options["reset_mask"]`` as a (N,) bool array, or InvalidParameterError."""
+        m = np.asarray(mask) if isinstance(mask, (np.ndarray, list, tuple)) else None
+        require("reset_mask", mask, m is not None and m.dtype == np.bool_ and m.shape == (self.num_envs,),
+                f"must be a bool array of shape ({self.num_envs},), one entry per sub-env")
+        require("reset_mask", mask, bool(m.any()), "must select at least one sub-env")
+        return m.copy()
+
+    def _seeds(self, seed: Any) -> list[int | None]:
+        """One seed per sub-env: None, ``seed + i`` for an int, or the sequence's (InvalidParameterError)."""
+        if not isinstance(seed, (list, tuple, np.ndarray)):
+            first = require_seed("seed", seed)
+            return [None if first is None else first + i for i in range(self.num_envs)]
+        require("seed", seed, len(seed) == self.num_envs, f"needs one seed per sub-env ({self.num_envs})")
+        return [require_seed(f"seed[{i}]", s) for i, s in enumerate(seed)]
 
     def _reset_one(self, i: int) -> dict[str, float]:
+        p = self.core.reset_slot(int(i), self._rngs[i], self._options)
         self._elapsed[i] = 0
         self._autoreset[i] = False
-        return self.core.reset_slot(int(i), self._rngs[i], self._options)
+        self._started[i] = True
+        return p
 
     def step(self, actions):
-        a = as_action(actions)
-        if a.shape != self.action_space.shape:
-            raise InvalidActionError(f"actions have shape {a.shape}, expected {self.action_space.shape}")
+        """Step every sub-env (autoreset as the module docstring says).
+
+        Raises:
+            gymnasium.error.ResetNeeded: Before a sub-env's first reset.
+            InvalidActionError: For ``actions`` that are not real numbers of shape (N, d), or NaN/inf
+                in a sub-env that steps.
+        """
+        if not self._started.all():
+            raise ResetNeeded(f"sub-envs {np.flatnonzero(~self._started).tolist()} were never reset: call reset() "
+                              "before step()")
+        a = as_action(actions, self.action_space.shape)
         resetting = self._autoreset.copy()
         stepping = ~resetting
         r = self.core.step(a, self._rngs, stepping)

@@ -7,6 +7,7 @@ import time
 from contextlib import AbstractContextManager, nullcontext
 from pathlib import Path
 
+from fsmm_gym.io import output_folder
 from fsmm_gym.errors import ConfigFileError, InvalidParameterError
 
 
@@ -20,7 +21,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--suite", default="standard", help="suite name (quick, standard, test) or YAML path; default standard")
     p.add_argument("--entries", nargs="+", metavar="ENTRY",
                    help="entry names (configs/entries) or YAML paths; default: every shipped entry")
-    p.add_argument("--out", default="results", help="output folder (default results/)")
+    p.add_argument("--out", type=output_folder, default="results", help="output folder (default results/)")
     p.add_argument("--workers", type=int, default=None,
                    help="worker processes, or CPUs of the local Ray (default: number of cores)")
     p.add_argument("--backend", choices=("process", "ray"), default="process",
