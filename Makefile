@@ -4,17 +4,35 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.fsmm-installed
 
-.PHONY: install leaderboard leaderboard-test test bench agents clean
+LOCK := requirements.lock
+# the extras of the lock: all of them (not [all], which names the package itself)
+EXTRAS := train video ray dev
 
-$(STAMP): pyproject.toml
+.PHONY: install lock docs leaderboard leaderboard-test test bench agents clean
+
+# The exact versions of requirements.lock, hash-checked, then the package itself without
+# resolving anything again; pyproject.toml keeps ranges for library users.
+$(STAMP): pyproject.toml $(LOCK)
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	# torch first: the CPU wheel pinned here avoids pulling a multi-GB CUDA build
 	$(PY) -m pip install --quiet torch==2.13.0
-	$(PY) -m pip install --quiet -e ".[all,dev]"
+	$(PY) -m pip install --quiet --require-hashes -r $(LOCK)
+	$(PY) -m pip install --quiet --no-deps -e .
 	touch $(STAMP)
 
 install: $(STAMP)
+
+# Re-resolve the lock after a change of pyproject.toml's dependencies (pins already in the
+# lock are kept where they still fit; add --upgrade to move them). torch is left out of the
+# lock (--unsafe-package): it is installed first, by version, so that each machine takes its
+# own build (the CPU wheel here, a CUDA one elsewhere) and the lock's hashes fit every machine.
+lock: install
+	CUSTOM_COMPILE_COMMAND="make lock" $(VENV)/bin/pip-compile --quiet --generate-hashes --strip-extras \
+		--no-emit-find-links --no-emit-index-url --unsafe-package torch $(addprefix --extra ,$(EXTRAS)) --output-file $(LOCK) pyproject.toml
+
+docs: install
+	$(VENV)/bin/mkdocs build --strict --site-dir site
 
 leaderboard: install
 	$(VENV)/bin/fsmm leaderboard --suite standard --out results
@@ -32,4 +50,4 @@ bench: install
 	$(PY) bench/env_throughput.py
 
 clean:
-	rm -rf $(VENV) build *.egg-info
+	rm -rf $(VENV) build site *.egg-info

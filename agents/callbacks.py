@@ -191,6 +191,11 @@ class AtomicCheckpointCallback(CheckpointCallback):
         self._saved = -1
         self._saved_at = time.monotonic()
 
+    @property
+    def saved_step(self) -> int:
+        """The step of the newest checkpoint (the start step until one is written)."""
+        return self._saved
+
     def request_stop(self) -> None:
         """Checkpoint at the next rollout start and stop training there (safe in a signal handler)."""
         self._stop_requested = True

@@ -8,7 +8,8 @@ Examples::
 
 ``--base`` names the inner controller the agent's action is added to (``robust_force``:
 configs/baselines/robust_force_fig4_7.yaml, ``robust_position``: robust_position_fig4_9,
-``none``: the agent commands the tip force alone). The residual is bounded by the env
+``none``: the agent commands the tip force alone), or gives any configs/baselines name
+(``--base robust_force_fig4_6``) or baseline YAML path, as ``controller=`` takes them. The residual is bounded by the env
 kwarg ``residual_scale`` (N per axis at the end effector, 20 N unless the config's
 ``env_kwargs`` set it). Scratch files go to ``runs/<algo>_<base>/seed<S>/``; the model
 folder (model.zip, config.yaml, meta.json, eval_history.json, learning_curve.png) to
@@ -26,12 +27,27 @@ from fsmm_gym.io import output_folder
 from .config import ALGOS, BASES, CHECKPOINT_INTERVAL_S
 
 
+def base_name(text: str) -> str:
+    """A ``--base`` value: a short name (``BASES``), a ``configs/baselines`` name or a YAML path.
+
+    Raises:
+        argparse.ArgumentTypeError: For anything else, listing the names.
+    """
+    from fsmm_gym.baselines import BASELINE_CONFIGS
+
+    if text in BASES or text in BASELINE_CONFIGS or text.endswith((".yaml", ".yml")):
+        return text
+    raise argparse.ArgumentTypeError(f"{text!r} is no base: use one of {', '.join((*BASES, *BASELINE_CONFIGS))}, "
+                                     "or a baseline YAML path")
+
+
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser("train", help="train a residual SAC/PPO agent with stable-baselines3",
                               description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--algo", choices=ALGOS, required=True, help="algorithm")
-    p.add_argument("--base", choices=tuple(BASES), default="robust_force",
-                   help="inner controller under the residual (default robust_force; none = plain RL)")
+    p.add_argument("--base", type=base_name, default="robust_force", metavar="BASE",
+                   help=f"inner controller under the residual: {', '.join(BASES)} (default robust_force; none = "
+                        "plain RL), any configs/baselines name (robust_force_fig4_7, ...) or a baseline YAML path")
     p.add_argument("--timesteps", type=int, default=None, help="total env steps (default: the config's n_timesteps)")
     p.add_argument("--seed", type=int, default=0, help="training seed, 0 <= S < 100000 (default 0)")
     p.add_argument("--config", default=None, help="agent config YAML (default configs/agents/<algo>.yaml)")

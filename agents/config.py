@@ -19,7 +19,8 @@ seed and budget::
     lagrangian: {cost_budget: 1.0, lambda_lr: 0.05}  # optional: PPO-Lagrangian on info["cost"]
     action_rate_weight: 0.1           # optional: reward -= w |a_t - a_{t-1}|^2 during training
 
-``lagrangian`` (keys of ``agents.shaping.LagrangianSettings``: ``cost_budget`` >= 0,
+``lagrangian`` (keys of ``agents.shaping.LagrangianSettings``: ``cost_budget`` >= 0, in agent
+steps in violation per episode, i.e. ``cost_budget * dt`` seconds of violation,
 ``lambda_lr`` > 0, optional ``lambda_init`` >= 0 and ``lambda_max`` > 0) and
 ``action_rate_weight`` (>= 0, default 0: off) shape the reward of training only
 (``agents.shaping``) and need the vector env (``n_envs`` >= 2).
@@ -36,7 +37,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from fsmm_gym.config import check_keys, config_path, load_yaml
+from fsmm_gym.config import check_keys, config_path, load_yaml, resolve_config
 from fsmm_gym.errors import ConfigFileError, UnknownParameterError
 
 ALGOS = ("sac", "ppo")
@@ -170,7 +171,9 @@ def load_agent_config(path: str | Path | None, algo: str) -> AgentConfig:
     """Read and check an agent config.
 
     Args:
-        path: YAML file; None for the shipped ``configs/agents/<algo>.yaml``.
+        path: YAML file, a shipped config's name (``sac``) or its path under ``configs/``
+            from any folder (``fsmm_gym.config.resolve_config``); None for the shipped
+            ``configs/agents/<algo>.yaml``.
         algo: The algorithm asked for; the file's ``algo`` must equal it.
 
     Raises:
@@ -179,7 +182,7 @@ def load_agent_config(path: str | Path | None, algo: str) -> AgentConfig:
         UnknownParameterError: ``algo`` is not one of ``ALGOS``.
     """
     cls = sb3_class(algo)
-    path = Path(path) if path is not None else config_path("agents", f"{algo}.yaml")
+    path = resolve_config(path, "agents") if path is not None else config_path("agents", f"{algo}.yaml")
     src = str(path)
     data = load_yaml(path)
     check_keys(data, TOP_LEVEL_KEYS, src)

@@ -164,18 +164,21 @@ def make_vec_env(env_id: str, baseline: str | None, env_kwargs: dict[str, Any] |
 
 def make_residual_env(baseline: str | None = "robust_force_fig4_7", base_env_id: str = "FSMMContact-v0",
                       **kwargs: Any) -> gym.Env:
-    """Entry point of ``FSMMContactResidual-v0`` (``fsmm_gym.agents.zoo``): a benchmark env with a controller.
+    """Entry point of ``FSMMContactResidual-v0`` (registered by ``import fsmm_gym``): a benchmark env
+    with a controller.
 
     Lets tools that pass only plain data as env kwargs (rl-zoo3's ``env_kwargs``) train a
     residual on a named baseline.
 
     Args:
-        baseline: ``configs/baselines`` name or YAML path of the inner controller; None
-            for no controller.
+        baseline: ``configs/baselines`` name or YAML path of the inner controller (what
+            ``controller=`` takes); None for no controller.
         base_env_id: The registered benchmark env to build.
         **kwargs: Its other constructor kwargs (``residual_scale`` ...).
-    """
-    import fsmm_gym  # noqa: F401
 
+    Raises:
+        ControllerMismatchError: For a baseline pinned to the other task dimension than
+            ``base_env_id``'s, naming the shipped config that fits.
+    """
     creator = load_env_creator(gym.spec(base_env_id).entry_point)
-    return creator(controller=make_controller(baseline), **kwargs)
+    return creator(controller=baseline, **kwargs)

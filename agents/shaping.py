@@ -9,6 +9,9 @@ sees changes. Evaluation never uses them: a trained model runs on the plain env.
   projected dual-ascent step ``lam <- clip(lam + lr * (mean ep_cost - budget), 0, lam_max)``
   on the mean cost of the episodes that ended in the rollout (``ep_cost``: the episode sum of
   the per-step ``info["cost"]``, the agent steps in violation; ``agents.envs.EPISODE_KEYS``).
+  The budget is therefore in agent steps: ``cost_budget * dt`` seconds in the benchmark's
+  cost unit (``fsmm_gym.task``; 5.0 steps = 0.05 s at the default 100 Hz). The shipped
+  ``configs/agents/ppo_lagrangian.yaml`` and its model keep this convention.
 * ``VecActionRatePenalty``: ``r_t <- r_t - w * |a_t - a_{t-1}|^2`` (sum over the action's
   axes, SB3's clipped action in [-1, 1]); no penalty on an episode's first step.
 """
@@ -27,7 +30,8 @@ class LagrangianSettings:
     """The ``lagrangian`` section of an agent config.
 
     Attributes:
-        cost_budget: Allowed mean episode cost (agent steps in violation per episode).
+        cost_budget: Allowed mean episode cost in agent steps in violation per episode
+            (the sum of ``info["cost"]``; times ``dt``: seconds of violation).
         lambda_lr: Dual-ascent step per unit of cost excess, per rollout.
         lambda_init: Multiplier at the start of training.
         lambda_max: Upper clip of the multiplier (keeps the shaped reward bounded).
@@ -85,8 +89,8 @@ class VecActionRatePenalty(VecEnvWrapper):
         return self.venv.reset()
 
     def step_async(self, actions: np.ndarray) -> None:
-        self._actions = np.asarray(actions, dtype=np.float64).reshape(self._prev.shape)
-        self.venv.step_async(actions)
+        self.venv.step_async(actions)  # unchanged: the face's one action check (shape (N, d)) applies first
+        self._actions = np.array(actions, dtype=np.float64)
 
     def step_wait(self):
         obs, rewards, dones, infos = self.venv.step_wait()

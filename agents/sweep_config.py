@@ -35,7 +35,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from fsmm_gym.config import check_keys, check_name, config_path, load_yaml, parse_yaml
+from fsmm_gym.config import check_keys, check_name, load_yaml, parse_yaml, resolve_config
 from fsmm_gym.errors import ConfigFileError
 
 from .config import ALGOS, BASES, load_agent_config
@@ -118,7 +118,8 @@ def _int(data: dict[str, Any], key: str, path: str, minimum: int, default: int |
 
 
 def load_sweep(path: str | Path) -> SweepSpec:
-    """Read and check a sweep config, and every point's agent config.
+    """Read and check a sweep config (a path, a shipped name or ``configs/sweeps/<file>`` from any
+    folder: ``resolve_config``), and every point's agent config.
 
     Raises:
         ConfigFileError: Naming the file and the key: malformed, unknown or missing keys,
@@ -127,6 +128,7 @@ def load_sweep(path: str | Path) -> SweepSpec:
     from fsmm_gym.agents.train import MAX_TRAINING_SEED
     from fsmm_gym.evaluation.suites import load_suite, shipped_suites
 
+    path = resolve_config(path, "sweeps")
     src = str(path)
     data = load_yaml(path)
     check_keys(data, _KEYS, src)
@@ -149,10 +151,9 @@ def load_sweep(path: str | Path) -> SweepSpec:
     if not isinstance(data["space"], dict) or not data["space"]:
         raise ConfigFileError(src, "space", "expected a non-empty mapping of dotted keys")
     points = expand_space(data["space"], search, _int(data, "samples", src, 1, 1), _int(data, "search_seed", src, 0, 0), src)
-    agent = Path(str(data["agent_config"]))
-    agent = agent if agent.suffix else config_path("agents", f"{agent}.yaml")
+    agent = resolve_config(str(data["agent_config"]), "agents")
     suite = str(data.get("eval_suite", "validation"))
-    suite_file = None if suite in shipped_suites() else Path(suite)
+    suite_file = None if suite in shipped_suites() else resolve_config(suite, "suites")
     load_suite(suite)  # raises for an unknown name or a bad file
     load_yaml(agent)  # raises for a missing or malformed file
     spec = SweepSpec(name=name, text=Path(path).read_text(), algo=data["algo"], base=base,

@@ -128,6 +128,29 @@ def _load_checkpoint(cls: type, paths: RunPaths, step: int, env, seed: int):
     return model
 
 
+def rollout_steps(model) -> int | None:
+    """Env steps that one call of the model's rollout collection takes, or None if not fixed.
+
+    ``learn`` stops only between rollouts: PPO collects ``n_steps`` per env, SAC
+    ``train_freq`` steps per env (None when ``train_freq`` counts episodes).
+    """
+    if hasattr(model, "n_steps"):
+        return int(model.n_steps) * int(model.n_envs)
+    train_freq = getattr(model, "train_freq", None)
+    if train_freq is not None and train_freq.unit.value == "step":
+        return int(train_freq.frequency) * int(model.n_envs)
+    return None
+
+
+def planned_steps(done: int, total: int, rollout: int | None) -> int:
+    """The step count a run from ``done`` steps ends at when asked for ``total``: whole rollouts."""
+    if total <= done:
+        return done
+    if rollout is None:
+        return total
+    return done + -(-(total - done) // rollout) * rollout
+
+
 def train(algo: str, base: str = "robust_force", timesteps: int | None = None, seed: int = 0,
           config: str | Path | None = None, *, out: str | Path | None = None, runs_dir: str | Path | None = None,
           resume: bool = False, force: bool = False, eval_freq: int | None = None, checkpoint_freq: int | None = None,
@@ -253,23 +276,31 @@ def train(algo: str, base: str = "robust_force", timesteps: int | None = None, s
         cbs.append(checkpointer)
     cbs += list(callbacks or [])
     remaining = total - int(model.num_timesteps)
+    rollout = rollout_steps(model)
+    planned = planned_steps(int(model.num_timesteps), total, rollout)
+    if planned > total:
+        print(f"timesteps {total} is not a whole number of {algo} rollouts ({rollout} env steps each) "
+              f"from step {model.num_timesteps}: the run takes {planned} steps")
     if remaining > 0:
         with _stop_on_signals(checkpointer.request_stop if checkpointer is not None else None):
             model.learn(remaining, callback=CallbackList(cbs), tb_log_name=f"{algo}_{label}_seed{seed}",
                         reset_num_timesteps=start is None, progress_bar=progress)
     if checkpointer is not None and checkpointer.interrupted:
         env.close()
-        print(f"stopped at {model.num_timesteps} steps; checkpoint in {paths.checkpoints}; continue with --resume")
+        # learn() counts the step whose callback stopped it; the checkpoint holds the steps before it
+        print(f"stopped at {checkpointer.saved_step} steps; checkpoint in {paths.checkpoints}; continue with --resume")
         raise KeyboardInterrupt
     with atomic_path(paths.final_model) as tmp:
         model.save(tmp)
     if evaluator is not None and (not evaluator.history or evaluator.history[-1].step != model.num_timesteps):
-        if remaining <= 0:  # learn() did not run: the model has no logger, the callback no model
-            from stable_baselines3.common.logger import Logger
+        if remaining <= 0:  # learn() did not run: the model has no logger (the run's TensorBoard one), the callback no model
+            from stable_baselines3.common.utils import configure_logger
 
-            model.set_logger(Logger(folder=None, output_formats=[]))
+            model.set_logger(configure_logger(verbose, str(paths.tensorboard), f"{algo}_{label}_seed{seed}",
+                                              reset_num_timesteps=False))
             evaluator.init_callback(model)
         evaluator.evaluate_now()
+        model.logger.dump(int(model.num_timesteps))  # learn() has returned: nothing else writes the final evaluation
     learn_wall = time.perf_counter() - t0
     scale = env.unwrapped.residual_scale if cfg.n_envs == 1 else env.get_attr("residual_scale")[0]
     residual = (cfg.env_kwargs or {}).get("action_mode", "residual") == "residual"

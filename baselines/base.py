@@ -98,14 +98,22 @@ class ImpedanceBaseline(ABC):
 
     # -- Controller protocol ------------------------------------------------------------
     def check_rig(self, spec: RigSpec) -> None:
-        """Raise ControllerMismatchError unless the law fits the rig (task dimension 1 or 2, pinned)."""
+        """Raise ControllerMismatchError unless the law fits the rig (task dimension 1 or 2, pinned).
+
+        A law pinned to the other task dimension is told the shipped config of the same law for
+        the rig's (``configs_for``: ``robust_force_fig4_7`` on the 1-D rig -> ``robust_force_1d``).
+        """
         if spec.task_dim not in (1, 2):
             raise ControllerMismatchError(
                 f"{type(self).__name__} supports task_dim 1 or 2, rig {spec.name!r} has {spec.task_dim}")
         if self.task_dim is not None and spec.task_dim != self.task_dim:
+            from .config import configs_for  # the shipped configs build baselines: imported where needed
+
+            names = configs_for(self, spec.task_dim)
+            hint = f"; for task_dim {spec.task_dim} use {' or '.join(repr(n) for n in names)}" if names else ""
             raise ControllerMismatchError(
                 f"{type(self).__name__} is parameterized for task_dim={self.task_dim}, "
-                f"rig {spec.name!r} has {spec.task_dim}")
+                f"rig {spec.name!r} has {spec.task_dim}{hint}")
         if len(spec.contact_position) != spec.task_dim:
             raise ControllerMismatchError(f"rig {spec.name!r}: contact_position does not have task_dim components")
 

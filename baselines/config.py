@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from fsmm_gym.config import check_keys, config_path, load_yaml
+from fsmm_gym.config import check_keys, config_path, is_config_name, load_yaml, resolve_config
 from fsmm_gym.errors import ConfigFileError, InvalidParameterError, UnknownParameterError
 
 from .base import ImpedanceBaseline
@@ -43,18 +43,17 @@ BASELINE_CONFIGS = _shipped_names()
 
 
 def load_baseline(name_or_path: str | Path) -> ImpedanceBaseline:
-    """Build the controller of a shipped config name (e.g. ``"robust_force_fig4_7"``) or a YAML path.
+    """Build the controller of a shipped config name (e.g. ``"robust_force_fig4_7"``) or a YAML path
+    (``configs/baselines/<file>`` from any folder too: ``fsmm_gym.config.resolve_config``).
 
     Raises:
         UnknownParameterError: For a name that is neither a shipped config nor a file.
         ConfigFileError: For a malformed file, naming the file and the field.
     """
     text = str(name_or_path)
-    path = Path(text)
-    if not (path.suffix in (".yaml", ".yml") or path.exists()):
-        if text not in BASELINE_CONFIGS:
-            raise UnknownParameterError(text, BASELINE_CONFIGS, where="baseline config")
-        path = _config_dir() / f"{text}.yaml"
+    if is_config_name(text) and text not in BASELINE_CONFIGS:
+        raise UnknownParameterError(text, BASELINE_CONFIGS, where="baseline config")
+    path = resolve_config(text, "baselines")
     data = load_yaml(path)
     where = str(path)
     check_keys(data, TOP_LEVEL_KEYS, where)
@@ -72,3 +71,18 @@ def load_baseline(name_or_path: str | Path) -> ImpedanceBaseline:
         raise ConfigFileError(where, f"parameters.{exc.name}", f"{exc.value!r} {exc.reason}") from exc
     except TypeError as exc:  # a required parameter is missing
         raise ConfigFileError(where, "parameters", str(exc)) from exc
+
+
+def configs_for(controller: ImpedanceBaseline, task_dim: int) -> tuple[str, ...]:
+    """The shipped configs of ``controller``'s law (same class) pinned to ``task_dim``.
+
+    Those whose parameters equal ``controller``'s but for ``task_dim`` if any (the 1-D twin
+    of a 2-D config, and back), else every such config of the law, by name.
+    """
+    def law_parameters(c: ImpedanceBaseline) -> dict:
+        return {k: v for k, v in c.parameters().items() if k != "task_dim"}
+
+    candidates = {name: c for name in BASELINE_CONFIGS
+                  if type(c := load_baseline(name)) is type(controller) and c.task_dim == task_dim}
+    twins = [name for name, c in candidates.items() if law_parameters(c) == law_parameters(controller)]
+    return tuple(twins or candidates)

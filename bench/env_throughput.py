@@ -84,7 +84,7 @@ def fsmm_case(env_id: str, baseline: str | None, n: int, n_steps: int, repeats: 
     probe = gym.make(env_id).unwrapped
     per_step, agent_dt = probe.ticks_per_step * probe.substeps, probe.dt
     if n == 1:
-        return bench(lambda: gym.make(env_id, **kwargs), lambda e: e.unwrapped.physics.model, per_step, agent_dt, 1,
+        return bench(lambda: gym.make(env_id, **kwargs), lambda e: e.unwrapped.model, per_step, agent_dt, 1,
                      n_steps, repeats, amplitude)
     return bench(lambda: gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point", **kwargs),
                  lambda e: e.unwrapped.core.physics[0].model, per_step, agent_dt, n, max(n_steps // n * 4, 50), repeats,

@@ -3,7 +3,13 @@
 Importing the package registers the environments with Gymnasium:
 
 * ``FSMMContact-v0``: the 2-DOF lab rig of the report (Table 4.1) against a wall;
-* ``FSMMContact1D-v0``: the 1-DOF contact model of the report (Fig 3.2).
+* ``FSMMContact1D-v0``: the 1-DOF contact model of the report (Fig 3.2);
+* ``FSMMContactResidual-v0``: ``FSMMContact-v0`` with the inner controller named by the kwarg
+  ``baseline`` (default ``robust_force_fig4_7``), for rl-zoo3's data-only ``env_kwargs``.
+
+``controller=`` of every env takes a controller object or the name of a ``configs/baselines``
+config (``"robust_force_fig4_7"``); a baseline pinned to the other task dimension is refused
+with the name of the shipped config that fits.
 
 Compiled code (numba) is cached in a folder named by a hash of every ``.py`` file of the package
 (``compiled_sources_digest``): numba's own cache tracks only the file of each function, not the
@@ -98,6 +104,8 @@ def _compiled_cache_dir() -> str:
 
 numba.config.CACHE_DIR = _compiled_cache_dir()
 
+from fsmm_gym.controller import register_controller_names  # noqa: E402  (modules after the cache folder is set)
+
 # Gymnasium's passive env checker is off: the envs pass gymnasium's and SB3's full check_env in
 # the tests, and the passive checker turns the first step after a reset that raised (bad input,
 # a named error) into a TypeError of its own.
@@ -108,7 +116,26 @@ register(id="FSMMContact1D-v0", entry_point="fsmm_gym.envs.contact_1d_v0:FSMMCon
          vector_entry_point="fsmm_gym.envs.contact_1d_v0:FSMMContact1DVectorEnv", max_episode_steps=EPISODE_STEPS,
          disable_env_checker=True)
 
+# FSMMContact-v0 with an inner controller named by a plain-string kwarg (``baseline``), for tools
+# whose env kwargs hold data only (rl-zoo3); its entry point lives with the training envs.
+register(id="FSMMContactResidual-v0", entry_point="fsmm_gym.agents.envs:make_residual_env",
+         max_episode_steps=EPISODE_STEPS, disable_env_checker=True)
+
 ENV_IDS = ("FSMMContact-v0", "FSMMContact1D-v0")
+
+
+def _baseline_controller(name: str):
+    """The controller of a ``configs/baselines`` name or YAML path (``fsmm_gym.baselines.load_baseline``).
+
+    The names ``controller=`` takes (``fsmm_gym.controller.register_controller_names``): the
+    baselines sit above the envs, so the package, above both, hands the envs their loader.
+    """
+    from fsmm_gym.baselines import load_baseline
+
+    return load_baseline(name)
+
+
+register_controller_names(_baseline_controller)
 
 MUJOCO_LOGGER = logging.getLogger("fsmm_gym.mujoco")
 

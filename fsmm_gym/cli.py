@@ -2,9 +2,10 @@
 
 Each subcommand lives in its own module exposing ``add_parser(subparsers)``, which
 registers the parser and sets ``func`` (a callable taking the parsed args and returning
-an exit code). A named error (``fsmm_gym.errors``, bad input) prints one line and exits
-2; a file that cannot be written or read (``OSError``: read-only folder, full disk)
-prints one line naming it and exits 1.
+an exit code). ``fsmm --version`` prints the package version. A named error
+(``fsmm_gym.errors``, bad input) prints one line and exits 2; a file that cannot be
+written or read (``OSError``: read-only folder, full disk) prints one line naming it and
+exits 1.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ import argparse
 import importlib
 import sys
 
+from fsmm_gym import __version__
 from fsmm_gym.errors import FSMMError, OutputWriteError
 
 # subcommand modules, in the order --help lists them
@@ -27,6 +29,7 @@ SUBCOMMANDS = (
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="fsmm", description="fsmm_gym: contact control benchmarks for FSMMs")
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name in SUBCOMMANDS:
         try:

@@ -19,6 +19,36 @@ def config_path(*parts: str) -> Path:
     return Path(str(resources.files("fsmm_gym.configs").joinpath(*parts)))
 
 
+def is_config_name(name_or_path: str | Path) -> bool:
+    """True for a bare config name (``sac``, ``quick``): no suffix and no folder."""
+    path = Path(name_or_path)
+    return not path.suffix and len(path.parts) == 1
+
+
+def resolve_config(name_or_path: str | Path, kind: str) -> Path:
+    """The file a config named on the command line or in a YAML file means, from any folder.
+
+    * a bare name (``is_config_name``): the shipped ``configs/<kind>/<name>.yaml``;
+    * a path that exists (relative to the working folder, or absolute): that path;
+    * otherwise a path relative to the shipped configs, with or without the leading
+      ``configs/`` (``configs/agents/sac.yaml``, ``agents/sac.yaml``), where such a shipped
+      file exists; else the path as given, for the caller's "file not found".
+
+    Args:
+        name_or_path: What the user wrote.
+        kind: The configs folder of bare names: ``agents``, ``suites``, ``entries``,
+            ``baselines``, ``sweeps``.
+    """
+    if is_config_name(name_or_path):
+        return config_path(kind, f"{name_or_path}.yaml")
+    path = Path(name_or_path)
+    if path.exists() or path.is_absolute():
+        return path
+    parts = path.parts[1:] if path.parts[0] == "configs" else path.parts
+    shipped = config_path(*parts) if parts else path
+    return shipped if shipped.is_file() else path
+
+
 class _AnchorRefused(yaml.YAMLError):
     """An anchor (``&name``) or alias (``*name``, ``<<: *name``) in a config file."""
 

@@ -5,15 +5,21 @@ nominal rig (``RigSpec``), never the true state or the episode's parameters. It 
 once (``Controller.law``: an ``fsmm_gym.law.ImpedanceLaw``), which the batched core runs; the
 commanded force at the tip, in the base axes (N), is mapped to joint torques with
 ``tau = J(q_measured)^T f`` and the motor limits.
+
+Where a controller is taken (``controller=`` of every env face), its name may be given instead
+(``"robust_force_fig4_7"``, a ``configs/baselines`` config): ``resolve_controller`` builds it with
+the resolver the package registers (``register_controller_names``).
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 import numpy as np
 
+from fsmm_gym.errors import ControllerMismatchError
 from fsmm_gym.kinematics import PlanarArm
 
 if TYPE_CHECKING:
@@ -103,3 +109,31 @@ class Controller(Protocol):
 
     def check_rig(self, spec: RigSpec) -> None:
         """Raise ControllerMismatchError if the law does not fit the rig."""
+
+
+ControllerResolver = Callable[[str], Controller]
+_resolver: list[ControllerResolver] = []  # the one resolver of controller names (``register_controller_names``)
+
+
+def register_controller_names(resolver: ControllerResolver) -> None:
+    """Let ``controller=`` (and ``fsmm_gym.law.as_law``) take a name: ``resolver(name)`` builds its controller.
+
+    The names are a higher layer's (the baseline configs of ``fsmm_gym.baselines``): the
+    package registers that layer's loader when it is imported (``fsmm_gym/__init__.py``), so
+    the envs resolve a name without importing the layer above them. A second registration
+    replaces the first.
+    """
+    _resolver[:] = [resolver]
+
+
+def resolve_controller(name: str) -> Controller:
+    """The controller a name stands for (``register_controller_names``).
+
+    Raises:
+        ControllerMismatchError: No resolver of names is registered.
+        UnknownParameterError: (from the resolver) a name it does not know, listing those it does.
+    """
+    if not _resolver:
+        raise ControllerMismatchError(f"controller {name!r}: no resolver of controller names is registered "
+                                      "(fsmm_gym registers the baseline configs' on import)")
+    return _resolver[0](name)

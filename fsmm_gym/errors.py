@@ -188,6 +188,19 @@ class RenderingUnavailableError(FSMMError, RuntimeError):
     """
 
 
+class SubEnvAttributeError(FSMMError, AttributeError):
+    """A vector env's sub-env cannot answer ``get_attr`` / ``set_attr`` / ``env_method`` for an attribute.
+
+    Args:
+        name: The attribute or method name.
+        reason: Why (for example "not an attribute of a single env").
+    """
+
+    def __init__(self, name: str, reason: str) -> None:
+        self.reason = reason
+        super().__init__(f"sub-env attribute {name!r}: {reason}", name=name)  # AttributeError's own ``name``
+
+
 class RunInputError(FSMMError, ValueError):
     """An input of a leaderboard run is invalid: found before its first episode runs.
 

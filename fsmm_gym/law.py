@@ -34,7 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from fsmm_gym.controller import RigSpec
+from fsmm_gym.controller import RigSpec, resolve_controller
 from fsmm_gym.discrete import MAX_ORDER, N_FILTER, filter_reset, filter_step, pack_filter, steady_gain
 from fsmm_gym.errors import ControllerMismatchError, InvalidParameterError
 
@@ -113,14 +113,18 @@ class ImpedanceLaw:
 
 
 def as_law(controller: object) -> ImpedanceLaw:
-    """The ``ImpedanceLaw`` itself, or the one a controller states through ``law()``.
+    """The ``ImpedanceLaw`` itself, the one a controller states through ``law()``, or that of
+    the controller a name stands for (``fsmm_gym.controller.resolve_controller``).
 
     Raises:
         ControllerMismatchError: If the object states no ``ImpedanceLaw`` (a controller that
             cannot run in the batched core, or that no linear model can be built for).
+        UnknownParameterError: For a name that is no controller's, listing the names.
     """
     if isinstance(controller, ImpedanceLaw):
         return controller
+    if isinstance(controller, str):
+        controller = resolve_controller(controller)
     state = getattr(controller, "law", None)
     if not callable(state):
         raise ControllerMismatchError(
@@ -134,10 +138,19 @@ def as_law(controller: object) -> ImpedanceLaw:
 
 
 def law_of(controller: object, spec: RigSpec) -> ImpedanceLaw:
-    """The law a controller states (``as_law``), checked against the rig (its ``check_rig``)."""
+    """The law a controller (or the controller a name stands for) states (``as_law``), checked
+    against the rig (its ``check_rig``; a mismatch of a named controller names it)."""
+    name = controller if isinstance(controller, str) else None
+    if name is not None:
+        controller = resolve_controller(name)
     check = getattr(controller, "check_rig", None)
     if callable(check):
-        check(spec)
+        try:
+            check(spec)
+        except ControllerMismatchError as exc:
+            if name is None:
+                raise
+            raise ControllerMismatchError(f"controller {name!r}: {exc}") from None
     return as_law(controller)
 
 

@@ -19,6 +19,12 @@ above ``cost_force_limit_n`` (``cost_force_limit``), base acceleration above
 ``cost_accel_limit_m_s2`` (``cost_base_acceleration``) — and 1 for a diverged step. Each
 constraint's own fraction is reported too. The per-tick terms are compiled (``tick_costs``,
 ``step_reward``) because the batched core evaluates them at every tick of every episode.
+
+The benchmark's one cost unit is seconds of constraint violation: a step's cost times the
+agent step ``dt`` (a fraction of the step, so this is the time it spent in violation).
+Summed over an episode it is the leaderboard's ``constraint_violation_s``
+(``fsmm_gym.evaluation.metrics``, where a diverged episode also costs its remaining time);
+``fsmm_gym.envs.safety.SafetyGymnasiumEnv`` returns it per step (docs/safe_rl.md).
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Custom ``kind: policy`` entries: file paths, ``policy_kwargs``, import checks at load, the README example."""
+"""Custom ``kind: policy`` entries: file paths, ``policy_kwargs``, import checks at load, the docs example."""
 
 from __future__ import annotations
 
@@ -15,6 +15,7 @@ from fsmm_gym.errors import ConfigFileError
 from fsmm_gym.evaluation.entries import load_entry
 
 ROOT = Path(__file__).resolve().parents[1]
+DOCS_PAGE = ROOT / "docs" / "leaderboard.md"  # "Your own entry" holds pi_force.yaml and pi_force.py
 POLICY = """
 import numpy as np
 
@@ -33,7 +34,7 @@ not_a_factory = 3
 
 
 def readme_files(text: str) -> dict[str, str]:
-    """The README's code blocks whose first line is ``# <file name>``, by file name."""
+    """The Markdown code blocks whose first line is ``# <file name>``, by file name."""
     return dict(re.findall(r"^```(?:yaml|python)\n# (\S+\.(?:yaml|py))\n(.*?)^```", text, flags=re.S | re.M))
 
 
@@ -91,7 +92,7 @@ def test_the_cli_reports_a_missing_module_in_one_line_before_any_episode(tmp_pat
 
 @pytest.mark.timeout(300)
 def test_the_readme_pi_example_runs_on_the_quick_suite_and_is_stable(tmp_path):
-    files = readme_files((ROOT / "README.md").read_text())
+    files = readme_files(DOCS_PAGE.read_text())
     assert set(files) == {"pi_force.yaml", "pi_force.py"}
     folder = tmp_path / "mine"
     folder.mkdir()
@@ -108,7 +109,7 @@ def test_the_readme_pi_example_runs_on_the_quick_suite_and_is_stable(tmp_path):
 
 
 def test_the_readme_pi_policy_takes_batches_and_resets_rows(tmp_path):
-    (tmp_path / "pi_force.py").write_text(readme_files((ROOT / "README.md").read_text())["pi_force.py"])
+    (tmp_path / "pi_force.py").write_text(readme_files(DOCS_PAGE.read_text())["pi_force.py"])
     entry = load_entry(_entry(tmp_path, "pi_force.py:make", "policy_kwargs: {kp: 0.1, ki: 0.5}\n"))
     env = entry.make_env("FSMMContact-v0")
     policy = entry.make_policy(env, "single")

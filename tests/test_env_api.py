@@ -133,7 +133,7 @@ def test_reset_options_pin_parameters(env_id):
     # the physics runs with them: MuJoCo's platform/base mass, and the derived wall damping
     base_body = "platform" if env_id == "FSMMContact-v0" else "base"
     assert env.physics.model.body(base_body).mass[0] == 13.0
-    m_tip = env.model.wall_reference_mass(env.space)  # 1-D: nominal ee_mass; 2-DOF: 1/(M~^-1)_xx
+    m_tip = env.contact_model.wall_reference_mass(env.space)  # 1-D: nominal ee_mass; 2-DOF: 1/(M~^-1)_xx
     assert m_tip == pytest.approx(10.0 if env_id == "FSMMContact1D-v0" else 3.85, rel=2e-3)
     assert p["wall_damping"] == pytest.approx(2 * 0.05 * math.sqrt(12345.0 * m_tip), rel=1e-12)
     # a pinned derived value wins and its primary is reported consistently

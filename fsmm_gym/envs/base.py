@@ -2,7 +2,9 @@
 
 ``make_core(model, num_slots, **kwargs)`` validates the constructor kwargs shared by every
 face (single env, vector env, SB3 ``VecEnv``) and builds the ``fsmm_gym.core.BatchedCore``;
-``FSMMContactEnv`` is a core with one slot.
+``FSMMContactEnv`` is a core with one slot. ``SlotAttributes`` (what a user reads of one slot:
+``model``/``data``, ``params``, ``dt``, ...), ``SlotRendering`` (a ``SlotRenderer`` per slot) and
+``reset_info`` are shared by the faces, so a sub-env of a vector face answers as a single env.
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ from collections.abc import Callable, Mapping
 from typing import Any
 
 import gymnasium as gym
+import mujoco
 import numpy as np
 from gymnasium import spaces
 
@@ -21,11 +24,13 @@ from fsmm_gym.errors import InvalidActionError, InvalidParameterError, UnknownPa
 from fsmm_gym.impedance import ACTION_MODES, ImpedanceBounds
 from fsmm_gym.law import law_of
 from fsmm_gym.models import ContactModel
+from fsmm_gym.physics import ContactPhysics
 from fsmm_gym.rendering import DEFAULT_SIZE, RENDER_MODES, SlotRenderer, available_render_modes
 from fsmm_gym.task import COST_ACCEL_LIMIT_M_S2, COST_FORCE_LIMIT_N, REWARD_TERMS, ContactTask, RewardWeights
 
-__all__ = ["FSMMContactEnv", "MAX_REWARD_WEIGHT", "REWARD_TERMS", "as_action", "env_class", "make_core", "require",
-           "require_options", "require_seed"]
+__all__ = ["FSMMContactEnv", "MAX_REWARD_WEIGHT", "REWARD_TERMS", "SlotAttributes", "SlotRendering", "as_action",
+           "env_class", "env_kwarg_names", "env_metadata", "make_core", "require", "require_options", "require_seed",
+           "reset_info"]
 
 
 def require(name: str, value: Any, ok: bool, reason: str) -> None:
@@ -67,7 +72,7 @@ def _flag(name: str, value: Any) -> bool:
 
 
 def env_class(env_id: str) -> type["FSMMContactEnv"]:
-    """The single-env class registered as ``env_id`` (its ``model`` builds the core)."""
+    """The single-env class registered as ``env_id`` (its ``contact_model`` builds the core)."""
     return gym.envs.registration.load_env_creator(gym.spec(env_id).entry_point)
 
 
@@ -92,8 +97,7 @@ def make_core(model: ContactModel, num_slots: int, *, agent_frequency_hz: float 
         ControllerMismatchError: For a controller that cannot run in the batched core.
     """
     if unknown:
-        known = [n for n in inspect.signature(make_core).parameters if n not in ("model", "num_slots", "unknown")]
-        raise UnknownParameterError(next(iter(unknown)), known, where="env kwarg")
+        raise UnknownParameterError(next(iter(unknown)), env_kwarg_names(), where="env kwarg")
     timing = Timing(agent_frequency_hz, control_frequency_hz, physics_timestep_s)
     weights = RewardWeights(*(_weight(n, v) for n, v in (
         ("force_weight", force_weight), ("vibration_weight", vibration_weight), ("effort_weight", effort_weight),
@@ -130,6 +134,11 @@ def make_core(model: ContactModel, num_slots: int, *, agent_frequency_hz: float 
                        else _number("residual_energy_tank_j", residual_energy_tank_j, positive=True))
 
 
+def env_kwarg_names() -> tuple[str, ...]:
+    """The kwargs ``make_core`` takes (those of every face, less the render and trace kwargs)."""
+    return tuple(n for n in inspect.signature(make_core).parameters if n not in ("model", "num_slots", "unknown"))
+
+
 def as_action(action: Any, shape: tuple[int, ...]) -> np.ndarray:
     """``action`` as a float64 array of ``shape``; the one action check of every face.
 
@@ -164,37 +173,47 @@ def require_options(options: Any) -> Mapping[str, Any] | None:
     return options
 
 
-class FSMMContactEnv(gym.Env):
-    """Base class; see ``FSMMContact1DEnv`` / ``FSMMContactRigEnv`` for the documented envs."""
+def reset_info(core: BatchedCore, b: int, params: Mapping[str, float]) -> dict[str, Any]:
+    """The info of slot ``b``'s reset (every face returns it): the episode's ``params``, ``time_s`` 0 and
+    the ``target_force`` at t = 0."""
+    return {"params": dict(params), "time_s": 0.0, "target_force": core.target_force(b)}
 
-    # "human" is declared only where a display exists; render_fps is the agent rate (set per instance from dt)
-    metadata = {"render_modes": list(available_render_modes()), "render_fps": 100}
-    model: ContactModel
 
-    def __init__(self, *, record_trace: bool = False, render_mode: str | None = None, width: int = DEFAULT_SIZE,
-                 height: int = DEFAULT_SIZE, camera_name: str | None = None, **kwargs: Any) -> None:
-        require("render_mode", render_mode, render_mode is None or render_mode in RENDER_MODES,
-                f"must be None or one of {RENDER_MODES}")
-        self.record_trace = _flag("record_trace", record_trace)
-        self.render_mode = render_mode
-        self.controller = kwargs.get("controller")
-        self.core = make_core(self.model, 1, **kwargs)
-        self.metadata = {**self.metadata, "render_fps": int(round(1.0 / self.dt))}
-        self._renderer = (SlotRenderer(render_mode, self.physics.model, width, height, camera_name)
-                          if render_mode is not None else None)
-        self.action_space = spaces.Box(-1.0, 1.0, shape=(self.core.action_size,), dtype=np.float32)
-        self.observation_space = spaces.Box(-np.inf, np.inf, shape=(self.core.obs_size,), dtype=np.float32)
+def env_metadata(agent_dt: float) -> dict[str, Any]:
+    """A single env's ``metadata``: the render modes that can work here and ``render_fps``, the agent rate."""
+    return {"render_modes": list(available_render_modes()), "render_fps": int(round(1.0 / agent_dt))}
 
-    # -- what users and tools read ------------------------------------------------------------
+
+class SlotAttributes:
+    """What a user reads of one slot of a core, as attributes of a single env (``core``, ``_slot`` set by the face).
+
+    ``model`` and ``data`` are the slot's ``mujoco.MjModel`` and ``mujoco.MjData`` (as on Gymnasium's
+    MuJoCo envs; live: a step advances ``data``, a reset writes the episode's drawn parameters into ``model``);
+    the contact model that builds the core (``fsmm_gym.models``) is ``contact_model``.
+    """
+
+    core: BatchedCore
+    _slot: int = 0
+
     @property
-    def physics(self):
+    def physics(self) -> ContactPhysics:
         """The slot's ``fsmm_gym.physics.ContactPhysics`` (model, data, readouts)."""
-        return self.core.physics[0]
+        return self.core.physics[self._slot]
+
+    @property
+    def model(self) -> mujoco.MjModel:
+        """The slot's ``mujoco.MjModel``."""
+        return self.physics.model
+
+    @property
+    def data(self) -> mujoco.MjData:
+        """The slot's ``mujoco.MjData``."""
+        return self.physics.data
 
     @property
     def params(self) -> dict[str, float]:
         """Every parameter of the current episode, SI units."""
-        return self.core.params[0]
+        return self.core.params[self._slot]
 
     rig_spec = property(lambda self: self.core.rig_spec, doc="What an inner controller may know of the rig.")
     space = property(lambda self: self.core.task.space, doc="The parameter space drawn at reset.")
@@ -206,11 +225,83 @@ class FSMMContactEnv(gym.Env):
     residual_scale = property(lambda self: self.core.residual_scale, doc="Action scale with a controller, N.")
     max_command_force = property(lambda self: self.core.max_command_force, doc="Action scale without one, N.")
 
+
+class SlotRendering:
+    """Frames of every slot of a core in one render mode: a ``fsmm_gym.rendering.SlotRenderer`` per slot,
+    each opening its OpenGL context (or viewer) at its first frame.
+
+    Args:
+        core: The core whose slots are drawn.
+        render_mode: One of ``modes``, or None (then ``frame`` warns and returns None).
+        width: Frame width, px.
+        height: Frame height, px.
+        camera_name: A camera of the model's MJCF; None for the default.
+        modes: The modes this face accepts.
+
+    Raises:
+        InvalidParameterError: For a render mode not in ``modes``, an unknown camera or a bad size.
+    """
+
+    def __init__(self, core: BatchedCore, render_mode: str | None, width: int = DEFAULT_SIZE,
+                 height: int = DEFAULT_SIZE, camera_name: str | None = None,
+                 modes: tuple[str, ...] = RENDER_MODES) -> None:
+        require("render_mode", render_mode, render_mode is None or render_mode in modes,
+                f"must be None or one of {modes}")
+        self.core, self.render_mode, self.modes = core, render_mode, modes
+        self._renderers = ([] if render_mode is None else
+                           [SlotRenderer(render_mode, ph.model, width, height, camera_name) for ph in core.physics])
+
+    def frame(self, b: int) -> np.ndarray | None:
+        """Slot ``b``'s current frame (``SlotRenderer.render``); without a render mode, a warning and None."""
+        if not self._has_mode():
+            return None
+        return self._renderers[b].render(self.core.physics[b], self.core.target_force(b))
+
+    def frames(self) -> tuple[np.ndarray | None, ...] | None:
+        """Every slot's current frame, in slot order; without a render mode, a warning and None."""
+        if not self._has_mode():
+            return None
+        return tuple(self.frame(b) for b in range(self.core.num_slots))
+
+    def _has_mode(self) -> bool:
+        """Whether a render mode is set; warns, as Gymnasium's envs do, where none is."""
+        if self.render_mode is None:
+            gym.logger.warn(f"render() called without a render_mode; make the env with a render_mode in {self.modes}")
+        return self.render_mode is not None
+
+    def close(self) -> None:
+        """Free every slot's renderer."""
+        for renderer in self._renderers:
+            renderer.close()
+
+
+class FSMMContactEnv(SlotAttributes, gym.Env):
+    """Base class; see ``FSMMContact1DEnv`` / ``FSMMContactRigEnv`` for the documented envs.
+
+    ``model`` / ``data`` are the ``mujoco.MjModel`` / ``mujoco.MjData`` of the env's slot
+    (``SlotAttributes``); the contact model class attribute is ``contact_model``.
+    """
+
+    # "human" is declared only where a display exists; render_fps is the agent rate (set per instance from dt)
+    metadata = {"render_modes": list(available_render_modes()), "render_fps": 100}
+    contact_model: ContactModel
+
+    def __init__(self, *, record_trace: bool = False, render_mode: str | None = None, width: int = DEFAULT_SIZE,
+                 height: int = DEFAULT_SIZE, camera_name: str | None = None, **kwargs: Any) -> None:
+        self.record_trace = _flag("record_trace", record_trace)
+        self.render_mode = render_mode
+        self.controller = kwargs.get("controller")
+        self.core = make_core(self.contact_model, 1, **kwargs)
+        self.metadata = env_metadata(self.dt)
+        self._rendering = SlotRendering(self.core, render_mode, width, height, camera_name)
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(self.core.action_size,), dtype=np.float32)
+        self.observation_space = spaces.Box(-np.inf, np.inf, shape=(self.core.obs_size,), dtype=np.float32)
+
     # -- episode ------------------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=require_seed("seed", seed))
         p = self.core.reset_slot(0, self.np_random, require_options(options))
-        return self.core.obs[0].copy(), {"params": dict(p), "time_s": 0.0, "target_force": self.core.target_force(0)}
+        return self.core.obs[0].copy(), reset_info(self.core, 0, p)
 
     def step(self, action):
         a = as_action(action, self.action_space.shape)
@@ -229,16 +320,11 @@ class FSMMContactEnv(gym.Env):
         Raises:
             RenderingUnavailableError: No OpenGL context (headless Linux: ``MUJOCO_GL=egl``) or no display.
         """
-        if self._renderer is None:
-            gym.logger.warn("render() called without a render_mode; make the env with render_mode='rgb_array', "
-                            "'depth_array' or 'human'")
-            return None
-        return self._renderer.render(self.physics, self.core.target_force(0))
+        return self._rendering.frame(0)
 
     def close(self) -> None:
         """Free the renderer (OpenGL context or viewer window)."""
-        if self._renderer is not None:
-            self._renderer.close()
+        self._rendering.close()
         super().close()
 
     def _trace(self, n: int) -> dict[str, list]:

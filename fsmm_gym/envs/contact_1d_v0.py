@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-from fsmm_gym.envs.base import FSMMContactEnv
 from fsmm_gym.envs.docstring import COMMON_SECTIONS
+from fsmm_gym.envs.typed import TypedContactEnv
 from fsmm_gym.envs.vector import FSMMContactVectorEnv
 from fsmm_gym.models import OneDofModel
 
 
-class FSMMContact1DEnv(FSMMContactEnv):
+class FSMMContact1DEnv(TypedContactEnv):
     __doc__ = """An end-effector mass on a prismatic force actuator, on a base held by a spring and damper.
 
     The actuator's reaction acts on the base (eq. 3.16); the encoder measures the
@@ -31,7 +31,7 @@ class FSMMContact1DEnv(FSMMContactEnv):
     variable-impedance mode) or the energy-tank level (1), the integrated force error (1).
     """ + COMMON_SECTIONS
 
-    model = OneDofModel()
+    contact_model = OneDofModel()
 
 
 class FSMMContact1DVectorEnv(FSMMContactVectorEnv):

@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-from fsmm_gym.envs.base import FSMMContactEnv
 from fsmm_gym.envs.docstring import COMMON_SECTIONS
+from fsmm_gym.envs.typed import TypedContactEnv
 from fsmm_gym.envs.vector import FSMMContactVectorEnv
 from fsmm_gym.models import RigModel
 
 
-class FSMMContactRigEnv(FSMMContactEnv):
+class FSMMContactRigEnv(TypedContactEnv):
     __doc__ = """A two-link arm on a platform that vibrates in the plane, pressing on a wall.
 
     Platform 11.97 kg on two horizontal springs (first mode 7 Hz nominal with the arm held
@@ -34,7 +34,7 @@ class FSMMContactRigEnv(FSMMContactEnv):
     variable-impedance mode) or the energy-tank level (1), the integrated force error (1).
     """ + COMMON_SECTIONS
 
-    model = RigModel()
+    contact_model = RigModel()
 
 
 class FSMMContactRigVectorEnv(FSMMContactVectorEnv):

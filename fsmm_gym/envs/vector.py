@@ -11,6 +11,12 @@ Input is checked as the single env checks it: actions of shape (N, d) exactly (n
 reshaped), ``ResetNeeded`` before a sub-env's first reset, seeds None, an int >= 0 or N such,
 ``options["reset_mask"]`` a (N,) bool array. N is at most ``fsmm_gym.core.MAX_SLOTS`` and the
 work of one step (N x physics steps per agent step) at most ``MAX_PHYSICS_STEPS_PER_CALL``.
+
+``render_mode="rgb_array"`` (or ``"depth_array"``, with ``width``, ``height``, ``camera_name`` as on the
+single env) makes ``render()`` return a tuple of N frames, one per sub-env, as Gymnasium's
+``SyncVectorEnv`` does, so ``gymnasium.wrappers.vector.RecordVideo`` tiles them into a video.
+Each sub-env is drawn by its own ``fsmm_gym.rendering.SlotRenderer`` (an OpenGL context opened at
+its first frame). ``"human"`` (N viewer windows) is not offered.
 """
 
 from __future__ import annotations
@@ -26,8 +32,11 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from fsmm_gym import EPISODE_STEPS
-from fsmm_gym.envs.base import as_action, require, require_options, require_seed
+from fsmm_gym.envs.base import SlotRendering, as_action, require, require_options, require_seed
 from fsmm_gym.models import ContactModel
+from fsmm_gym.rendering import DEFAULT_SIZE
+
+VECTOR_RENDER_MODES = ("rgb_array", "depth_array")  # offscreen: a frame per sub-env
 
 class FSMMContactVectorEnv(VectorEnv):
     """N sub-envs of one FSMM model; each versioned env file sets ``env_class``.
@@ -35,20 +44,32 @@ class FSMMContactVectorEnv(VectorEnv):
     Args:
         num_envs: Number of sub-envs N.
         max_episode_steps: Steps after which an episode is truncated.
+        render_mode: None, ``"rgb_array"`` or ``"depth_array"`` (``render()`` returns N frames).
+        width: Frame width, px.
+        height: Frame height, px.
+        camera_name: A camera of the model's MJCF; None for the default (``fsmm_gym.rendering``).
         **kwargs: The single env's constructor kwargs (shared by all sub-envs).
+
+    Raises:
+        InvalidParameterError: For a bad kwarg, or a render mode not in ``VECTOR_RENDER_MODES``.
     """
 
-    metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
+    metadata = {"render_modes": list(VECTOR_RENDER_MODES), "autoreset_mode": AutoresetMode.NEXT_STEP}
     env_class: type
 
-    def __init__(self, num_envs: int = 1, max_episode_steps: int = EPISODE_STEPS, **kwargs: Any) -> None:
-        from fsmm_gym.envs.base import make_core
+    def __init__(self, num_envs: int = 1, max_episode_steps: int = EPISODE_STEPS, *, render_mode: str | None = None,
+                 width: int = DEFAULT_SIZE, height: int = DEFAULT_SIZE, camera_name: str | None = None,
+                 **kwargs: Any) -> None:
+        from fsmm_gym.envs.base import env_metadata, make_core
 
         require("max_episode_steps", max_episode_steps,
                 isinstance(max_episode_steps, int) and not isinstance(max_episode_steps, bool) and max_episode_steps >= 1,
                 "must be an integer >= 1")
-        model: ContactModel = self.env_class.model
+        model: ContactModel = self.env_class.contact_model
         self.core = make_core(model, num_envs, **kwargs)
+        self.render_mode = render_mode
+        self._rendering = SlotRendering(self.core, render_mode, width, height, camera_name, VECTOR_RENDER_MODES)
+        self.metadata = {**self.metadata, "render_fps": env_metadata(self.core.timing.agent_dt)["render_fps"]}
         self.num_envs, self.max_episode_steps = int(num_envs), max_episode_steps
         self.single_action_space = spaces.Box(-1.0, 1.0, shape=(self.core.action_size,), dtype=np.float32)
         self.single_observation_space = spaces.Box(-np.inf, np.inf, shape=(self.core.obs_size,), dtype=np.float32)
@@ -133,3 +154,16 @@ class FSMMContactVectorEnv(VectorEnv):
         for key, value in self.core.step_info(r).items():
             info[key], info[f"_{key}"] = value, stepping.copy()
         return info
+
+    def render(self) -> tuple[np.ndarray, ...] | None:
+        """A frame per sub-env, in sub-env order (``render_mode``: RGB (height, width, 3) uint8 or depth
+        (height, width) float32, m); without a render mode, a warning and None.
+
+        Raises:
+            RenderingUnavailableError: No OpenGL context (headless Linux: ``MUJOCO_GL=egl``).
+        """
+        return self._rendering.frames()
+
+    def close_extras(self, **kwargs: Any) -> None:
+        """Free the sub-envs' renderers."""
+        self._rendering.close()

@@ -6,7 +6,7 @@ fingerprint (``entry_fingerprint``) covers all of them:
 * the entry's config (``Entry.config()``);
 * the contents of its baseline config file (``configs/baselines/<name>.yaml`` or a path);
 * the source file of a ``kind: policy`` module (found without importing it);
-* the bytes of its model files;
+* the bytes of its model files (and of their VecNormalize statistics);
 * ``METRICS_VERSION``;
 * the source of the simulation and of its evaluation (``simulation_sources()``: every
   module of the package, ``evaluation/metrics.py`` and ``rollout.py`` among them, every
@@ -30,7 +30,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from fsmm_gym.config import config_path
+from fsmm_gym.config import resolve_config
 from fsmm_gym.errors import TraceError
 from fsmm_gym.evaluation.entries import Entry, model_path
 from fsmm_gym.evaluation.metrics import METRICS_VERSION, EpisodeMetrics
@@ -52,10 +52,7 @@ def _file_digest(path: Path | None) -> str:
 
 def baseline_file(name_or_path: str) -> Path:
     """The YAML file of a baseline config, resolved as ``fsmm_gym.baselines.load_baseline`` does."""
-    path = Path(name_or_path)
-    if path.suffix in (".yaml", ".yml") or path.exists():
-        return path
-    return config_path("baselines", f"{name_or_path}.yaml")
+    return resolve_config(name_or_path, "baselines")
 
 
 def policy_file(policy: str) -> Path | None:
@@ -114,6 +111,7 @@ def entry_inputs(entry: Entry) -> dict[str, Any]:
         "baseline": _file_digest(baseline_file(entry.baseline)) if entry.baseline is not None else None,
         "policy": _file_digest(policy_file(entry.policy)) if entry.kind == "policy" and entry.policy else None,
         "models": [_file_digest(model_path(m)) for m in entry.models],
+        **({"vecnormalize": [_file_digest(model_path(f)) for f in entry.vecnormalize]} if entry.vecnormalize else {}),
         "metrics_version": METRICS_VERSION,
         "simulation": simulation_hash(),
     }

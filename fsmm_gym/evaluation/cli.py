@@ -10,6 +10,10 @@ from pathlib import Path
 from fsmm_gym.io import output_folder
 from fsmm_gym.errors import ConfigFileError, InvalidParameterError
 
+# Outputs of a plain `fsmm leaderboard` go beside `fsmm train`'s (runs/ is git-ignored), never into
+# the committed results/, which `make leaderboard` names with --out.
+DEFAULT_OUT = "runs/leaderboard"
+
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
@@ -21,7 +25,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--suite", default="standard", help="suite name (quick, standard, test) or YAML path; default standard")
     p.add_argument("--entries", nargs="+", metavar="ENTRY",
                    help="entry names (configs/entries) or YAML paths; default: every shipped entry")
-    p.add_argument("--out", type=output_folder, default="results", help="output folder (default results/)")
+    p.add_argument("--out", type=output_folder, default=DEFAULT_OUT,
+                   help=f"output folder (default {DEFAULT_OUT}/, beside `fsmm train`'s runs; "
+                        "`make leaderboard` names results/ explicitly)")
     p.add_argument("--workers", type=int, default=None,
                    help="worker processes, or CPUs of the local Ray (default: number of cores)")
     p.add_argument("--backend", choices=("process", "ray"), default="process",

@@ -6,7 +6,14 @@ deterministic) -> (action, state)`` interface, one of:
 
 * ``kind: baseline`` — the baseline alone (the policy's residual is zero);
 * ``kind: sb3`` — stable-baselines3 model files (``algo: sac|ppo``, ``models:`` one path
-  per training seed, relative to the ``agents/`` folder), acting on top of ``baseline``;
+  per training seed, relative to the ``agents/`` folder), acting on top of ``baseline``. A model
+  trained under SB3's ``VecNormalize`` needs ``vecnormalize:``, either ``beside`` (each model's
+  ``vecnormalize.pkl`` in its folder, or in a sub-folder of it as rl-zoo3 writes
+  ``<log folder>/<env id>/vecnormalize.pkl``) or a list of statistics files parallel to
+  ``models`` (paths as models' are); its observations are then normalized with the saved
+  statistics before ``predict`` (``fsmm_gym.evaluation.model_files.read_vecnormalize``: read
+  without unpickling code). A model with a ``vecnormalize.pkl`` beside it and no
+  ``vecnormalize:`` is refused (``ConfigFileError``), not ranked on raw observations;
 * ``kind: policy`` — any object with ``predict``, made by ``policy: "module:factory"`` (an
   importable module) or ``policy: "path/to/my_policy.py:factory"`` (a file; a relative path is
   relative to the entry YAML's folder), called as ``factory(env, **policy_kwargs)`` with a single
@@ -47,15 +54,17 @@ from typing import Any
 
 import gymnasium as gym
 
-from fsmm_gym.config import check_keys, check_name, config_path, load_yaml
+from fsmm_gym.config import check_keys, check_name, config_path, is_config_name, load_yaml, resolve_config
 from fsmm_gym.errors import ConfigFileError, ModelMismatchError, UnknownParameterError
-from fsmm_gym.evaluation.model_files import load_sb3_zip
-from fsmm_gym.evaluation.policies import MLPActor, ZeroPolicy
+from fsmm_gym.evaluation.model_files import load_sb3_zip, read_vecnormalize
+from fsmm_gym.evaluation.policies import MLPActor, NormalizedObservations, ZeroPolicy
 from fsmm_gym.evaluation.suites import stable_hash
 
 KINDS = ("baseline", "sb3", "policy")
 SB3_ALGOS = ("sac", "ppo")
-_KEYS = {"name", "kind", "baseline", "algo", "models", "policy", "policy_kwargs", "env_kwargs", "description"}
+_KEYS = {"name", "kind", "baseline", "algo", "models", "vecnormalize", "policy", "policy_kwargs", "env_kwargs",
+         "description"}
+STATS_FILE = "vecnormalize.pkl"  # what VecNormalize.save writes in rl-zoo3 and SB3's examples
 
 
 @dataclass(frozen=True)
@@ -65,6 +74,7 @@ class Entry:
     baseline: str | None = None
     algo: str | None = None
     models: tuple[str, ...] = ()
+    vecnormalize: tuple[str, ...] = ()  # one VecNormalize statistics file per model, or none
     policy: str | None = None  # "module:factory" or "/absolute/path/file.py:factory"
     policy_kwargs: dict[str, Any] = field(default_factory=dict)
     env_kwargs: dict[str, Any] = field(default_factory=dict)
@@ -75,7 +85,8 @@ class Entry:
         """The entry as data (what the config hash covers)."""
         return {"name": self.name, "kind": self.kind, "baseline": self.baseline, "algo": self.algo,
                 "models": list(self.models), "policy": self.policy, "policy_kwargs": self.policy_kwargs,
-                "env_kwargs": self.env_kwargs}
+                "env_kwargs": self.env_kwargs,
+                **({"vecnormalize": list(self.vecnormalize)} if self.vecnormalize else {})}  # older hashes kept
 
     @property
     def config_hash(self) -> str:
@@ -105,8 +116,12 @@ class Entry:
             return ZeroPolicy(env.action_space)
         if self.kind == "policy":
             return policy_factory(str(self.policy))(env, **self.policy_kwargs)
-        model = load_sb3_model(self.algo or "", model_path(self.models[self.members.index(member)]), env)
-        return MLPActor.from_sb3(model)
+        index = self.members.index(member)
+        actor = MLPActor.from_sb3(load_sb3_model(self.algo or "", model_path(self.models[index]), env))
+        if not self.vecnormalize:
+            return actor
+        stats = read_vecnormalize(model_path(self.vecnormalize[index]), int(env.observation_space.shape[0]))
+        return actor if stats is None else NormalizedObservations(actor, stats)
 
 
 def policy_factory(policy: str) -> Callable[..., Any]:
@@ -194,6 +209,50 @@ def _check_models(models: Any, src: str) -> None:
         seen[label] = model
 
 
+def stats_beside(model: str) -> list[str]:
+    """The ``vecnormalize.pkl`` files beside a model, as entry paths: in its folder, or one level
+    down (rl-zoo3 saves ``<log folder>/<env id>.zip`` and ``<log folder>/<env id>/vecnormalize.pkl``)."""
+    folder = model_path(model).parent
+    found = [folder / STATS_FILE] if (folder / STATS_FILE).is_file() else []
+    found += sorted(p for p in folder.glob(f"*/{STATS_FILE}") if p.is_file())
+    return [str(Path(model).parent / p.relative_to(folder)) for p in found]
+
+
+def _vecnormalize_files(value: Any, models: list[str], src: str) -> tuple[str, ...]:
+    """The statistics file of each model of an sb3 entry (``vecnormalize:``; module docstring).
+
+    Raises:
+        ConfigFileError: Field ``vecnormalize``: not ``beside`` or a list of one existing file per
+            model; ``beside`` for a model with no (or several) ``vecnormalize.pkl`` beside it; the
+            field missing while a model has statistics beside it.
+    """
+    beside = {m: stats_beside(m) for m in models}
+    if value is None:
+        for model, files in beside.items():
+            if files:
+                raise ConfigFileError(src, "vecnormalize", f"model {model!r} has VecNormalize statistics beside it "
+                                                           f"({files[0]}) but the entry gives none, so it would be "
+                                                           "ranked on raw observations: add 'vecnormalize: beside' "
+                                                           "(or a list of one statistics file per model)")
+        return ()
+    if value == "beside":
+        for model, files in beside.items():
+            if len(files) != 1:
+                listed = f" ({', '.join(files)})" if files else ""
+                raise ConfigFileError(src, "vecnormalize", f"'beside': model {model!r} has {len(files) or 'no'} "
+                                                           f"{STATS_FILE} beside it{listed}; list one statistics "
+                                                           "file per model instead")
+        return tuple(files[0] for files in beside.values())
+    if not (isinstance(value, list) and len(value) == len(models) and all(isinstance(v, str) and v for v in value)):
+        raise ConfigFileError(src, "vecnormalize", f"expected 'beside' or a list of {len(models)} statistics file "
+                                                   f"path(s), one per model, got {value!r}")
+    for file in value:
+        if not model_path(file).is_file():
+            raise ConfigFileError(src, "vecnormalize", f"{file!r}: file not found ({model_path(file)}; paths are "
+                                                       "absolute or relative to the agents/ folder, as models')")
+    return tuple(value)
+
+
 def model_path(path: str) -> Path:
     """A model path as written in an entry: absolute, or relative to the agents/ folder."""
     p = Path(path)
@@ -211,10 +270,9 @@ def load_sb3_model(algo: str, path: Path, env: gym.Env):
 
 
 def load_entry(name_or_path: str | Path) -> Entry:
-    """A shipped entry by name or a YAML file path; unknown keys and kinds raise ConfigFileError."""
-    path = Path(name_or_path)
-    if not path.suffix:
-        path = config_path("entries", f"{name_or_path}.yaml")
+    """A shipped entry by name or a YAML file path (``resolve_config``); unknown keys and kinds raise ConfigFileError."""
+    path = resolve_config(name_or_path, "entries")
+    if is_config_name(name_or_path):
         if not path.exists():
             raise UnknownParameterError(str(name_or_path), shipped_entries(), where="entry")
     data = load_yaml(path)
@@ -235,6 +293,10 @@ def load_entry(name_or_path: str | Path) -> Entry:
         if data.get("algo") not in SB3_ALGOS:
             raise ConfigFileError(src, "algo", f"must be one of {SB3_ALGOS}")
         _check_models(data.get("models"), src)
+    elif data.get("vecnormalize") is not None:
+        raise ConfigFileError(src, "vecnormalize", f"only a kind: sb3 entry takes VecNormalize statistics, not kind: "
+                                                   f"{kind}")
+    vecnormalize = _vecnormalize_files(data.get("vecnormalize"), data["models"], src) if kind == "sb3" else ()
     policy = _checked_policy(data, src, path.parent) if kind == "policy" else data.get("policy")
     policy_kwargs = data.get("policy_kwargs") or {}
     if not isinstance(policy_kwargs, dict) or not all(isinstance(k, str) and k.isidentifier() for k in policy_kwargs):
@@ -249,7 +311,7 @@ def load_entry(name_or_path: str | Path) -> Entry:
         raise ConfigFileError(src, "description", f"expected a string, got {type(description).__name__} {description!r:.80}")
     source = f"configs/entries/{path.name}" if path.parent == config_path("entries") else src
     return Entry(name=name, kind=kind, baseline=data.get("baseline"), algo=data.get("algo"),
-                 models=tuple(data.get("models") or ()), policy=policy, policy_kwargs=dict(policy_kwargs),
+                 models=tuple(data.get("models") or ()), vecnormalize=vecnormalize, policy=policy, policy_kwargs=dict(policy_kwargs),
                  env_kwargs=dict(data.get("env_kwargs") or {}), description=description,
                  source=source)
 

@@ -41,6 +41,7 @@ import json
 import pickle
 import warnings
 import zipfile
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -48,6 +49,7 @@ import numpy as np
 
 from fsmm_gym.errors import ModelMismatchError
 
+MAX_STATS_BYTES = 2**20  # a VecNormalize file (FSMMContact-v0's: 1.6 KiB)
 MAX_MODEL_BYTES = 256 * 2**20  # the file, and its members unpacked together (the shipped models: < 0.3 MiB)
 MAX_COMPRESSION_RATIO = 100  # unpacked / packed, for members over RATIO_CHECK_BYTES (torch weights: ~1.1)
 RATIO_CHECK_BYTES = 2**20
@@ -99,6 +101,24 @@ class _Reference:
     __slots__ = ()
 
 
+def _with_numpy_aliases(table: dict[tuple[str, str], Any]) -> dict[tuple[str, str], Any]:
+    """``table`` with each numpy entry under both module names: numpy 2 pickles say numpy._core, numpy < 2 numpy.core."""
+    for (module, name), obj in list(table.items()):
+        for old, new in (("numpy._core.", "numpy.core."), ("numpy.core.", "numpy._core.")):
+            if module.startswith(old):
+                table[(new + module[len(old):], name)] = obj
+    return table
+
+
+def _numpy_modules() -> tuple[Any, Any]:
+    """numpy's ``multiarray`` and ``numeric`` modules (``numpy._core``, or ``numpy.core`` before numpy 2)."""
+    try:
+        from numpy._core import multiarray, numeric
+    except ImportError:  # numpy < 2
+        from numpy.core import multiarray, numeric
+    return multiarray, numeric
+
+
 def _harmless_callables() -> dict[tuple[str, str], Any]:
     """``(module, name) -> object`` for the callables a model's pickles may use: harmless with any arguments."""
     import collections
@@ -106,21 +126,11 @@ def _harmless_callables() -> dict[tuple[str, str], Any]:
     import torch.nn as nn
     from stable_baselines3.common import type_aliases, utils
 
-    try:
-        from numpy._core import multiarray, numeric
-    except ImportError:  # numpy < 2
-        from numpy.core import multiarray, numeric
-
-    table: dict[tuple[str, str], Any] = {}
-    for obj in (collections.deque, np.dtype, multiarray.scalar, numeric._frombuffer, nn.ReLU, nn.Tanh, nn.ELU,
-                nn.LeakyReLU, utils.FloatSchedule, utils.ConstantSchedule, utils.LinearSchedule,
-                type_aliases.TrainFreq, type_aliases.TrainFrequencyUnit):
-        table[(obj.__module__, obj.__name__)] = obj
-    for (module, name), obj in list(table.items()):  # numpy 2 pickles say numpy._core, numpy < 2 numpy.core
-        for old, new in (("numpy._core.", "numpy.core."), ("numpy.core.", "numpy._core.")):
-            if module.startswith(old):
-                table[(new + module[len(old):], name)] = obj
-    return table
+    multiarray, numeric = _numpy_modules()
+    objects = (collections.deque, np.dtype, multiarray.scalar, numeric._frombuffer, nn.ReLU, nn.Tanh, nn.ELU,
+               nn.LeakyReLU, utils.FloatSchedule, utils.ConstantSchedule, utils.LinearSchedule,
+               type_aliases.TrainFreq, type_aliases.TrainFrequencyUnit)
+    return _with_numpy_aliases({(obj.__module__, obj.__name__): obj for obj in objects})
 
 
 def _reference_classes(sb3_class: type) -> tuple[type, ...]:
@@ -130,18 +140,46 @@ def _reference_classes(sb3_class: type) -> tuple[type, ...]:
     return sb3_class.policy_aliases["MlpPolicy"], ReplayBuffer, RolloutBuffer
 
 
-class _RestrictedUnpickler(pickle.Unpickler):
-    """Unpickles only plain data, ``callables`` and inert markers of ``references`` (see the module docstring)."""
+class _Record:
+    """What a pickle gets for a class or function it may name as a record: calling or instantiating
+    it gives an object that holds the pickled state as attributes and runs none of the named
+    code (``record_type`` says what it stood for)."""
 
-    def __init__(self, blob: bytes, callables: dict[tuple[str, str], Any], references: tuple[type, ...]) -> None:
+    record_type: tuple[str, str] = ("", "")
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        """Ignore the arguments: a record's content is its pickled state."""
+
+    def __setstate__(self, state: Any) -> None:
+        """A pickled attribute dict becomes the attributes; any other state is kept as ``state``."""
+        if isinstance(state, dict) and all(isinstance(k, str) for k in state):
+            vars(self).update(state)
+        else:
+            self.state = state
+
+
+def _record_class(module: str, name: str) -> type[_Record]:
+    """A ``_Record`` subclass standing for ``module.name``."""
+    return type(f"{name}Record", (_Record,), {"record_type": (module, name)})
+
+
+class _RestrictedUnpickler(pickle.Unpickler):
+    """Unpickles only plain data, ``callables``, inert markers of ``references`` and ``records``
+    (instances of the classes they name rebuilt as ``_Record`` objects); see the module docstring."""
+
+    def __init__(self, blob: bytes, callables: dict[tuple[str, str], Any], references: tuple[type, ...],
+                 records: frozenset[tuple[str, str]] = frozenset()) -> None:
         super().__init__(io.BytesIO(blob))
         self.callables = callables
         self.references = {(c.__module__, c.__name__): c for c in references}
+        self.records = {key: _record_class(*key) for key in records}
         self.markers: dict[_Reference, type] = {}
 
     def find_class(self, module: str, name: str) -> Any:
         if (module, name) in self.callables:
             return self.callables[(module, name)]
+        if (module, name) in self.records:
+            return self.records[(module, name)]
         if (module, name) in self.references:
             marker = _Reference()
             self.markers[marker] = self.references[(module, name)]
@@ -243,3 +281,120 @@ def load_sb3_zip(sb3_class: type, path: Path, env: Any, *, attach_env: bool = Fa
     except Exception as exc:  # SB3 and torch raise many types for foreign or corrupt files
         raise ModelMismatchError(f"{path}: cannot be loaded as a {sb3_class.__name__} model "
                                  f"({type(exc).__name__}: {exc})") from None
+
+
+# What a VecNormalize file may hold besides plain data: numpy arrays, dtypes and scalars, and, as
+# records (their pickled state only, none of their code), VecNormalize, its RunningMeanStd
+# statistics, its copies of the spaces and their random generators (a seeded space pickles its
+# numpy Generator, whose state is not used here).
+_RANDOM = "numpy.random."
+VECNORMALIZE_RECORDS = frozenset({
+    ("stable_baselines3.common.vec_env.vec_normalize", "VecNormalize"),
+    ("stable_baselines3.common.running_mean_std", "RunningMeanStd"),
+    ("gymnasium.spaces.box", "Box"),
+    *((_RANDOM + "_pickle", ctor) for ctor in ("__generator_ctor", "__bit_generator_ctor", "__randomstate_ctor")),
+    *((_RANDOM + module, name) for module, name in (
+        ("_mt19937", "MT19937"), ("_pcg64", "PCG64"), ("_pcg64", "PCG64DXSM"), ("_philox", "Philox"),
+        ("_sfc64", "SFC64"), ("bit_generator", "SeedSequence"), ("bit_generator", "__pyx_unpickle_SeedSequence"))),
+})
+
+
+def _empty_array(subtype: Any, shape: Any, dtype: Any) -> np.ndarray:
+    """numpy's ``_reconstruct`` for a statistics pickle: an empty array whatever it asks for; the
+    pickle's next step (``ndarray.__setstate__``) sets shape, dtype and bytes, which it must carry."""
+    return np.empty(0, dtype=np.uint8)
+
+
+@dataclass(frozen=True)
+class ObservationStats:
+    """The observation statistics of a saved SB3 ``VecNormalize`` (``read_vecnormalize``)."""
+
+    mean: np.ndarray
+    var: np.ndarray
+    clip_obs: float
+    epsilon: float
+
+    def normalize(self, obs: np.ndarray) -> np.ndarray:
+        """``clip((obs - mean) / sqrt(var + epsilon), -clip_obs, clip_obs)`` as float32, as
+        ``VecNormalize.normalize_obs`` computes it."""
+        scaled = (np.asarray(obs) - self.mean) / np.sqrt(self.var + self.epsilon)
+        return np.clip(scaled, -self.clip_obs, self.clip_obs).astype(np.float32)
+
+
+def _record_state(value: Any, module_name: tuple[str, str], path: Path, what: str) -> dict[str, Any]:
+    """The pickled attributes of a record of ``module_name``; ModelMismatchError naming ``path`` otherwise."""
+    if not isinstance(value, _Record) or value.record_type != module_name:
+        raise ModelMismatchError(f"{path}: {what} is {type(value).__name__}, not a {'.'.join(module_name)}")
+    return vars(value)
+
+
+def _statistic(state: dict[str, Any], name: str, obs_dim: int, path: Path) -> np.ndarray:
+    """``obs_rms.<name>``: a finite float array of shape (obs_dim,)."""
+    value = state.get(name)
+    if not isinstance(value, np.ndarray) or value.dtype.kind != "f" or value.shape != (obs_dim,):
+        described = f"{value.dtype} array of shape {value.shape}" if isinstance(value, np.ndarray) else repr(value)[:80]
+        raise ModelMismatchError(f"{path}: obs_rms.{name} is {described}; expected floats of shape ({obs_dim},), "
+                                 "the env's observation")
+    if not np.all(np.isfinite(value)) or (name == "var" and np.any(value < 0)):
+        raise ModelMismatchError(f"{path}: obs_rms.{name} holds non-finite{' or negative' if name == 'var' else ''} "
+                                 "values")
+    return value.astype(np.float64)
+
+
+def _scalar(state: dict[str, Any], name: str, path: Path, *, positive: bool) -> float:
+    value = state.get(name)
+    ok = isinstance(value, (int, float, np.floating)) and not isinstance(value, bool) and np.isfinite(value)
+    if not ok or (value <= 0 if positive else value < 0):
+        raise ModelMismatchError(f"{path}: {name} is {value!r}; expected a finite number {'>' if positive else '>='} 0")
+    return float(value)
+
+
+def read_vecnormalize(path: Path, obs_dim: int) -> ObservationStats | None:
+    """The observation statistics of an SB3 ``VecNormalize.save`` file, read without running its code.
+
+    ``VecNormalize.load`` unpickles the whole object, and unpickling can run any code the
+    file's author chose. This reads the file with the restricted unpickler of model files:
+    numpy arrays, dtypes and scalars, and ``VECNORMALIZE_RECORDS`` as inert records; anything
+    else stops the decoding. The file is at most ``MAX_STATS_BYTES``.
+
+    Args:
+        path: The ``vecnormalize.pkl``.
+        obs_dim: The env's observation size (the statistics must have it).
+
+    Returns:
+        The statistics, or None if the file normalizes no observations (``norm_obs=False``).
+
+    Raises:
+        ModelMismatchError: Naming ``path``: missing, too large, unsafe or malformed, a dict
+            observation, or statistics of another size.
+    """
+    try:
+        size = path.stat().st_size
+        if size > MAX_STATS_BYTES:
+            raise ModelMismatchError(f"{path}: the file is {_mib(size)}, over the {_mib(MAX_STATS_BYTES)} cap for "
+                                     "VecNormalize statistics")
+        raw = path.read_bytes()
+    except FileNotFoundError:
+        raise ModelMismatchError(f"{path}: VecNormalize statistics file not found") from None
+    except IsADirectoryError:
+        raise ModelMismatchError(f"{path}: is a folder, not a VecNormalize statistics file") from None
+    multiarray, numeric = _numpy_modules()
+    callables = _with_numpy_aliases({(obj.__module__, obj.__name__): obj for obj in (
+        np.dtype, multiarray.scalar, numeric._frombuffer)})
+    callables.update(_with_numpy_aliases({(multiarray.__name__, "_reconstruct"): _empty_array}))
+    try:
+        value = _RestrictedUnpickler(raw, callables, (np.ndarray,), VECNORMALIZE_RECORDS).decode()
+    except Exception as exc:  # pickle raises many types for refused or malformed data
+        raise ModelMismatchError(f"{path}: cannot be read safely as VecNormalize statistics "
+                                 f"({type(exc).__name__}: {exc})") from None
+    state = _record_state(value, ("stable_baselines3.common.vec_env.vec_normalize", "VecNormalize"), path,
+                          "the pickled object")
+    if not isinstance(state.get("norm_obs"), (bool, np.bool_)):
+        raise ModelMismatchError(f"{path}: norm_obs is {state.get('norm_obs')!r}, not True or False")
+    if not state["norm_obs"]:
+        return None
+    rms = _record_state(state.get("obs_rms"), ("stable_baselines3.common.running_mean_std", "RunningMeanStd"), path,
+                        "obs_rms (a dict observation's statistics?)")
+    return ObservationStats(mean=_statistic(rms, "mean", obs_dim, path), var=_statistic(rms, "var", obs_dim, path),
+                            clip_obs=_scalar(state, "clip_obs", path, positive=True),
+                            epsilon=_scalar(state, "epsilon", path, positive=False))

@@ -1,4 +1,5 @@
-"""Policies the evaluation runs: zero residuals, and SB3 actors with a batch-invariant forward pass.
+"""Policies the evaluation runs: zero residuals, SB3 actors with a batch-invariant forward pass, and
+SB3 actors trained under ``VecNormalize`` (``NormalizedObservations``).
 
 The leaderboard steps a whole suite in lockstep and calls ``predict`` once per agent step on
 the batch of observations. Torch's batched matrix products round differently at different
@@ -20,6 +21,7 @@ import numpy as np
 from numba import njit
 
 from fsmm_gym.errors import ModelMismatchError
+from fsmm_gym.evaluation.model_files import ObservationStats
 
 ACT_IDENTITY, ACT_RELU, ACT_TANH = 0, 1, 2
 
@@ -113,3 +115,21 @@ class MLPActor:
         else:
             x = np.clip(x, self.low, self.high)
         return (x[0] if obs.ndim == 1 else x), state
+
+
+class NormalizedObservations:
+    """A policy trained under SB3's ``VecNormalize``: it sees the observations normalized with the
+    saved statistics (``fsmm_gym.evaluation.model_files.read_vecnormalize``), as it did in training.
+
+    Args:
+        policy: The policy (an ``MLPActor``).
+        stats: The statistics of its ``vecnormalize.pkl``.
+    """
+
+    def __init__(self, policy: Any, stats: ObservationStats) -> None:
+        self.policy, self.stats = policy, stats
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        """``policy.predict`` of the normalized observation(s)."""
+        return self.policy.predict(self.stats.normalize(observation), state=state, episode_start=episode_start,
+                                   deterministic=deterministic)

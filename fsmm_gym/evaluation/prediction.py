@@ -34,7 +34,7 @@ def nominal_one_dof_model(env_id: str) -> tuple[float, object]:
     """``(m, G_b)`` of the 1-D approximation of an env's nominal rig."""
     env = gym.make(env_id).unwrapped
     r = env.space.ranges
-    carried = env.model.carried_mass(r["base_mass"].nominal)
+    carried = env.contact_model.carried_mass(r["base_mass"].nominal)
     G_b = analysis.modal_base_transfer_function(carried, r["base_natural_frequency_hz"].nominal,
                                                 r["base_damping_ratio"].nominal)
     m = env.rig_spec.nominal_tip_mass
@@ -48,7 +48,7 @@ def sampled_model_ranges(controller: object, env_id: str) -> Ranges:
 
     env = gym.make(env_id, randomize=False, sensor_noise=False).unwrapped
     p = env.reset(seed=0)[1]["params"]
-    m_wall, dt, physics_dt = env.model.wall_reference_mass(env.space), env.control_dt, env.physics.model.opt.timestep
+    m_wall, dt, physics_dt = env.contact_model.wall_reference_mass(env.space), env.control_dt, env.model.opt.timestep
     env.close()
 
     def unstable(k: float) -> bool:

@@ -18,10 +18,12 @@ from fsmm_gym.evaluation.entries import Entry
 from fsmm_gym.evaluation.metrics import EpisodeMetrics
 from fsmm_gym.evaluation.suites import Suite, stable_hash
 from fsmm_gym.io import atomic_write_json, atomic_write_text
+from fsmm_gym.platform_info import platform_fingerprint
 
 RANKING_RULE = ("stability rate (higher first), then interquartile mean of the relative force error "
                 "(lower first), then entry name")
-PACKAGES = ("fsmm-gym", "gymnasium", "mujoco", "stable-baselines3", "torch", "numpy", "scipy", "control")
+PACKAGES = ("fsmm-gym", "gymnasium", "mujoco", "numba", "llvmlite", "stable-baselines3", "torch", "numpy", "scipy",
+            "control")
 
 
 @dataclass(frozen=True)
@@ -184,6 +186,7 @@ def episode_rows(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
 
 
 def provenance() -> dict[str, Any]:
+    """Package versions, Python, git commit and the platform fingerprint a report was made with."""
     versions = {}
     for name in PACKAGES:
         try:
@@ -195,7 +198,8 @@ def provenance() -> dict[str, Any]:
                                 cwd=Path(__file__).parent).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
         commit = None
-    return {"packages": versions, "python": platform.python_version(), "git_commit": commit}
+    return {"packages": versions, "python": platform.python_version(), "git_commit": commit,
+            "platform": platform_fingerprint()}
 
 
 def write_reports(results: list[EntryResult], records: list[dict[str, Any]], suite: Suite, out_dir: str | Path,

@@ -9,8 +9,8 @@ signals of every control tick (``EpisodeTrace``), exactly as a single env made w
 ``record_trace=True`` reports them; the results do not depend on which episodes share a batch.
 
 ``predict`` receives observations of shape (n, obs_dim) and ``episode_start`` (n,), as SB3
-policies do on a vector env, and returns actions (n, act_dim); rows of finished episodes are
-ignored.
+policies do on a vector env, and returns ``(actions, state)`` with actions of shape
+(n, act_dim) (``policy_output``: nothing is reshaped); rows of finished episodes are ignored.
 """
 
 from __future__ import annotations
@@ -23,11 +23,28 @@ import numpy as np
 from gymnasium.utils import seeding
 
 from fsmm_gym.core import BatchedCore
-from fsmm_gym.envs.base import env_class, make_core
+from fsmm_gym.envs.base import as_action, env_class, make_core
+from fsmm_gym.errors import InvalidActionError
 from fsmm_gym.evaluation.suites import EpisodeSpec, stable_hash
 from fsmm_gym.evaluation.trace import EpisodeTrace
 
 MAX_BATCH = 256  # slots per core; larger parts run in several batches
+
+
+def policy_output(result: Any, shape: tuple[int, int]) -> tuple[np.ndarray, Any]:
+    """``(actions, state)`` of a ``predict`` result on a batch: a 2-tuple whose actions are real
+    numbers of ``shape`` (n, act_dim), as float64.
+
+    Raises:
+        InvalidActionError: Saying what ``predict`` returned instead.
+    """
+    if not (isinstance(result, tuple) and len(result) == 2):
+        kind = f"a tuple of {len(result)}" if isinstance(result, tuple) else type(result).__name__
+        raise InvalidActionError(f"predict returned {kind}, not a tuple (action, state)")
+    try:
+        return as_action(result[0], shape), result[1]
+    except InvalidActionError as exc:
+        raise InvalidActionError(f"predict on {shape[0]} observations: {exc}") from None
 
 
 def lockstep_rollouts(env_id: str, env_kwargs: dict[str, Any], episodes: Sequence[EpisodeSpec],
@@ -49,7 +66,7 @@ def lockstep_rollouts(env_id: str, env_kwargs: dict[str, Any], episodes: Sequenc
         kwargs = {**env_kwargs, **episodes[indices[0]].env_kwargs}
         for start in range(0, len(indices), MAX_BATCH):
             chunk = indices[start:start + MAX_BATCH]
-            core = make_core(env_class(env_id).model, len(chunk), **kwargs)
+            core = make_core(env_class(env_id).contact_model, len(chunk), **kwargs)
             for i, result in zip(chunk, _run(core, [episodes[i] for i in chunk], policy, max_steps)):
                 results[i] = result
     return results  # type: ignore[return-value]
@@ -67,9 +84,10 @@ def _run(core: BatchedCore, episodes: Sequence[EpisodeSpec], policy: Any,
     active, state = np.ones(B, np.bool_), None
     episode_start = np.ones(B, np.bool_)
     for step in range(max_steps):
-        actions, state = policy.predict(core.obs.copy(), state=state, episode_start=episode_start, deterministic=True)
+        actions, state = policy_output(policy.predict(core.obs.copy(), state=state, episode_start=episode_start,
+                                                      deterministic=True), (B, core.action_size))
         episode_start = np.zeros(B, np.bool_)
-        r = core.step(np.asarray(actions, dtype=np.float64).reshape(B, core.action_size), rngs, active)
+        r = core.step(actions, rngs, active)
         force[step], target[step], accel[step], sat[step] = core.trace_force, core.targets, core.trace_accel, core.trace_sat
         steps[active] += 1
         ended = r.diverged & active

@@ -33,7 +33,7 @@ from typing import Any
 
 import numpy as np
 
-from fsmm_gym.config import check_keys, check_name, config_path, load_yaml
+from fsmm_gym.config import check_keys, check_name, config_path, is_config_name, load_yaml, resolve_config
 from fsmm_gym.errors import ConfigFileError, UnknownParameterError
 
 _SUITE_KEYS = {"name", "env_id", "description", "parts"}
@@ -144,10 +144,9 @@ def _expand_part(suite: str, part: str, spec: dict[str, Any], path: str, already
 
 
 def load_suite(name_or_path: str | Path) -> Suite:
-    """A shipped suite by name (``quick``, ``standard``, ``test``) or a YAML file path."""
-    path = Path(name_or_path)
-    if not path.suffix:
-        path = config_path("suites", f"{name_or_path}.yaml")
+    """A shipped suite by name (``quick``, ``standard``, ``test``) or a YAML file path (``resolve_config``)."""
+    path = resolve_config(name_or_path, "suites")
+    if is_config_name(name_or_path):
         if not path.exists():
             known = sorted(p.stem for p in config_path("suites").glob("*.yaml"))
             raise UnknownParameterError(str(name_or_path), known, where="suite")
