@@ -37,6 +37,7 @@ from pathlib import Path
 from typing import Any
 
 from fsmm_gym.errors import ModelMismatchError, RunStateError
+from fsmm_gym.identity import __version__
 from fsmm_gym.evaluation.model_files import read_model_zip
 from fsmm_gym.io import atomic_path, atomic_write_json, atomic_write_text
 
@@ -173,9 +174,7 @@ def versions() -> dict[str, str]:
     import stable_baselines3
     import torch
 
-    import fsmm_gym
-
-    return {"python": platform.python_version(), "fsmm_gym": fsmm_gym.__version__,
+    return {"python": platform.python_version(), "fsmm_gym": __version__,
             "stable_baselines3": stable_baselines3.__version__, "torch": torch.__version__,
             "gymnasium": gymnasium.__version__, "numpy": numpy.__version__, "mujoco": mujoco.__version__}
 

@@ -20,8 +20,7 @@ import importlib
 import runpy
 import sys
 
-import fsmm_gym  # noqa: F401  (registers the envs)
-
+# importing this module ran the package root, which registers the envs
 ZOO_SCRIPT = "rl_zoo3.record_video"
 
 

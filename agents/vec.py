@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from stable_baselines3.common.vec_env import VecEnvWrapper
 
-from .envs import EpisodeStats
+from .stats import EpisodeStats
 
 
 class VecEpisodeStats(VecEnvWrapper):

@@ -17,6 +17,5 @@ Plain agents need no other env::
 
 from __future__ import annotations
 
-import fsmm_gym  # noqa: F401  (registers FSMMContactResidual-v0)
-
+# importing this module ran the package root, which registers FSMMContactResidual-v0
 RESIDUAL_ENV_ID = "FSMMContactResidual-v0"

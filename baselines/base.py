@@ -14,6 +14,7 @@ import inspect
 import math
 import numbers
 from abc import ABC, abstractmethod
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -22,6 +23,15 @@ from fsmm_gym import analysis
 from fsmm_gym.controller import Measurement, RigSpec
 from fsmm_gym.errors import ControllerMismatchError, ControllerNotBoundError, InvalidParameterError
 from fsmm_gym.law import Block, ImpedanceLaw, LawRuntime
+
+ConfigFinder = Callable[["ImpedanceBaseline", int], tuple[str, ...]]
+_shipped_configs: list[ConfigFinder] = []  # the finder of shipped configs (``register_shipped_configs``)
+
+
+def register_shipped_configs(finder: ConfigFinder) -> None:
+    """Let a mismatch error name the shipped configs that fit (``baselines.config`` registers its
+    ``configs_for`` on import: the configs build baselines, so this module cannot import them)."""
+    _shipped_configs[:] = [finder]
 
 
 def check_number(name: str, value: Any, *, positive: bool = False, nonnegative: bool = False) -> float:
@@ -107,9 +117,7 @@ class ImpedanceBaseline(ABC):
             raise ControllerMismatchError(
                 f"{type(self).__name__} supports task_dim 1 or 2, rig {spec.name!r} has {spec.task_dim}")
         if self.task_dim is not None and spec.task_dim != self.task_dim:
-            from .config import configs_for  # the shipped configs build baselines: imported where needed
-
-            names = configs_for(self, spec.task_dim)
+            names = _shipped_configs[0](self, spec.task_dim) if _shipped_configs else ()
             hint = f"; for task_dim {spec.task_dim} use {' or '.join(repr(n) for n in names)}" if names else ""
             raise ControllerMismatchError(
                 f"{type(self).__name__} is parameterized for task_dim={self.task_dim}, "

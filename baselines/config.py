@@ -17,7 +17,7 @@ from pathlib import Path
 from fsmm_gym.config import check_keys, config_path, is_config_name, load_yaml, resolve_config
 from fsmm_gym.errors import ConfigFileError, InvalidParameterError, UnknownParameterError
 
-from .base import ImpedanceBaseline
+from .base import ImpedanceBaseline, register_shipped_configs
 from .force_based import AccelerationFeedbackImpedance, ForceBasedImpedance, RobustForceBasedImpedance
 from .position_based import PositionBasedImpedance, RobustPositionBasedImpedance
 
@@ -86,3 +86,6 @@ def configs_for(controller: ImpedanceBaseline, task_dim: int) -> tuple[str, ...]
                   if type(c := load_baseline(name)) is type(controller) and c.task_dim == task_dim}
     twins = [name for name, c in candidates.items() if law_parameters(c) == law_parameters(controller)]
     return tuple(twins or candidates)
+
+
+register_shipped_configs(configs_for)

@@ -6,16 +6,17 @@ model, same number of physics steps, a Python loop of ``mujoco.mj_step`` on a fr
 ``MjData``, timed right after the env in every repeat). Cases:
 
 * ``FSMMContact-v0`` single env, with the ``robust_force_fig4_7`` inner controller (zero residual,
-  as the leaderboard runs a baseline; and uniform random residuals in [-1, 1], a worst case in
-  which the arm moves enough to re-evaluate the task-space inertia about twice per step) and
-  without a controller (random actions);
+  as the leaderboard runs a baseline; and uniform random residuals in [-1, 1], what an agent
+  produces, in which the arm moves enough for the law to re-evaluate its task-space inertia about
+  twice per step) and without a controller (random actions);
 * ``FSMMContact1D-v0`` single env;
 * ``FSMMContact-v0`` native vector env (``gym.make_vec(..., vectorization_mode="vector_entry_point")``),
   N = 64, robust_force_fig4_7 (zero and random residuals);
 * Gymnasium's Reacher-v5 as a peer: single, and ``SyncVectorEnv`` with N = 64.
 
-Every figure is the median of ``--repeats`` runs (the machine is noisy). Targets of issue 8:
-single env ratio <= 2.0 (aim 1.3), vector env N = 64 <= 1.5 (aim 1.2).
+Every figure is the median of ``--repeats`` runs (the machine is noisy). Targets of issue 17:
+single env with random residuals ratio <= 2.0 (aim 1.3), with a zero residual <= 1.5; vector env
+N = 64 with random residuals <= 1.3 (aim 1.1).
 
 Usage: ``python bench/env_throughput.py [--steps 2000] [--repeats 5] [--json out.json]``
 """

@@ -44,9 +44,7 @@ import mujoco  # noqa: E402  (after MUJOCO_GL)
 import numba  # noqa: E402
 from gymnasium.envs.registration import register
 
-__version__ = "0.1.0"
-
-EPISODE_STEPS = 300  # 3 s at the default 100 Hz agent rate
+from fsmm_gym.identity import ENV_IDS, EPISODE_STEPS, __version__  # noqa: E402  (re-exported)
 
 
 class CompiledCacheWarning(UserWarning):
@@ -120,8 +118,6 @@ register(id="FSMMContact1D-v0", entry_point="fsmm_gym.envs.contact_1d_v0:FSMMCon
 # whose env kwargs hold data only (rl-zoo3); its entry point lives with the training envs.
 register(id="FSMMContactResidual-v0", entry_point="fsmm_gym.agents.envs:make_residual_env",
          max_episode_steps=EPISODE_STEPS, disable_env_checker=True)
-
-ENV_IDS = ("FSMMContact-v0", "FSMMContact1D-v0")
 
 
 def _baseline_controller(name: str):

@@ -14,7 +14,7 @@ import argparse
 import importlib
 import sys
 
-from fsmm_gym import __version__
+from fsmm_gym.identity import __version__
 from fsmm_gym.errors import FSMMError, OutputWriteError
 
 # subcommand modules, in the order --help lists them

@@ -19,18 +19,20 @@ import numpy as np
 
 from fsmm_gym.errors import BatchMismatchError, InvalidActionError, InvalidParameterError, require_positive_number
 from fsmm_gym.impedance import ACTION_MODES, IMPEDANCE_ACTION_SIZE, ImpedanceBounds, impedance_observation
-from fsmm_gym.kernel import N_OUT, O_CLIPPED, O_DIVERGED, O_REWARD, O_SATURATED, O_TICKS, advance_batch
+from fsmm_gym.kernel import (I_BASE_ACCELERATION, I_CLIPPED, I_CONTACT, I_DIVERGED, I_IN_CONTACT, I_MEASURED,
+                             I_PENETRATION, I_SATURATION, I_TARGET, I_TERMS, I_TIME, N_OUT, O_DIVERGED, O_REWARD,
+                             O_TICKS, SlotTables, StepConstants, StepInputs, StepOutputs, advance_batch, info_width)
 from fsmm_gym.law import (FORCE_BASED, L_PRE_LAG, L_VARIABLE, N_LAW, N_LAW_STATE, N_TASK, S_BD, S_KD, ImpedanceLaw, law_parameters,
-                          refresh_task_model, reset_task_model)
+                          reset_task_model)
 from fsmm_gym.models import ContactModel
 from fsmm_gym.native import MJ_STEP, N_POINTERS
 from fsmm_gym.observation import PRIVILEGED_SIZE, encode_row
-from fsmm_gym.physics import N_STATE, N_WALL, S_FORCE, S_PENETRATION
+from fsmm_gym.physics import N_STATE, N_WALL
 from fsmm_gym.sensors import SensorSuite, measure
 from fsmm_gym.task import COST_TERMS, REWARD_TERMS, ContactTask
 
 STEP_TERMS = (*REWARD_TERMS, "cost", *COST_TERMS)  # in the order of fsmm_gym.task.step_reward
-# the info of every step: readouts after it, then STEP_TERMS (BatchedCore.step_info / slot_info)
+# the info of every step: readouts after it, then STEP_TERMS (BatchedCore.step_info, built once)
 INFO_KEYS = ("time_s", "target_force", "contact_force", "measured_force", "penetration", "base_acceleration",
              "in_contact", "diverged", "action_clipped", "actuator_saturation_fraction", "commanded_force", *STEP_TERMS)
 IMPEDANCE_INFO_KEYS = ("desired_damping", "desired_stiffness")  # the applied (b_d, k_d), variable impedance only
@@ -100,12 +102,12 @@ class StepResult:
     Attributes:
         observation: (B, obs size) float32 observations after the step.
         out: (B, ``kernel.N_OUT``) the kernel's step outputs (reward, terms, costs, counters).
-        valid_ticks: (B,) ticks recorded in the core's trace buffers (all but a diverged one).
+        info: (B, ``kernel.info_width(d)``) the per-step info rows (``BatchedCore.step_info``).
     """
 
     observation: np.ndarray
     out: np.ndarray
-    valid_ticks: np.ndarray
+    info: np.ndarray
 
     @property
     def reward(self) -> np.ndarray:
@@ -116,18 +118,26 @@ class StepResult:
         return self.out[:, O_DIVERGED] != 0.0
 
     @property
-    def terms(self) -> dict[str, np.ndarray]:
-        """The reward terms, the cost and the cost terms (``STEP_TERMS``), (B,) each."""
-        return {name: self.out[:, O_REWARD + 1 + i].copy() for i, name in enumerate(STEP_TERMS)}
+    def valid_ticks(self) -> np.ndarray:
+        """(B,) ticks recorded in the core's trace buffers (all but a diverged one)."""
+        return (self.out[:, O_TICKS] - self.out[:, O_DIVERGED]).astype(np.int64)
 
-    @property
-    def action_clipped(self) -> np.ndarray:
-        return self.out[:, O_CLIPPED].astype(np.int64)
 
-    @property
-    def saturation(self) -> np.ndarray:
-        """Fraction of the step's control ticks with a saturated actuator."""
-        return self.out[:, O_SATURATED] / np.maximum(self.out[:, O_TICKS], 1.0)
+def info_layout(task_dim: int, variable_impedance: bool) -> tuple[tuple[str, int, int, type], ...]:
+    """Where each info key sits in a kernel info row: ``(key, column, width, type)``, width 0 for a
+    scalar of that Python type, else a vector of ``width`` floats; in the order of ``INFO_KEYS``
+    (then ``IMPEDANCE_INFO_KEYS`` in the variable-impedance mode)."""
+    d = task_dim
+    layout = (("time_s", I_TIME, 0, float), ("target_force", I_TARGET, 0, float), ("contact_force", I_CONTACT, 0, float),
+              ("measured_force", I_MEASURED, 0, float), ("penetration", I_PENETRATION, 0, float),
+              ("base_acceleration", I_BASE_ACCELERATION, d, float), ("in_contact", I_IN_CONTACT, 0, bool),
+              ("diverged", I_DIVERGED, 0, bool), ("action_clipped", I_CLIPPED, 0, int),
+              ("actuator_saturation_fraction", I_SATURATION, 0, float),
+              ("commanded_force", I_BASE_ACCELERATION + d, d, float),
+              *((name, I_TERMS + i, 0, float) for i, name in enumerate(STEP_TERMS)))
+    if variable_impedance:
+        layout += tuple((name, I_BASE_ACCELERATION + 2 * d + i, 0, float) for i, name in enumerate(IMPEDANCE_INFO_KEYS))
+    return layout
 
 
 class BatchedCore:
@@ -225,6 +235,17 @@ class BatchedCore:
         self._no_disturbance = np.zeros((B, T, d))
         self._tick_offsets = np.arange(1, T + 1)
         self._all = np.ones(B, np.bool_)
+        self._constants = StepConstants(
+            int(model.kind), d, timing.substeps, law is not None, self.law_params, self.sensors.constants,
+            self.torque_constants, self.task_constants, self.obs_constants, float(self.action_scale),
+            float(self.residual_alpha), float(self.integral_dt), self.impedance_constants, int(self.impedance_at),
+            self.tank_constants, int(self.tank_at), float(timing.control_dt))
+        self._tables = SlotTables(self.pointers, self.walls, self.states, self.meas, self.stds, self.law_state,
+                                  self.task_model, self.ticks, self.residual, self.commands, self.tail, self.obs,
+                                  self.measured_force)
+        self._outputs = StepOutputs(np.zeros((B, N_OUT)), np.zeros((B, info_width(d))), self.trace_force,
+                                    self.trace_accel, self.trace_sat)
+        self._info_layout = info_layout(d, variable)
 
     @staticmethod
     def _check_num_slots(num_slots: Any, timing: Timing) -> None:
@@ -329,57 +350,23 @@ class BatchedCore:
         dt = self.timing.control_dt
         self.targets[:] = self.task.target_forces(self.profiles, tick_index * dt)
         disturbance = self.task.command_disturbance((tick_index - 1) * dt, d)
-        progress, out, need_refresh = np.zeros(B, np.int64), np.zeros((B, N_OUT)), np.zeros(B, np.uint8)
-        run = act
-        while True:
-            refresh = advance_batch(MJ_STEP, self.model.kind, d, self.timing.substeps, self.pointers, self.walls, self.states,
-                          self.meas, self.sensors.constants, self.stds, self.law is not None, self.law_params,
-                          self.law_state, self.task_model, self.torque_constants, self.task_constants,
-                          self.obs_constants, a, self.action_scale,
-                          self._no_disturbance if disturbance is None else disturbance, self._noise, self.targets,
-                          run, progress, self.ticks, need_refresh, self._push, self.residual_alpha, self.residual,
-                          self.commands, self.tail, self.integral_dt, self.impedance_constants, self.impedance_at,
-                          self.tank_constants, self.tank_at, self.obs, self.measured_force, out, self.trace_force, self.trace_accel, self.trace_sat)
-            if not refresh:
-                break
-            run = need_refresh.astype(np.bool_)
-            for b in np.flatnonzero(run):
-                refresh_task_model(self.rig_spec, tuple(self.meas[b, :d].tolist()), self.task_model[b])
-            need_refresh[:] = 0
-        return StepResult(self.obs, out, progress)
+        outputs = self._outputs._replace(out=np.zeros((B, N_OUT)), info=np.empty(self._outputs.info.shape))
+        inputs = StepInputs(a, self._push, self._no_disturbance if disturbance is None else disturbance, self._noise,
+                            self.targets, act)
+        advance_batch(MJ_STEP, self._constants, self._tables, inputs, outputs)
+        return StepResult(self.obs, outputs.out, outputs.info)
 
     # -- readouts -----------------------------------------------------------------------------------
     def step_info(self, r: StepResult) -> dict[str, np.ndarray]:
         """The per-step info (``INFO_KEYS``, then ``IMPEDANCE_INFO_KEYS`` in the variable-impedance
-        mode) of every slot, as arrays (B, ...)."""
-        n = np.maximum(r.out[:, O_TICKS].astype(np.int64), 1)
-        force = self.states[:, S_FORCE].copy()
-        info = {"time_s": self.ticks * self.timing.control_dt,
-                "target_force": self.targets[np.arange(self.num_slots), n - 1],
-                "contact_force": force, "measured_force": self.measured_force.copy(),
-                "penetration": self.states[:, S_PENETRATION].copy(),
-                "base_acceleration": np.array([ph.data.qacc[:self.task_dim] for ph in self.physics]),
-                "in_contact": force > 0.0, "diverged": r.diverged, "action_clipped": r.action_clipped,
-                "actuator_saturation_fraction": r.saturation, "commanded_force": self.commands.copy(), **r.terms}
-        if self.impedance_bounds is not None:
-            info.update(zip(IMPEDANCE_INFO_KEYS, self.law_state[:, [S_BD, S_KD]].T.copy()))
-        return info
+        mode) of every slot, as arrays (B, ...), from the kernel's info rows."""
+        return {key: (r.info[:, col:col + width].copy() if width else r.info[:, col].astype(kind))
+                for key, col, width, kind in self._info_layout}
 
-    def slot_info(self, r: StepResult, b: int) -> dict[str, Any]:
-        """The per-step info (``INFO_KEYS``) of slot ``b`` as plain Python values (vectors as tuples)."""
-        o = r.out[b].tolist()
-        n = max(int(o[O_TICKS]), 1)
-        force, penetration = self.states[b, S_FORCE:S_PENETRATION + 1].tolist()
-        info = {"time_s": int(self.ticks[b]) * self.timing.control_dt, "target_force": float(self.targets[b, n - 1]),
-                "contact_force": force, "measured_force": float(self.measured_force[b]),
-                "penetration": penetration, "base_acceleration": self.physics[b].base_acceleration(),
-                "in_contact": force > 0.0,
-                "diverged": o[O_DIVERGED] != 0.0, "action_clipped": int(o[O_CLIPPED]),
-                "actuator_saturation_fraction": o[O_SATURATED] / n, "commanded_force": tuple(self.commands[b].tolist())}
-        info.update(zip(STEP_TERMS, o[O_REWARD + 1:O_REWARD + 1 + len(STEP_TERMS)]))
-        if self.impedance_bounds is not None:
-            info.update(zip(IMPEDANCE_INFO_KEYS, self.law_state[b, [S_BD, S_KD]].tolist()))
-        return info
+    def slot_infos(self, r: StepResult) -> list[dict[str, Any]]:
+        """The per-step info of each slot (``step_info``) as plain Python values (vectors as tuples)."""
+        return [{key: tuple(row[col:col + width]) if width else kind(row[col]) for key, col, width, kind in self._info_layout}
+                for row in r.info.tolist()]
 
 
 def compile_kernels() -> None:

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
@@ -29,6 +30,18 @@ from fsmm_gym.errors import InvalidParameterError
 DISCRETIZATION_METHOD = "bilinear"
 MAX_ORDER = 3
 N_FILTER = 1 + (MAX_ORDER + 1) + MAX_ORDER  # order, b_0..b_3, a_1..a_3
+
+
+@dataclass(frozen=True)
+class Block:
+    """A continuous SISO transfer function ``num(s)/den(s)`` (highest power first), per axis.
+
+    The blocks of a law (``fsmm_gym.law.ImpedanceLaw``) and of a ``DiscreteFilter``; defined here,
+    below the law, because discretizing one is this module's job.
+    """
+
+    num: tuple[float, ...]
+    den: tuple[float, ...]
 
 
 def tustin(num: Sequence[float], den: Sequence[float], dt_s: float) -> tuple[np.ndarray, np.ndarray]:
@@ -55,8 +68,8 @@ def tustin(num: Sequence[float], den: Sequence[float], dt_s: float) -> tuple[np.
     return b / a[0], (a / a[0])[1:]
 
 
-def pack_filter(block, dt_s: float, out: np.ndarray, offset: int) -> None:
-    """Discretize ``block`` (``.num``, ``.den``) and write it into ``out[offset:offset + N_FILTER]``."""
+def pack_filter(block: Block, dt_s: float, out: np.ndarray, offset: int) -> None:
+    """Discretize ``block`` and write it into ``out[offset:offset + N_FILTER]``."""
     b, a = tustin(block.num, block.den, dt_s)
     if a.size > MAX_ORDER:
         raise InvalidParameterError("den", list(block.den), f"order {a.size} exceeds {MAX_ORDER}")
@@ -119,8 +132,6 @@ class DiscreteFilter:
     """
 
     def __init__(self, num: Sequence[float], den: Sequence[float], dt_s: float) -> None:
-        from fsmm_gym.law import Block
-
         block = Block(tuple(float(x) for x in num), tuple(float(x) for x in den))
         self._p = np.zeros(N_FILTER)
         pack_filter(block, dt_s, self._p, 0)

@@ -1,40 +1,116 @@
 """The compiled inner loop of the batched core: B episodes advanced by one agent step.
 
 ``advance_batch`` runs, for every active slot of a batch and every control tick of the step,
-the pieces that the layers below define once: the inner law (``fsmm_gym.law.law_command``),
-the torque map (``torque_map``, here), the physics with its wall (``fsmm_gym.physics.advance``),
-the sensors (``fsmm_gym.sensors.measure``) and the task's per-tick terms
-(``fsmm_gym.task.tick_costs``); at the end of a slot's step it evaluates the task's reward and
-cost (``fsmm_gym.task.step_reward``) and encodes the observation
+the pieces that the layers below define once: the inner law (``fsmm_gym.law.law_command``,
+which re-evaluates its task-space model in place), the torque map (``torque_map``, here), the
+physics with its wall (``fsmm_gym.physics.advance``), the sensors (``fsmm_gym.sensors.measure``)
+and the task's per-tick terms (``fsmm_gym.task.tick_costs``); at the end of a slot's step it
+evaluates the task's reward and cost (``fsmm_gym.task.step_reward``) and encodes the observation
 (``fsmm_gym.observation.encode_row``). It records the true signals of every tick (the trace).
 Slots are independent: a slot's numbers never depend on the others, so results do not depend
 on the batch size or on which episodes share a batch.
 
-A slot stops early (and the call returns) when its law needs the task-space model evaluated
-at the measured joints (``need_refresh``); the caller evaluates it and calls again, and the
-slot resumes at the tick where it stopped (``progress``); its sums are kept in ``out``.
+Its inputs come in four groups (named tuples of arrays and numbers, one field per option):
+``StepConstants`` (what the batch's options fix), ``SlotTables`` (each slot's persistent rows),
+``StepInputs`` (this step's actions and schedules) and ``StepOutputs`` (what the step produced).
 """
 
 from __future__ import annotations
 
-import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
 from fsmm_gym.impedance import impedance_observation, impedance_tick
-from fsmm_gym.law import L_PRE_LAG, law_command, tip_velocity
+from fsmm_gym.kinematics import point_jacobian
+from fsmm_gym.law import L_PRE_LAG, S_BD, S_KD, law_command, tip_velocity
 from fsmm_gym.native import P_QACC, P_QPOS, f64_view
 from fsmm_gym.observation import FORCE_SCALE_N, INTEGRAL_LIMIT_S, encode_row
 from fsmm_gym.passivity import tank_step
-from fsmm_gym.physics import MODEL_1D, S_FORCE, advance
+from fsmm_gym.physics import MODEL_1D, S_FORCE, S_PENETRATION, advance
 from fsmm_gym.sensors import measure
-from fsmm_gym.task import N_ACCUMULATORS, step_reward, tick_costs
+from fsmm_gym.task import COST_TERMS, N_ACCUMULATORS, REWARD_TERMS, step_reward, tick_costs
 
 # columns of a slot's step-output row: the task's per-tick sums first (fsmm_gym.task.A_*), then
-O_TICKS, O_SATURATED, O_CLIPPED, O_EFFORT, O_STARTED, O_DIVERGED = range(N_ACCUMULATORS, N_ACCUMULATORS + 6)
-O_REWARD = N_ACCUMULATORS + 6  # then 4 reward terms, cost, 3 cost terms (fsmm_gym.task.step_reward)
-N_OUT = O_REWARD + 9
+O_TICKS, O_SATURATED, O_CLIPPED, O_EFFORT, O_DIVERGED = range(N_ACCUMULATORS, N_ACCUMULATORS + 5)
+O_REWARD = N_ACCUMULATORS + 5  # then the reward terms, cost, cost terms (fsmm_gym.task.step_reward)
+N_STEP_TERMS = len(REWARD_TERMS) + 1 + len(COST_TERMS)  # fsmm_gym.core.STEP_TERMS
+N_OUT = O_REWARD + 1 + N_STEP_TERMS
+# columns of a slot's info row (the per-step info, written by ``write_info``): readouts after the
+# step, the step terms, then the base acceleration and the commanded force (task_dim each) and,
+# in the variable-impedance mode, the applied (b_d, k_d); ``info_width`` gives the whole row
+(I_TIME, I_TARGET, I_CONTACT, I_MEASURED, I_PENETRATION, I_IN_CONTACT, I_DIVERGED, I_CLIPPED,
+ I_SATURATION) = range(9)
+I_TERMS = 9
+I_BASE_ACCELERATION = I_TERMS + N_STEP_TERMS
+
+
+def info_width(n: int) -> int:
+    """Columns of an info row for task dimension ``n`` (``I_*``, the vectors, the impedance pair)."""
+    return I_BASE_ACCELERATION + 2 * n + 2
+
+
+class StepConstants(NamedTuple):
+    """What a batch's options fix for its whole life (``fsmm_gym.core.BatchedCore``)."""
+
+    kind: int  # fsmm_gym.physics.MODEL_1D or MODEL_RIG
+    n: int  # task dimension
+    substeps: int  # physics steps per control tick
+    has_law: bool  # an inner law runs (else the action is the whole command)
+    law_params: np.ndarray  # fsmm_gym.law.law_parameters
+    sensor_consts: np.ndarray  # fsmm_gym.sensors.SensorSuite.constants
+    torque_consts: np.ndarray  # torque_map
+    task_consts: np.ndarray  # fsmm_gym.task.ContactTask.constants
+    obs_consts: np.ndarray  # fsmm_gym.observation.ObservationLayout.constants
+    scale: float  # the held value of an action is action x scale
+    residual_alpha: float  # low-pass of the residual per tick (0: applied as held)
+    integral_dt: float  # control period of the force-error integral (0: not observed)
+    impedance_consts: np.ndarray  # fsmm_gym.impedance (variable-impedance mode)
+    impedance_at: int  # where the tail holds the applied impedance (-1: residual mode)
+    tank_consts: np.ndarray  # (capacity J, control dt s) of the energy tank
+    tank_at: int  # where the tail holds the tank level (-1: no tank)
+    control_dt: float  # s
+
+
+class SlotTables(NamedTuple):
+    """Every slot's rows that persist from step to step (row ``b``: slot ``b``)."""
+
+    pointers: np.ndarray  # (B, N_POINTERS) MuJoCo pointers (fsmm_gym.native)
+    walls: np.ndarray  # (B, N_WALL) fsmm_gym.physics
+    states: np.ndarray  # (B, N_STATE) fsmm_gym.physics
+    meas: np.ndarray  # (B, sensor row) the last measurement
+    stds: np.ndarray  # (B, 2) sensor noise
+    law_state: np.ndarray  # (B, N_LAW_STATE)
+    task_model: np.ndarray  # (B, N_TASK) the law's quasi-static J and M~
+    ticks: np.ndarray  # (B,) control ticks of the episode so far
+    residual: np.ndarray  # (B, d) the low-passed applied force, N
+    commands: np.ndarray  # (B, d) the last tick's command, N
+    tail: np.ndarray  # (B, tail) the observation's extra entries
+    obs: np.ndarray  # (B, obs size) float32
+    measured_force: np.ndarray  # (B,) F/T along the wall normal at the last observation, N
+
+
+class StepInputs(NamedTuple):
+    """One agent step's inputs (tick ``k`` of the step: column ``k``)."""
+
+    actions: np.ndarray  # (B, action size) normalized actions
+    push: np.ndarray  # (B, action size) scratch: the held value of the action
+    disturbance: np.ndarray  # (B, T, d) added to the command, N
+    noise: np.ndarray  # (B, T, 2 d) standard normal sensor noise
+    targets: np.ndarray  # (B, T) target force, N
+    active: np.ndarray  # (B,) bool
+
+
+class StepOutputs(NamedTuple):
+    """What one agent step produced per slot: ``out`` (zero at the start, ``N_OUT`` columns), the
+    info rows and the trace."""
+
+    out: np.ndarray  # (B, N_OUT)
+    info: np.ndarray  # (B, info_width(d)) written by write_info
+    trace_force: np.ndarray  # (B, T) contact force, N
+    trace_accel: np.ndarray  # (B, T, d) base acceleration, m/s²
+    trace_sat: np.ndarray  # (B, T) bool, an actuator saturated
 
 
 @njit(cache=True)
@@ -49,11 +125,9 @@ def torque_map(kind, force, q, consts, out):
         out[0] = f
         return False
     l1, l2, lim1, lim2 = consts[0], consts[1], consts[2], consts[3]
-    q1, q12 = q[0], q[0] + q[1]
-    s12, c12 = l2 * math.sin(q12), l2 * math.cos(q12)
+    j00, j01, j10, j11 = point_jacobian(l1, l2, q[0], q[1])
     fx, fy = force[0], force[1]
-    t2 = c12 * fy - s12 * fx  # tau = J^T f
-    t1 = t2 + l1 * (math.cos(q1) * fy - math.sin(q1) * fx)
+    t1, t2 = j00 * fx + j10 * fy, j01 * fx + j11 * fy  # tau = J^T f
     saturated = abs(t1) > lim1 or abs(t2) > lim2
     if saturated:
         t1, t2 = max(-lim1, min(lim1, t1)), max(-lim2, min(lim2, t2))
@@ -73,106 +147,116 @@ def _start_step(actions, scale, push, out):
         a = max(-1.0, min(1.0, a))
         effort += a * a
         push[i] = a * scale
-    out[O_CLIPPED], out[O_EFFORT], out[O_STARTED] = clipped, effort / n, 1.0
+    out[O_CLIPPED], out[O_EFFORT] = clipped, effort / n
 
 
 @njit(cache=True)
-def advance_batch(mj_step, kind, n, substeps, pointers, walls, states, meas, sensor_consts, stds, has_law,
-                  law_params, law_state, task_model, torque_consts, task_consts, obs_consts, actions, scale,
-                  disturbance, noise, targets, active, progress, ticks, need_refresh, push, residual_alpha, residual,
-                  commands, tail, integral_dt, impedance_consts, impedance_at, tank_consts, tank_at, obs,
-                  measured_force, out, trace_force, trace_accel, trace_sat):
-    """Advance every active slot to the end of the step (or to a divergence or a refresh request).
+def write_info(c, t, x, y, b):
+    """Slot ``b``'s info row (``I_*`` columns) after the step, from its tables and outputs (an
+    inactive slot: its readouts with zero step terms)."""
+    n, o, row = c.n, y.out[b], y.info[b]
+    ticks = max(o[O_TICKS], 1.0)
+    force = t.states[b, S_FORCE]
+    row[I_TIME] = t.ticks[b] * c.control_dt
+    row[I_TARGET] = x.targets[b, int(ticks) - 1]
+    row[I_CONTACT], row[I_MEASURED], row[I_PENETRATION] = force, t.measured_force[b], t.states[b, S_PENETRATION]
+    row[I_IN_CONTACT] = 1.0 if force > 0.0 else 0.0
+    row[I_DIVERGED] = 1.0 if o[O_DIVERGED] != 0.0 else 0.0
+    row[I_CLIPPED], row[I_SATURATION] = o[O_CLIPPED], o[O_SATURATED] / ticks
+    for i in range(N_STEP_TERMS):
+        row[I_TERMS + i] = o[O_REWARD + 1 + i]
+    qacc = f64_view(t.pointers[b, P_QACC], n)
+    for i in range(n):
+        row[I_BASE_ACCELERATION + i], row[I_BASE_ACCELERATION + n + i] = qacc[i], t.commands[b, i]
+    if c.impedance_at >= 0:
+        row[I_BASE_ACCELERATION + 2 * n], row[I_BASE_ACCELERATION + 2 * n + 1] = t.law_state[b, S_BD], t.law_state[b, S_KD]
 
-    Per slot ``b``: ``actions[b]`` is the agent's normalized action (scaled by ``scale`` N and
-    held over the step; with ``residual_alpha > 0`` the applied force ``residual[b]`` follows it
+
+@njit(cache=True)
+def advance_batch(mj_step, c, t, x, y):
+    """Advance every active slot of the tables ``t`` (``SlotTables``) to the end of the step or
+    to a divergence, with the constants ``c`` (``StepConstants``), the step's inputs ``x``
+    (``StepInputs``) and its outputs ``y`` (``StepOutputs``); ``mj_step`` is MuJoCo's C function.
+
+    Per slot ``b``: ``x.actions[b]`` is the agent's normalized action (scaled by ``c.scale`` N and
+    held over the step; with ``c.residual_alpha > 0`` the applied force ``t.residual[b]`` follows it
     through a first-order low-pass, ``r += alpha (push - r)`` at every tick). With
-    ``impedance_at >= 0`` (the variable-impedance action mode, ``fsmm_gym.impedance``) the action
+    ``c.impedance_at >= 0`` (the variable-impedance action mode, ``fsmm_gym.impedance``) the action
     instead moves the law's ``(b_d, k_d)`` after each tick's command (``impedance_tick`` with
-    ``impedance_consts``), no force is added, and the applied impedance is observed at
+    ``c.impedance_consts``), no force is added, and the applied impedance is observed at
     ``tail[b, impedance_at:impedance_at + 2]``. With ``L_PRE_LAG`` set in the law's parameters the
-    residual enters in front of the law's ``Q⁻¹`` instead of after the law; with ``tank_at >= 0``
-    an energy tank of ``tank_consts = (capacity J, control dt s)`` (``fsmm_gym.passivity``)
-    scales it, its level kept and observed at ``tail[b, tank_at]``. ``noise[b, k]``, ``targets[b, k]`` and ``disturbance[b, k]`` belong to
-    tick ``k`` of the step. ``out[b]`` must be zero at the start of the step; the observation
-    (``obs[b]``) and ``measured_force[b]`` (F/T along the wall normal, N) are updated unless the
-    slot diverged (its last finite observation stays). ``tail[b]`` holds the observation's extra
-    entries (the privileged block, the applied impedance or the tank level, then the integrated
-    force error when ``integral_dt > 0``:
+    residual enters in front of the law's ``Q⁻¹`` instead of after the law; with ``c.tank_at >= 0``
+    an energy tank of ``c.tank_consts = (capacity J, control dt s)`` (``fsmm_gym.passivity``)
+    scales it, its level kept and observed at ``tail[b, tank_at]``. ``y.out[b]`` must be zero at the
+    start of the step; the observation (``t.obs[b]``) and ``t.measured_force[b]`` (F/T along the
+    wall normal, N) are updated unless the slot diverged (its last finite observation stays).
+    ``t.tail[b]`` holds the observation's extra entries (the privileged block, the applied
+    impedance or the tank level, then the integrated force error when ``c.integral_dt > 0``:
     ``∫ (F* - F_measured) / FORCE_SCALE_N dt`` over the episode, s, clipped to ±INTEGRAL_LIMIT_S).
-    Returns how many slots need a refresh.
+    Every slot's info row ``y.info[b]`` is written (``write_info``).
     """
-    n_ticks = targets.shape[1]
+    n, n_ticks, alpha, lp = c.n, x.targets.shape[1], c.residual_alpha, c.law_params
     cmd, tq, rr, vel = np.empty(n), np.empty(n), np.zeros(n), np.empty(n)
-    pre_lag = law_params[L_PRE_LAG] != 0.0
-    refreshes = 0
-    for b in range(pointers.shape[0]):
-        if not active[b]:
+    pre_lag = lp[L_PRE_LAG] != 0.0
+    for b in range(t.pointers.shape[0]):
+        if not x.active[b]:
+            write_info(c, t, x, y, b)
             continue
-        o, ptr, m = out[b], pointers[b], meas[b]
-        if o[O_STARTED] == 0.0:
-            _start_step(actions[b], scale, push[b], o)
-        k = progress[b]
+        o, ptr, m, push, tm, ls, tail = y.out[b], t.pointers[b], t.meas[b], x.push[b], t.task_model[b], t.law_state[b], t.tail[b]
+        _start_step(x.actions[b], c.scale, push, o)
         diverged = False
-        while k < n_ticks:
-            if impedance_at < 0:  # this tick's residual force (low-passed), committed once the tick runs
+        for k in range(n_ticks):
+            if c.impedance_at < 0:  # this tick's residual force (low-passed)
                 for i in range(n):
-                    rr[i] = push[b, i] if residual_alpha == 0.0 else (
-                        residual[b, i] + residual_alpha * (push[b, i] - residual[b, i]))
-            if has_law and not law_command(law_params, law_state[b], task_model[b], n, m, cmd, rr):
-                need_refresh[b] = 1
-                break
-            if impedance_at >= 0:  # the action moves the law's impedance; no force is added
-                impedance_tick(impedance_consts, push[b], law_state[b])
+                    rr[i] = push[i] if alpha == 0.0 else t.residual[b, i] + alpha * (push[i] - t.residual[b, i])
+            if c.has_law:
+                law_command(lp, ls, tm, n, m, cmd, rr)
+            if c.impedance_at >= 0:  # the action moves the law's impedance; no force is added
+                impedance_tick(c.impedance_consts, push, ls)
                 for i in range(n):
-                    cmd[i] = cmd[i] + disturbance[b, k, i]
+                    cmd[i] = cmd[i] + x.disturbance[b, k, i]
             else:
-                if residual_alpha > 0.0:
+                if alpha > 0.0:
                     for i in range(n):
-                        residual[b, i] = rr[i]
-                if tank_at >= 0:  # the energy tank pays for the residual's work (fsmm_gym.passivity)
-                    tip_velocity(task_model[b], n, m, vel)
-                    tail[b, tank_at] = tank_step(tank_consts[0], tank_consts[1], tail[b, tank_at], rr, vel, n)
-                if not has_law:
+                        t.residual[b, i] = rr[i]
+                if c.tank_at >= 0:  # the energy tank pays for the residual's work (fsmm_gym.passivity)
+                    tip_velocity(tm, n, m, vel)
+                    tail[c.tank_at] = tank_step(c.tank_consts[0], c.tank_consts[1], tail[c.tank_at], rr, vel, n)
+                if not c.has_law:
                     for i in range(n):
                         cmd[i] = rr[i]
                 elif pre_lag:  # the residual entered in front of Q^-1 (law_command)
                     for i in range(n):
-                        cmd[i] = cmd[i] + disturbance[b, k, i]
+                        cmd[i] = cmd[i] + x.disturbance[b, k, i]
                 else:
                     for i in range(n):
-                        cmd[i] = (cmd[i] + disturbance[b, k, i]) + rr[i]
+                        cmd[i] = (cmd[i] + x.disturbance[b, k, i]) + rr[i]
             for i in range(n):
-                commands[b, i] = cmd[i]
-            sat = torque_map(kind, cmd, m, torque_consts, tq)
-            diverged = advance(mj_step, kind, ptr, walls[b], states[b], tq, substeps)
-            ticks[b] += 1
+                t.commands[b, i] = cmd[i]
+            sat = torque_map(c.kind, cmd, m, c.torque_consts, tq)
+            diverged = advance(mj_step, c.kind, ptr, t.walls[b], t.states[b], tq, c.substeps)
+            t.ticks[b] += 1
             o[O_TICKS] += 1.0
             o[O_SATURATED] += sat
             if diverged:
                 break
             qacc, qpos = f64_view(ptr[P_QACC], 2 * n), f64_view(ptr[P_QPOS], 2 * n)
-            force = states[b, S_FORCE]
-            trace_force[b, k] = force
-            trace_sat[b, k] = sat
+            force = t.states[b, S_FORCE]
+            y.trace_force[b, k] = force
+            y.trace_sat[b, k] = sat
             for i in range(n):
-                trace_accel[b, k, i] = qacc[i]
-            tick_costs(task_consts, force, targets[b, k], qacc, n, ticks[b], o)
-            measure(n, sensor_consts, stds[b], qpos[n:], force, qacc, targets[b, k], noise[b, k], m)
-            if integral_dt > 0.0:
-                j = tail.shape[1] - 1
-                e = tail[b, j] + (m[4 * n] + m[2 * n]) / FORCE_SCALE_N * integral_dt  # F* - (-F/T_x)
-                tail[b, j] = max(-INTEGRAL_LIMIT_S, min(INTEGRAL_LIMIT_S, e))
-            k += 1
-        progress[b] = k
-        if need_refresh[b]:
-            refreshes += 1
-            continue
+                y.trace_accel[b, k, i] = qacc[i]
+            tick_costs(c.task_consts, force, x.targets[b, k], qacc, n, t.ticks[b], o)
+            measure(n, c.sensor_consts, t.stds[b], qpos[n:], force, qacc, x.targets[b, k], x.noise[b, k], m)
+            if c.integral_dt > 0.0:
+                j = tail.shape[0] - 1
+                e = tail[j] + (m[4 * n] + m[2 * n]) / FORCE_SCALE_N * c.integral_dt  # F* - (-F/T_x)
+                tail[j] = max(-INTEGRAL_LIMIT_S, min(INTEGRAL_LIMIT_S, e))
         o[O_DIVERGED] = 1.0 if diverged else 0.0
-        step_reward(task_consts, o, o[O_TICKS], o[O_EFFORT], diverged, o[O_REWARD:O_REWARD + 9])
+        step_reward(c.task_consts, o, o[O_TICKS], o[O_EFFORT], diverged, o[O_REWARD:N_OUT])
         if not diverged:
-            if impedance_at >= 0:
-                impedance_observation(impedance_consts, law_state[b], tail[b, impedance_at:])
-            encode_row(obs_consts, n, m, tail[b], obs[b])
-            measured_force[b] = -m[2 * n]
-    return refreshes
+            if c.impedance_at >= 0:
+                impedance_observation(c.impedance_consts, ls, tail[c.impedance_at:])
+            encode_row(c.obs_consts, n, m, tail, t.obs[b])
+            t.measured_force[b] = -m[2 * n]
+        write_info(c, t, x, y, b)

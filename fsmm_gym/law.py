@@ -16,7 +16,8 @@ with the blocks ``lag_inverse`` (``Q⁻¹``, switched in at ``q_enable_time_s``,
 ``fsmm_gym.impedance`` moves them); with ``k_d = 0`` the spring term is its limit ``-F*`` along
 the wall normal (no set-point). ``x`` is the measured tip
 position relative to the base, ``v = J(q) q̇`` its rate, ``M~ = (J M⁻¹ Jᵀ)⁻¹`` the nominal
-task-space inertia, evaluated quasi-statically (re-evaluated when a joint has moved more than
+task-space inertia, evaluated quasi-statically in the compiled law itself (closed form,
+``fsmm_gym.kinematics``; re-evaluated at the measured joints when one has moved more than
 ``REFRESH_RAD`` since the last evaluation: over 1 mrad ``M~`` changes by < 0.3 %), and the
 set-point ``X_0 = (nominal_wall_x + F*/k_d, contact_y)``.
 
@@ -35,8 +36,9 @@ import numpy as np
 from numba import njit
 
 from fsmm_gym.controller import RigSpec, resolve_controller
-from fsmm_gym.discrete import MAX_ORDER, N_FILTER, filter_reset, filter_step, pack_filter, steady_gain
+from fsmm_gym.discrete import MAX_ORDER, N_FILTER, Block, filter_reset, filter_step, pack_filter, steady_gain
 from fsmm_gym.errors import ControllerMismatchError, InvalidParameterError
+from fsmm_gym.kinematics import A_L1, A_L2, N_ARM, point_jacobian, task_space_inertia, tip_position
 
 FORCE_BASED, POSITION_BASED = "force_based", "position_based"
 STRUCTURES = (FORCE_BASED, POSITION_BASED)
@@ -44,10 +46,11 @@ REFRESH_RAD = 1e-3  # joint motion (rad) after which J and M~ are re-evaluated
 
 # law parameters (one vector per law)
 (L_POSITION, L_BD, L_KD, L_INV_MD, L_KS, L_BS, L_HAS_Q, L_Q_TICK, L_HAS_BASE, L_WALL_X, L_CONTACT_Y,
- L_L1, L_L2, L_FIXED, L_VARIABLE, L_PRE_LAG) = range(16)
-L_Q = 16  # then four packed filters: Q⁻¹, K_b, G_s G_d, s² G_d
+ L_FIXED, L_VARIABLE, L_PRE_LAG) = range(14)
+L_Q = 14  # then four packed filters: Q⁻¹, K_b, G_s G_d, s² G_d
 L_BASE, L_SERVO, L_INERTIA = L_Q + N_FILTER, L_Q + 2 * N_FILTER, L_Q + 3 * N_FILTER
-N_LAW = L_Q + 4 * N_FILTER
+L_ARM = L_Q + 4 * N_FILTER  # then the nominal arm's constants (fsmm_gym.kinematics.arm_constants)
+N_LAW = L_ARM + N_ARM
 # law state (one row per episode): tick, Q active, started, the applied (b_d, k_d) of a variable
 # impedance (L_VARIABLE set: fsmm_gym.impedance), then 2 axes x MAX_ORDER states per filter
 S_TICK, S_Q_ACTIVE, S_STARTED, S_BD, S_KD = range(5)
@@ -56,14 +59,6 @@ N_LAW_STATE = 5 + 8 * MAX_ORDER
 # task-model cache (one row per episode): evaluated?, q at evaluation (2), J (2x2), M~ (2x2)
 T_HAS, T_QREF, T_JAC, T_INERTIA = 0, 1, 3, 7
 N_TASK = 11
-
-
-@dataclass(frozen=True)
-class Block:
-    """A continuous SISO transfer function ``num(s)/den(s)`` (highest power first), per axis."""
-
-    num: tuple[float, ...]
-    den: tuple[float, ...]
 
 
 @dataclass(frozen=True)
@@ -173,7 +168,7 @@ def law_parameters(law: ImpedanceLaw, spec: RigSpec) -> np.ndarray:
     p[L_WALL_X] = spec.nominal_wall_x
     p[L_CONTACT_Y] = spec.contact_position[1] if spec.task_dim == 2 else 0.0
     if spec.arm is not None:
-        p[L_L1], p[L_L2] = spec.arm.l1, spec.arm.l2
+        p[L_ARM:L_ARM + N_ARM] = spec.arm.constants
     p[L_FIXED] = float(spec.arm is None)
     return p
 
@@ -192,12 +187,21 @@ def reset_task_model(spec: RigSpec, row: np.ndarray) -> None:
         row[T_HAS], row[T_JAC], row[T_INERTIA] = 1.0, 1.0, spec.nominal_tip_mass
 
 
-def refresh_task_model(spec: RigSpec, q: tuple[float, ...], row: np.ndarray) -> None:
-    """Evaluate J and M~ of the nominal model at the measured joints ``q`` into a task-model row."""
-    row[T_HAS] = 1.0
-    row[T_QREF:T_QREF + len(q)] = q
-    row[T_JAC:T_JAC + 4] = spec.jacobian(q).ravel()
-    row[T_INERTIA:T_INERTIA + 4] = spec.task_space_inertia(q).ravel()
+@njit(cache=True)
+def refresh_task_model(lp, meas, tm):
+    """Evaluate J and M~ of the law's nominal arm (``lp[L_ARM:]``) into the task-model row ``tm``
+    at the measured joints ``meas[:2]`` unless they are within ``REFRESH_RAD`` of its last
+    evaluation (a fixed 1-D model is never re-evaluated)."""
+    if lp[L_FIXED] != 0.0:
+        return
+    q1, q2 = meas[0], meas[1]
+    if not (tm[T_HAS] == 0.0 or abs(q1 - tm[T_QREF]) > REFRESH_RAD or abs(q2 - tm[T_QREF + 1]) > REFRESH_RAD):
+        return
+    arm = lp[L_ARM:L_ARM + N_ARM]
+    tm[T_HAS], tm[T_QREF], tm[T_QREF + 1] = 1.0, q1, q2
+    tm[T_JAC], tm[T_JAC + 1], tm[T_JAC + 2], tm[T_JAC + 3] = point_jacobian(arm[A_L1], arm[A_L2], q1, q2)
+    m11, m12, m22 = task_space_inertia(arm, q1, q2)
+    tm[T_INERTIA], tm[T_INERTIA + 1], tm[T_INERTIA + 2], tm[T_INERTIA + 3] = m11, m12, m12, m22
 
 
 @njit(cache=True)
@@ -239,21 +243,16 @@ def tip_velocity(tm, n, meas, v):
 
 @njit(cache=True)
 def law_command(lp, ls, tm, n, meas, out, pre_lag):
-    """Tip force (N, base axes) into ``out`` for a measurement row; False (nothing changed) if
-    the task model must first be re-evaluated (``refresh_task_model``) at these joints. With
-    ``L_PRE_LAG`` set (force-based), ``pre_lag`` (N) is added in front of ``Q⁻¹``."""
-    if tm[T_HAS] == 0.0:
-        return False
-    if lp[L_FIXED] == 0.0 and (abs(meas[0] - tm[T_QREF]) > REFRESH_RAD or abs(meas[1] - tm[T_QREF + 1]) > REFRESH_RAD):
-        return False
+    """Tip force (N, base axes) into ``out`` for a measurement row, the task model ``tm`` first
+    re-evaluated at these joints where they moved (``refresh_task_model``). With ``L_PRE_LAG``
+    set (force-based), ``pre_lag`` (N) is added in front of ``Q⁻¹``."""
+    refresh_task_model(lp, meas, tm)
     x, v, x0 = np.empty(2), np.empty(2), np.empty(2)
     tip_velocity(tm, n, meas, v)
     if n == 1:
         x[0] = meas[0] + lp[L_WALL_X]
     else:
-        q1, q12 = meas[0], meas[0] + meas[1]
-        x[0] = lp[L_L1] * math.cos(q1) + lp[L_L2] * math.cos(q12)
-        x[1] = lp[L_L1] * math.sin(q1) + lp[L_L2] * math.sin(q12)
+        x[0], x[1] = tip_position(0.0, 0.0, lp[L_ARM + A_L1], lp[L_ARM + A_L2], meas[0], meas[1])
         x0[1] = lp[L_CONTACT_Y]
     b_d, k_d = lp[L_BD], lp[L_KD]
     if lp[L_VARIABLE] != 0.0:
@@ -296,15 +295,14 @@ def law_command(lp, ls, tm, n, meas, out, pre_lag):
         for i in range(n):
             out[i] += g[i] - fe[i] + k_s * (x0[i] - x[i]) - b_s * v[i]
     ls[S_TICK] += 1.0
-    return True
 
 
 @njit(cache=True)
-def law_commands(lp, ls, tm, n, meas, out, need_refresh):
-    """``law_command`` for every row of a batch; rows that need a refresh are flagged and left as they were."""
+def law_commands(lp, ls, tm, n, meas, out):
+    """``law_command`` for every row of a batch (no residual in front of ``Q⁻¹``)."""
     none = np.zeros(n)
     for b in range(meas.shape[0]):
-        need_refresh[b] = not law_command(lp, ls[b], tm[b], n, meas[b], out[b], none)
+        law_command(lp, ls[b], tm[b], n, meas[b], out[b], none)
 
 
 class LawRuntime:
@@ -331,10 +329,6 @@ class LawRuntime:
     def commands(self, meas: np.ndarray) -> np.ndarray:
         """Tip forces (num_slots, task_dim) for measurement rows (num_slots, >= 4 d + 1)."""
         n = self.spec.task_dim
-        out, need = np.zeros((self.num_slots, n)), np.zeros(self.num_slots, np.bool_)
-        law_commands(self.params, self.state, self.task_model, n, meas, out, need)
-        for b in np.flatnonzero(need):
-            refresh_task_model(self.spec, tuple(meas[b, :n].tolist()), self.task_model[b])
-            law_commands(self.params, self.state[b:b + 1], self.task_model[b:b + 1], n, meas[b:b + 1], out[b:b + 1],
-                         need[b:b + 1])
+        out = np.zeros((self.num_slots, n))
+        law_commands(self.params, self.state, self.task_model, n, meas, out)
         return out

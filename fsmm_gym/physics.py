@@ -20,13 +20,11 @@ from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from functools import lru_cache
 from importlib import resources
-from math import cos, sin
-
 import mujoco
 import numpy as np
 from numba import njit
 
-from fsmm_gym.kinematics import PlanarArm
+from fsmm_gym.kinematics import PlanarArm, point_jacobian, tip_position
 from fsmm_gym.native import (
     N_POINTERS, P_BADQACC, P_CTRL, P_DATA, P_MODEL, P_QACC, P_QFRC, P_QPOS, P_QVEL, f64_view, i32_at, slot_pointers,
 )
@@ -90,14 +88,12 @@ def contact_update(kind, ptr, wall, state):
         return True
     xb, q1, q2 = qpos[0], qpos[2], qpos[3]
     vb, w1, w2 = qvel[0], qvel[2], qvel[3]
-    q12 = q1 + q2
-    s12 = _L2 * sin(q12)
-    dx_dq1 = -_L1 * sin(q1) - s12  # dx_tip/dq1; dx_tip/dq2 = -s12
-    v = vb + dx_dq1 * w1 - s12 * w2
+    dx_dq1, dx_dq2, _, _ = point_jacobian(_L1, _L2, q1, q2)
+    v = vb + dx_dq1 * w1 + dx_dq2 * w2
     if not (-RUNAWAY_VELOCITY < v < RUNAWAY_VELOCITY and -RUNAWAY_VELOCITY < w1 + w2 < RUNAWAY_VELOCITY
             and -RUNAWAY_VELOCITY < w1 < RUNAWAY_VELOCITY):
         return False
-    d = xb + _L1 * cos(q1) + _L2 * cos(q12) - wall[W_X]
+    d = tip_position(xb, 0.0, _L1, _L2, q1, q2)[0] - wall[W_X]
     state[S_PENETRATION] = d
     f = 0.0
     if d > 0.0:
@@ -109,7 +105,7 @@ def contact_update(kind, ptr, wall, state):
     state[S_FORCE] = f
     qfrc[0] = -f
     qfrc[2] = -f * dx_dq1
-    qfrc[3] = f * s12
+    qfrc[3] = -f * dx_dq2
     return True
 
 
@@ -347,8 +343,7 @@ class RigPhysics(ContactPhysics):
 
     def _tip_x_jacobian(self, out: np.ndarray) -> None:
         _, _, q1, q2 = self.data.qpos.tolist()
-        s12 = _L2 * sin(q1 + q2)
-        out[:] = (1.0, 0.0, -_L1 * sin(q1) - s12, -s12)
+        out[:] = (1.0, 0.0, *point_jacobian(_L1, _L2, q1, q2)[:2])
 
     def tip_position(self) -> tuple[float, float]:
         """Tip position in the world's horizontal axes, m."""

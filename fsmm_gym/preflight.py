@@ -12,6 +12,7 @@ import os
 from pathlib import Path
 
 from fsmm_gym.errors import MissingExtraError, UnknownParameterError, UnwritableOutputError
+from fsmm_gym.identity import ENV_IDS
 
 # import names that the code behind each extra needs (pyproject's [project.optional-dependencies])
 TRAIN_MODULES = ("torch", "stable_baselines3", "tensorboard")
@@ -46,8 +47,6 @@ def check_env_id(env_id: str) -> str:
     Raises:
         UnknownParameterError: ``env_id`` is not in ``fsmm_gym.ENV_IDS``; the message lists them.
     """
-    from fsmm_gym import ENV_IDS
-
     if env_id not in ENV_IDS:
         raise UnknownParameterError(env_id, ENV_IDS, where="env id")
     return env_id

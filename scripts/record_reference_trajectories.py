@@ -9,7 +9,9 @@ tolerances on any other (another CPU or libm changes the last bits).
 History: first recorded with the per-episode Python env of fsmm_gym 0.1.0 (commit c8143d9,
 mujoco 4.0.1); re-recorded with the batched core (mujoco 4.1.0, AMD EPYC znver3, glibc 2.36)
 to store the fingerprint, after checking that it matched the first recording within the
-test's tolerances (largest deviation on the stable cases 6e-13 of the peak).
+test's tolerances (largest deviation on the stable cases 6e-13 of the peak); re-recorded for
+issue 17 (the task-space inertia in closed form, compiled, instead of LAPACK's) after matching
+the previous recording within them (stable cases 8e-13; the 1-D cases unchanged).
 Run ``python scripts/record_reference_trajectories.py`` only when a change is meant to move
 trajectories, and say why in the commit.
 """

@@ -358,7 +358,7 @@ def test_design_position_based_and_infeasible() -> None:
 
 
 def test_reproduce_report_figures(tmp_path) -> None:
-    from fsmm_gym.analysis.plots import reproduce_report_figures
+    from fsmm_gym.analysis.figures import reproduce_report_figures
 
     paths = reproduce_report_figures(tmp_path / "figs")
     names = [p.name for p in paths]

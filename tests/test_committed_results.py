@@ -1,14 +1,22 @@
-"""The committed results reproduce from a fresh run, to the precision they are printed with.
+"""The committed results reproduce from a fresh run: to their printed precision on the platform
+that made them, within a stated tolerance on any other.
 
-``results/leaderboard.md`` is what the README quotes and ``make leaderboard`` writes; a run of the
-same command into an empty folder must print the same table. Another CPU or libm moves the last
-bits of every episode (tests/test_reference_trajectories.py), which can carry a value across a
-rounding edge, so a printed number may differ from the committed one by one unit in its last
-printed digit and by nothing more; text (entry names, ranks, "not settled", "none") is equal.
+``results/leaderboard.md`` is what the docs quote and ``make leaderboard`` writes; a run of the
+same command into an empty folder must print the same table. Where the platform fingerprint
+(``fsmm_gym.platform_info``, stored in ``results/leaderboard.json``) is the committed run's, a
+printed number may differ by one unit in its last printed digit (a value that the last bits carry
+across a rounding edge) and text (entry names, ranks, "not settled", the sweep lists) is equal.
+Elsewhere another CPU or libm moves the last bits of every episode, and an unstable episode
+amplifies them until its verdict can flip (measured: a last-bit change of the hot path flipped one
+of 639 member-episodes of two SAC entries, 0.989 -> 0.987, and moved position_fig4_8's IQM on
+1e5-1e6 N/m from 0.952 to 0.944): each entry's numbers, found by name, are then within
+``OFF_PLATFORM_RTOL`` of the committed ones or one unit of their last printed digit, whichever is
+larger, and the entries and their sweep rows are the same.
 """
 
 from __future__ import annotations
 
+import json
 import re
 import subprocess
 import sys
@@ -16,8 +24,11 @@ from pathlib import Path
 
 import pytest
 
+from fsmm_gym.platform_info import platform_fingerprint
+
 ROOT = Path(__file__).resolve().parents[1]
 NUMBER = re.compile(r"[-+]?\d+(?:\.(\d+))?(?:e([-+]?\d+))?")
+OFF_PLATFORM_RTOL = 0.03  # a few flipped verdicts of chaotic episodes in ~200 per member
 
 
 def last_digit_unit(token: str) -> float:
@@ -35,19 +46,37 @@ def table_rows(markdown: str) -> list[str]:
     return [line for line in markdown.splitlines() if line.startswith("|")]
 
 
-def printed_differences(committed: str, fresh: str) -> list[str]:
-    """Where ``fresh`` differs from ``committed`` beyond one unit of the last printed digit, or in text."""
+def _entry(row: str) -> str:
+    """The entry a table row is about: after the rank in the ranking table, first in the sweep table."""
+    cells = [c.strip() for c in row.split("|")]
+    return cells[2] if cells[1].isdigit() else cells[1]
+
+
+def printed_differences(committed: str, fresh: str, rtol: float = 0.0) -> list[str]:
+    """Where ``fresh`` differs from ``committed`` beyond ``max(one unit of the last printed digit,
+    rtol * |committed|)``, or in text. With ``rtol`` > 0 (another platform) rows are matched by
+    entry name (close entries may swap ranks), ranks and the sweep's lists of walls are not compared."""
     old_rows, new_rows = table_rows(committed), table_rows(fresh)
     if len(old_rows) != len(new_rows):
         return [f"{len(new_rows)} table lines instead of {len(old_rows)}"]
+    if rtol > 0:
+        old_rows, new_rows = sorted(old_rows, key=_entry), sorted(new_rows, key=_entry)
     problems = []
     for old, new in zip(old_rows, new_rows):
+        if rtol > 0:
+            if _entry(old) != _entry(new):
+                problems.append(f"entry {_entry(new)!r} instead of {_entry(old)!r}")
+                continue
+            # from the third cell: a table row's numbers after rank and entry, a sweep row's predictions
+            # after its measured walls
+            old, new = "|".join(old.split("|")[3:]), "|".join(new.split("|")[3:])
         old_numbers, new_numbers = NUMBER.finditer(old), NUMBER.finditer(new)
         if NUMBER.sub("#", old) != NUMBER.sub("#", new):
             problems.append(f"text differs:\n  committed: {old}\n  fresh:     {new}")
             continue
         for a, b in zip(old_numbers, new_numbers):
-            if abs(float(a.group()) - float(b.group())) > last_digit_unit(a.group()) * (1 + 1e-9):
+            allowed = max(last_digit_unit(a.group()) * (1 + 1e-9), rtol * abs(float(a.group())))
+            if abs(float(a.group()) - float(b.group())) > allowed:
                 problems.append(f"{a.group()} -> {b.group()} in:\n  committed: {old}\n  fresh:     {new}")
     return problems
 
@@ -62,13 +91,27 @@ def test_the_comparison_allows_one_unit_of_the_last_digit_and_nothing_else():
     assert last_digit_unit("1e+06") == 1e6 and last_digit_unit("0.98") == pytest.approx(0.01)
 
 
+def test_off_platform_the_comparison_allows_flipped_verdicts_but_not_a_changed_result():
+    rows = ("| 1 | a | 1.000 | [0.98, 1.00] | 0.146 | 0.05 |\n"
+            "| 2 | b | 0.989 | [0.98, 0.99] | 0.952 | not settled |\n"
+            "| a | 5.62e+05 | none | 2.36e+04–1e+07 |\n")
+    swapped = ("| 1 | b | 0.987 | [0.98, 0.99] | 0.944 | not settled |\n"
+               "| 2 | a | 1.000 | [0.98, 1.00] | 0.146 | 0.05 |\n"
+               "| a | 5.62e+05, 1e+06 | none | 2.36e+04–1e+07 |\n")
+    assert printed_differences(rows, swapped, rtol=OFF_PLATFORM_RTOL) == []  # the sweep list is not compared
+    assert printed_differences(rows, swapped.replace("0.944", "0.900"), rtol=OFF_PLATFORM_RTOL)
+    assert printed_differences(rows, swapped.replace("| b |", "| c |"), rtol=OFF_PLATFORM_RTOL)
+    assert printed_differences(rows, swapped)  # on the recording platform both would fail
+
+
 @pytest.mark.timeout(900)
-def test_the_committed_leaderboard_reproduces_to_its_printed_precision(tmp_path):
+def test_the_committed_leaderboard_reproduces_to_its_printed_precision_on_its_platform(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "fsmm_gym.cli", "leaderboard", "--suite", "standard",
                            "--out", str(tmp_path / "lb"), "--no-progress", "--no-plots"],
                           capture_output=True, text=True, timeout=880, cwd=ROOT)
     assert proc.returncode == 0, proc.stderr[-3000:]
     committed = (ROOT / "results" / "leaderboard.md").read_text()
     fresh = (tmp_path / "lb" / "leaderboard.md").read_text()
-    problems = printed_differences(committed, fresh)
+    recorded_on = json.loads((ROOT / "results" / "leaderboard.json").read_text()).get("platform")
+    problems = printed_differences(committed, fresh, 0.0 if recorded_on == platform_fingerprint() else OFF_PLATFORM_RTOL)
     assert not problems, "\n".join(problems)

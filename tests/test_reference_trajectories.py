@@ -13,7 +13,10 @@ tolerances, relative to each array's peak magnitude:
 
 Measured deviations that set these (peak-relative): mujoco 4.1.0 on AMD EPYC znver3 vs the first
 recording (4.0.1): 6e-13 stable, 1e-9 on p_2d, 3e-7 on f_2d_stiff, 2e-3 on af_2d; on another
-AMD EPYC (issue 16): 5e-12, 4e-8, 3e-5 and 2.5%.
+AMD EPYC (issue 16): 5e-12, 4e-8, 3e-5 and 2.5%. The closed-form, compiled task-space inertia of
+issue 17 (instead of LAPACK's) on the recording machine: 8e-14 stable; p_2d grows from 4e-12 at
+step 30 to 1e-7 at step 120, then a quantized F/T count flips at step 130 (force statistics 7e-5),
+so p_2d is compared on its first 120 steps like the other unstable cases.
 """
 
 from __future__ import annotations
@@ -39,8 +42,8 @@ RECORDED_ON = json.loads(str(REFERENCE[PLATFORM_KEY]))
 STABLE_RTOL = 1e-9
 PREFIX_RTOL = 1e-6
 METRIC_RTOL = 0.05
-# unstable cases: agent steps compared tightly before the growth; None: the whole episode at PREFIX_RTOL
-UNSTABLE_PREFIX_STEPS = {"f_2d_stiff": 140, "af_2d": 60, "p_2d": None}
+# unstable cases: agent steps compared tightly before the growth
+UNSTABLE_PREFIX_STEPS = {"f_2d_stiff": 140, "af_2d": 60, "p_2d": 120}
 
 
 def _peak_relative_deviation(value: np.ndarray, expected: np.ndarray) -> float:
@@ -87,7 +90,7 @@ def test_trajectories_agree_within_the_stated_tolerance_on_any_platform(run):
         return
     steps = UNSTABLE_PREFIX_STEPS[label]
     for key in expected:
-        head = slice(None) if steps is None else slice(0, steps + (key == "obs"))  # obs holds the reset's too
+        head = slice(0, steps + (key == "obs"))  # obs holds the reset's too
         assert _peak_relative_deviation(got[key][head], expected[key][head]) <= PREFIX_RTOL, f"{label}/{key}"
     np.testing.assert_allclose(_force_statistics(got), _force_statistics(expected), rtol=METRIC_RTOL,
                                err_msg=f"{label}: mean, RMS and peak contact force")

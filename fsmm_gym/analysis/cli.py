@@ -56,7 +56,8 @@ def run(args: argparse.Namespace) -> int:
     if args.design:
         _design()
     if not args.no_figures:
-        from fsmm_gym.analysis.plots import plot_stiffness_ranges, reproduce_report_figures
+        from fsmm_gym.analysis.figures import reproduce_report_figures
+        from fsmm_gym.analysis.plots import plot_stiffness_ranges
 
         paths = reproduce_report_figures(args.out)
         paths.append(plot_stiffness_ranges(results, args.out / "stiffness_ranges.png",

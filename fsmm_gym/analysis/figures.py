@@ -1,8 +1,8 @@
 """Report Figs 3.7, 3.8 and 3.11–3.16: the data of each (computed here) and its plot.
 
 Each ``fig_*`` function computes its data with the analysis API, then hands it to a
-function of :mod:`~fsmm_gym.analysis.plots`. Parameters are the figure captions'
-(see :mod:`~fsmm_gym.analysis.examples`). The report does not list the α values of
+function of :mod:`~fsmm_gym.analysis.plots`; ``reproduce_report_figures`` writes them all.
+Parameters are the figure captions' (see :mod:`~fsmm_gym.analysis.examples`). The report does not list the α values of
 Figs 3.11–3.12; α ∈ {0.5, 1, 5, 20, 50} is used (α = 1 reproduces |K|).
 """
 
@@ -120,3 +120,13 @@ def fig_3_16(out: Path) -> Path:
 def report_figures() -> list[Callable[[Path], Path]]:
     """The figure functions in report order; each takes the output folder."""
     return [fig_3_7, fig_3_8, fig_3_11, fig_3_12, fig_3_13, fig_3_14, fig_3_15, fig_3_16]
+
+
+def reproduce_report_figures(out_dir: str | Path) -> list[Path]:
+    """Write report Figs 3.7, 3.8 and 3.11–3.16 as PNGs into ``out_dir``.
+
+    Returns:
+        The paths written, in figure order.
+    """
+    out = Path(out_dir)
+    return [draw(out) for draw in report_figures()]

@@ -1,4 +1,4 @@
-"""PNG plots of the analysis data objects, and the reproduction of report Figs 3.7–3.16.
+"""PNG plots of the analysis data objects (report Figs 3.7–3.16 are drawn by ``figures``).
 
 The functions here only draw: they take the data objects of
 :mod:`~fsmm_gym.analysis.responses`, :mod:`~fsmm_gym.analysis.bounds` and
@@ -148,15 +148,3 @@ def plot_stiffness_ranges(results: Sequence[tuple[str, ContactStabilityResult]],
     ax.set_xlabel("wall stiffness k (N/m); red = unstable contact")
     ax.grid(True, axis="x", which="both", alpha=0.3)
     return _save(fig, path, title)
-
-
-def reproduce_report_figures(out_dir: str | Path) -> list[Path]:
-    """Write report Figs 3.7, 3.8 and 3.11–3.16 as PNGs into ``out_dir``.
-
-    Returns:
-        The paths written, in figure order.
-    """
-    from fsmm_gym.analysis.figures import report_figures  # data assembly lives there
-
-    out = Path(out_dir)
-    return [draw(out) for draw in report_figures()]

@@ -306,7 +306,7 @@ class FSMMContactEnv(SlotAttributes, gym.Env):
     def step(self, action):
         a = as_action(action, self.action_space.shape)
         r = self.core.step(a[None, :], (self.np_random,))
-        info = self.core.slot_info(r, 0)
+        info = self.core.slot_infos(r)[0]
         if self.record_trace:
             info["trace"] = self._trace(int(r.valid_ticks[0]))
         return r.observation[0].copy(), float(r.reward[0]), info["diverged"], False, info

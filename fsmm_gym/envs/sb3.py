@@ -34,7 +34,7 @@ from gymnasium.utils import seeding
 from gymnasium.wrappers import OrderEnforcing, TimeLimit
 from stable_baselines3.common.vec_env import VecEnv
 
-from fsmm_gym import EPISODE_STEPS
+from fsmm_gym.identity import ENV_IDS, EPISODE_STEPS
 from fsmm_gym.envs.base import (SlotAttributes, SlotRendering, as_action, env_class, env_kwarg_names, env_metadata,
                                 make_core, require, require_options, require_seed, reset_info)
 from fsmm_gym.envs.vector import VECTOR_RENDER_MODES
@@ -172,9 +172,7 @@ class FSMMVecEnv(VecEnv):
     """
 
     def __init__(self, env_id: str, num_envs: int = 1, max_episode_steps: int = EPISODE_STEPS, **kwargs: Any) -> None:
-        import fsmm_gym  # noqa: F401  (registers the ids)
-
-        require("env_id", env_id, env_id in fsmm_gym.ENV_IDS, f"must be one of {fsmm_gym.ENV_IDS}")
+        require("env_id", env_id, env_id in ENV_IDS, f"must be one of {ENV_IDS}")
         require("max_episode_steps", max_episode_steps, isinstance(max_episode_steps, int) and max_episode_steps >= 1,
                 "must be an integer >= 1")
         self.env_kwargs = dict(kwargs)
@@ -258,7 +256,7 @@ class FSMMVecEnv(VecEnv):
         self._elapsed += 1
         truncated = self._elapsed >= self.max_episode_steps
         dones = r.diverged | truncated
-        infos = [core.slot_info(r, i) for i in range(self.num_envs)]
+        infos = core.slot_infos(r)
         obs = core.obs.copy()
         for i in np.flatnonzero(dones):
             infos[i]["terminal_observation"] = obs[i].copy()

@@ -31,7 +31,7 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from fsmm_gym import EPISODE_STEPS
+from fsmm_gym.identity import EPISODE_STEPS
 from fsmm_gym.envs.base import SlotRendering, as_action, require, require_options, require_seed
 from fsmm_gym.models import ContactModel
 from fsmm_gym.rendering import DEFAULT_SIZE

@@ -61,6 +61,19 @@ def _mib(n: int) -> str:
     return f"{n} bytes ({n / 2**20:.1f} MiB)"
 
 
+def _read_capped(path: Path, cap: int, what: str) -> bytes:
+    """The bytes of the ``what`` at ``path`` if it is a file of at most ``cap`` bytes, else ModelMismatchError."""
+    try:
+        size = path.stat().st_size
+        if size > cap:
+            raise ModelMismatchError(f"{path}: the file is {_mib(size)}, over the {_mib(cap)} cap for a {what}")
+        return path.read_bytes()
+    except FileNotFoundError:
+        raise ModelMismatchError(f"{path}: {what} not found") from None
+    except IsADirectoryError:
+        raise ModelMismatchError(f"{path}: is a folder, not a {what}") from None
+
+
 def read_model_zip(path: Path) -> bytes:
     """The bytes of the model file at ``path``, after checking its size and its members' sizes.
 
@@ -68,16 +81,7 @@ def read_model_zip(path: Path) -> bytes:
         ModelMismatchError: The file is missing, too large, not a zip, or a member unpacks
             to more than the caps allow (the message names the member and its size).
     """
-    try:
-        size = path.stat().st_size
-        if size > MAX_MODEL_BYTES:
-            raise ModelMismatchError(f"{path}: the file is {_mib(size)}, over the {_mib(MAX_MODEL_BYTES)} "
-                                     "cap for a model file")
-        raw = path.read_bytes()
-    except FileNotFoundError:
-        raise ModelMismatchError(f"{path}: model file not found") from None
-    except IsADirectoryError:
-        raise ModelMismatchError(f"{path}: is a folder, not a model file") from None
+    raw = _read_capped(path, MAX_MODEL_BYTES, "model file")
     try:
         with zipfile.ZipFile(io.BytesIO(raw)) as archive:
             members = archive.infolist()
@@ -368,16 +372,7 @@ def read_vecnormalize(path: Path, obs_dim: int) -> ObservationStats | None:
         ModelMismatchError: Naming ``path``: missing, too large, unsafe or malformed, a dict
             observation, or statistics of another size.
     """
-    try:
-        size = path.stat().st_size
-        if size > MAX_STATS_BYTES:
-            raise ModelMismatchError(f"{path}: the file is {_mib(size)}, over the {_mib(MAX_STATS_BYTES)} cap for "
-                                     "VecNormalize statistics")
-        raw = path.read_bytes()
-    except FileNotFoundError:
-        raise ModelMismatchError(f"{path}: VecNormalize statistics file not found") from None
-    except IsADirectoryError:
-        raise ModelMismatchError(f"{path}: is a folder, not a VecNormalize statistics file") from None
+    raw = _read_capped(path, MAX_STATS_BYTES, "VecNormalize statistics file")
     multiarray, numeric = _numpy_modules()
     callables = _with_numpy_aliases({(obj.__module__, obj.__name__): obj for obj in (
         np.dtype, multiarray.scalar, numeric._frombuffer)})

@@ -29,7 +29,7 @@ from urllib.parse import urlsplit
 from fsmm_gym.errors import ClusterMismatchError, ClusterUnreachableError, FSMMError
 from fsmm_gym.evaluation.cache import baseline_file, simulation_hash, write_record
 from fsmm_gym.evaluation.entries import Entry, model_path
-from fsmm_gym.evaluation.runner import Task, _init_worker, run_member
+from fsmm_gym.evaluation.members import Task, init_worker, run_member
 
 MAX_RETRIES = 3  # reruns of a task whose worker died (Ray's max_retries; task errors are not retried)
 CONNECT_TIMEOUT_S = 5.0  # s to open a TCP connection to --address before Ray is asked to join it
@@ -118,7 +118,7 @@ def _run_member_task(task: Task, files: dict[str, bytes]) -> tuple[str, str, lis
     """Body of the Ray task: the member's records, with the worker's node and simulation hash."""
     import ray
 
-    _init_worker()
+    init_worker()
     index = task.entry.members.index(task.member)
     with tempfile.TemporaryDirectory(prefix="fsmm-member-") as tmp:
         entry = _materialize(task.entry, files, Path(tmp))  # its member labels are the folders' names

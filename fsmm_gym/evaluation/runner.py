@@ -24,7 +24,6 @@ import sys
 import threading
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import dataclass
 from multiprocessing import get_context
 from pathlib import Path
 from typing import Any
@@ -35,43 +34,9 @@ from fsmm_gym.core import compile_kernels
 from fsmm_gym.errors import UnknownParameterError
 from fsmm_gym.evaluation.cache import entry_fingerprint, read_record, write_record
 from fsmm_gym.evaluation.entries import Entry
-from fsmm_gym.evaluation.metrics import episode_metrics
-from fsmm_gym.evaluation.rollout import lockstep_rollouts
+from fsmm_gym.evaluation.members import Task, init_worker, run_member
 from fsmm_gym.evaluation.suites import EpisodeSpec, Suite
 from fsmm_gym.evaluation.trace import EpisodeTrace
-
-
-@dataclass(frozen=True)
-class Task:
-    """Episodes of one member (training seed) of an entry on a suite's env."""
-
-    entry: Entry
-    member: str
-    env_id: str
-    episodes: tuple[EpisodeSpec, ...]
-
-
-def run_member(task: Task) -> list[tuple[dict[str, Any], EpisodeTrace]]:
-    """Run a member's episodes in lockstep; return one result record and trace per episode.
-
-    The env, the inner controller and the policy (model) are built once for all episodes.
-    """
-    import fsmm_gym  # noqa: F401  (registers the envs in spawned workers)
-
-    entry = task.entry
-    env = entry.make_env(task.env_id)
-    try:
-        policy = entry.make_policy(env, task.member)
-    finally:
-        env.close()
-    results = lockstep_rollouts(task.env_id, entry.env_config(), task.episodes, policy)
-    out = []
-    for ep, (params, trace) in zip(task.episodes, results):
-        record = {"entry": entry.name, "member": task.member, "suite": ep.suite, "env_id": task.env_id,
-                  "part": ep.part, "index": ep.index, "seed": ep.seed, "key": ep.key, "params": params,
-                  "metrics": episode_metrics(trace).to_dict()}
-        out.append((record, trace))
-    return out
 
 
 def run_episode(entry: Entry, member: str, env_id: str, episode: EpisodeSpec) -> tuple[dict[str, Any], EpisodeTrace]:
@@ -81,14 +46,6 @@ def run_episode(entry: Entry, member: str, env_id: str, episode: EpisodeSpec) ->
 
 def _run_and_store(task: Task, paths: list[str], fingerprint: str) -> list[dict[str, Any]]:
     return [write_record(path, record, fingerprint) for path, (record, _) in zip(paths, run_member(task))]
-
-
-def _init_worker() -> None:
-    try:
-        import torch
-    except ModuleNotFoundError:  # baseline entries need no torch (the train extra)
-        return
-    torch.set_num_threads(1)
 
 
 PARENT_POLL_S = 1.0  # how often a worker process checks that the process that started it lives
@@ -121,7 +78,7 @@ def _exit_with_parent(parent_pid: int) -> None:
 def _init_pool_worker(parent_pid: int) -> None:
     """Initializer of a worker process of ``worker_pool``."""
     _exit_with_parent(parent_pid)
-    _init_worker()
+    init_worker()
 
 
 def worker_pool(workers: int) -> ProcessPoolExecutor:
@@ -175,7 +132,7 @@ def evaluate(entries: list[Entry], suite: Suite, out_dir: str | Path, workers: i
                 records[Path(path)] = record
             bar.update(len(paths))
     elif workers <= 1 or len(jobs) <= 1:
-        _init_worker()
+        init_worker()
         for job in jobs:
             for path, record in zip(job[1], _run_and_store(*job)):
                 records[Path(path)] = record

@@ -6,7 +6,6 @@ continuous or sampled; :func:`rig_admittance` is its X_tip/F_wall, the 2-DOF ana
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import control
@@ -53,13 +52,12 @@ def rig_mass_matrix(q: tuple[float, float], base_mass: float) -> np.ndarray:
     ``[[M_tot I, Σ m_i J_pi], [Σ m_i J_piᵀ, M_arm(q)]]``; M_arm (with the reflected rotor
     inertia) is ``PlanarArm.mass_matrix``.
     """
-    from fsmm_gym.kinematics import PlanarArm
+    from fsmm_gym.kinematics import PlanarArm, point_jacobian
 
     arm = PlanarArm()
     q1, q2 = q
-    s1, c1, s12, c12 = math.sin(q1), math.cos(q1), math.sin(q1 + q2), math.cos(q1 + q2)
-    jp1 = arm.c1 * np.array([[-s1, 0.0], [c1, 0.0]])
-    jp2 = np.array([[-arm.l1 * s1 - arm.c2 * s12, -arm.c2 * s12], [arm.l1 * c1 + arm.c2 * c12, arm.c2 * c12]])
+    jp1 = np.array(point_jacobian(arm.c1, 0.0, q1, q2)).reshape(2, 2)  # centre of mass of link 1
+    jp2 = np.array(point_jacobian(arm.l1, arm.c2, q1, q2)).reshape(2, 2)  # ... and of link 2
     M = np.zeros((4, 4))
     M[:2, :2] = (base_mass + arm.m1 + arm.m2) * np.eye(2)
     M[:2, 2:] = arm.m1 * jp1 + arm.m2 * jp2

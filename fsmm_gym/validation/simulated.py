@@ -130,9 +130,7 @@ def simulated_growth_rate(ctrl: object, wall_stiffness: float, *, env_id: str = 
     ``kick_time_s + settle_s`` until the end or until 50 ms before the first loss of contact:
     the loop is linear only while the tip stays on the wall.
     """
-    import gymnasium as gym
-
-    import fsmm_gym  # noqa: F401  (registers the envs)
+    import gymnasium as gym  # the envs are registered: importing this module ran the package root
 
     task = partial(RampedKickTask, ramp_s=ramp_s, kick_time_s=kick_time_s, kick_n=kick_n)
     kw = dict(controller=ctrl, task=task, sensor_noise=False, randomize=False, record_trace=True, initial_gap_m=0.0,

@@ -1,0 +1,11 @@
+"""What the package is called by: its version, its env ids and their episode length.
+
+Defined here, below every layer, and re-exported by ``fsmm_gym/__init__.py``, so that modules
+needing them do not import the package root (the top layer, which registers the envs).
+"""
+
+__version__ = "0.1.0"
+
+EPISODE_STEPS = 300  # 3 s at the default 100 Hz agent rate
+
+ENV_IDS = ("FSMMContact-v0", "FSMMContact1D-v0")  # the benchmark's envs (FSMMContactResidual-v0 is their rl-zoo3 face)
