@@ -9,9 +9,11 @@ across a rounding edge) and text (entry names, ranks, "not settled", the sweep l
 Elsewhere another CPU or libm moves the last bits of every episode, and an unstable episode
 amplifies them until its verdict can flip (measured: a last-bit change of the hot path flipped one
 of 639 member-episodes of two SAC entries, 0.989 -> 0.987, and moved position_fig4_8's IQM on
-1e5-1e6 N/m from 0.952 to 0.944): each entry's numbers, found by name, are then within
-``OFF_PLATFORM_RTOL`` of the committed ones or one unit of their last printed digit, whichever is
-larger, and the entries and their sweep rows are the same.
+1e5-1e6 N/m from 0.952 to 0.944; this machine emulating another CPU and libm flipped 10 of the 639
+of sac_no_baseline, which diverges in half its episodes, 0.504 -> 0.488): each entry's numbers,
+found by name, are then within ``OFF_PLATFORM_RTOL`` relative, ``OFF_PLATFORM_ATOL`` absolute or
+one unit of their last printed digit of the committed ones, whichever is largest, and the entries
+and their sweep rows' predictions are the same.
 """
 
 from __future__ import annotations
@@ -28,7 +30,9 @@ from fsmm_gym.platform_info import platform_fingerprint
 
 ROOT = Path(__file__).resolve().parents[1]
 NUMBER = re.compile(r"[-+]?\d+(?:\.(\d+))?(?:e([-+]?\d+))?")
-OFF_PLATFORM_RTOL = 0.03  # a few flipped verdicts of chaotic episodes in ~200 per member
+# off the recording platform: a few flipped verdicts of chaotic episodes in ~200 per member
+OFF_PLATFORM_RTOL = 0.03
+OFF_PLATFORM_ATOL = 0.03  # on rates and errors in [0, 1]: ~19 of 639 member-episodes
 
 
 def last_digit_unit(token: str) -> float:
@@ -52,18 +56,19 @@ def _entry(row: str) -> str:
     return cells[2] if cells[1].isdigit() else cells[1]
 
 
-def printed_differences(committed: str, fresh: str, rtol: float = 0.0) -> list[str]:
+def printed_differences(committed: str, fresh: str, rtol: float = 0.0, atol: float = 0.0) -> list[str]:
     """Where ``fresh`` differs from ``committed`` beyond ``max(one unit of the last printed digit,
-    rtol * |committed|)``, or in text. With ``rtol`` > 0 (another platform) rows are matched by
+    rtol * |committed|, atol)``, or in text. With a tolerance (another platform) rows are matched by
     entry name (close entries may swap ranks), ranks and the sweep's lists of walls are not compared."""
     old_rows, new_rows = table_rows(committed), table_rows(fresh)
     if len(old_rows) != len(new_rows):
         return [f"{len(new_rows)} table lines instead of {len(old_rows)}"]
-    if rtol > 0:
+    off_platform = rtol > 0 or atol > 0
+    if off_platform:
         old_rows, new_rows = sorted(old_rows, key=_entry), sorted(new_rows, key=_entry)
     problems = []
     for old, new in zip(old_rows, new_rows):
-        if rtol > 0:
+        if off_platform:
             if _entry(old) != _entry(new):
                 problems.append(f"entry {_entry(new)!r} instead of {_entry(old)!r}")
                 continue
@@ -75,7 +80,7 @@ def printed_differences(committed: str, fresh: str, rtol: float = 0.0) -> list[s
             problems.append(f"text differs:\n  committed: {old}\n  fresh:     {new}")
             continue
         for a, b in zip(old_numbers, new_numbers):
-            allowed = max(last_digit_unit(a.group()) * (1 + 1e-9), rtol * abs(float(a.group())))
+            allowed = max(last_digit_unit(a.group()) * (1 + 1e-9), rtol * abs(float(a.group())), atol)
             if abs(float(a.group()) - float(b.group())) > allowed:
                 problems.append(f"{a.group()} -> {b.group()} in:\n  committed: {old}\n  fresh:     {new}")
     return problems
@@ -98,9 +103,10 @@ def test_off_platform_the_comparison_allows_flipped_verdicts_but_not_a_changed_r
     swapped = ("| 1 | b | 0.987 | [0.98, 0.99] | 0.944 | not settled |\n"
                "| 2 | a | 1.000 | [0.98, 1.00] | 0.146 | 0.05 |\n"
                "| a | 5.62e+05, 1e+06 | none | 2.36e+04–1e+07 |\n")
-    assert printed_differences(rows, swapped, rtol=OFF_PLATFORM_RTOL) == []  # the sweep list is not compared
-    assert printed_differences(rows, swapped.replace("0.944", "0.900"), rtol=OFF_PLATFORM_RTOL)
-    assert printed_differences(rows, swapped.replace("| b |", "| c |"), rtol=OFF_PLATFORM_RTOL)
+    tolerance = {"rtol": OFF_PLATFORM_RTOL, "atol": OFF_PLATFORM_ATOL}
+    assert printed_differences(rows, swapped, **tolerance) == []  # the sweep list is not compared
+    assert printed_differences(rows, swapped.replace("0.944", "0.900"), **tolerance)
+    assert printed_differences(rows, swapped.replace("| b |", "| c |"), **tolerance)
     assert printed_differences(rows, swapped)  # on the recording platform both would fail
 
 
@@ -113,5 +119,7 @@ def test_the_committed_leaderboard_reproduces_to_its_printed_precision_on_its_pl
     committed = (ROOT / "results" / "leaderboard.md").read_text()
     fresh = (tmp_path / "lb" / "leaderboard.md").read_text()
     recorded_on = json.loads((ROOT / "results" / "leaderboard.json").read_text()).get("platform")
-    problems = printed_differences(committed, fresh, 0.0 if recorded_on == platform_fingerprint() else OFF_PLATFORM_RTOL)
+    on_platform = recorded_on == platform_fingerprint()
+    tolerance = (0.0, 0.0) if on_platform else (OFF_PLATFORM_RTOL, OFF_PLATFORM_ATOL)
+    problems = printed_differences(committed, fresh, *tolerance)
     assert not problems, "\n".join(problems)
