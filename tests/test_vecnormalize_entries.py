@@ -21,7 +21,7 @@ from fsmm_gym.cli import main  # noqa: E402
 from fsmm_gym.errors import ConfigFileError, ModelMismatchError  # noqa: E402
 from fsmm_gym.evaluation.cache import entry_fingerprint  # noqa: E402
 from fsmm_gym.evaluation.entries import load_entry  # noqa: E402
-from fsmm_gym.evaluation.model_files import read_vecnormalize  # noqa: E402
+from fsmm_gym.evaluation.vecnormalize_files import read_vecnormalize  # noqa: E402
 from fsmm_gym.evaluation.policies import NormalizedObservations  # noqa: E402
 from fsmm_gym.evaluation.rollout import lockstep_rollouts  # noqa: E402
 from fsmm_gym.evaluation.suites import EpisodeSpec  # noqa: E402

@@ -11,7 +11,7 @@ deterministic) -> (action, state)`` interface, one of:
   ``vecnormalize.pkl`` in its folder, or in a sub-folder of it as rl-zoo3 writes
   ``<log folder>/<env id>/vecnormalize.pkl``) or a list of statistics files parallel to
   ``models`` (paths as models' are); its observations are then normalized with the saved
-  statistics before ``predict`` (``fsmm_gym.evaluation.model_files.read_vecnormalize``: read
+  statistics before ``predict`` (``fsmm_gym.evaluation.vecnormalize_files.read_vecnormalize``: read
   without unpickling code). A model with a ``vecnormalize.pkl`` beside it and no
   ``vecnormalize:`` is refused (``ConfigFileError``), not ranked on raw observations;
 * ``kind: policy`` — any object with ``predict``, made by ``policy: "module:factory"`` (an
@@ -56,9 +56,10 @@ import gymnasium as gym
 
 from fsmm_gym.config import check_keys, check_name, config_path, is_config_name, load_yaml, resolve_config
 from fsmm_gym.errors import ConfigFileError, ModelMismatchError, UnknownParameterError
-from fsmm_gym.evaluation.model_files import load_sb3_zip, read_vecnormalize
+from fsmm_gym.evaluation.model_files import load_sb3_zip
 from fsmm_gym.evaluation.policies import MLPActor, NormalizedObservations, ZeroPolicy
 from fsmm_gym.evaluation.suites import stable_hash
+from fsmm_gym.evaluation.vecnormalize_files import read_vecnormalize
 
 KINDS = ("baseline", "sb3", "policy")
 SB3_ALGOS = ("sac", "ppo")

@@ -21,7 +21,7 @@ import numpy as np
 from numba import njit
 
 from fsmm_gym.errors import ModelMismatchError
-from fsmm_gym.evaluation.model_files import ObservationStats
+from fsmm_gym.evaluation.vecnormalize_files import ObservationStats
 
 ACT_IDENTITY, ACT_RELU, ACT_TANH = 0, 1, 2
 
@@ -119,7 +119,7 @@ class MLPActor:
 
 class NormalizedObservations:
     """A policy trained under SB3's ``VecNormalize``: it sees the observations normalized with the
-    saved statistics (``fsmm_gym.evaluation.model_files.read_vecnormalize``), as it did in training.
+    saved statistics (``fsmm_gym.evaluation.vecnormalize_files.read_vecnormalize``), as it did in training.
 
     Args:
         policy: The policy (an ``MLPActor``).
