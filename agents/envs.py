@@ -9,11 +9,11 @@ targets are 15-40 N) therefore bounds the residual to ``±residual_scale`` N per
 Without a controller (``--base none``) the action is the whole command, scaled by
 ``max_command_force`` (100 N). With ``action_mode: variable_impedance`` in the config's
 ``env_kwargs`` the action instead sets the force-based controller's damping and stiffness
-(``fsmm_gym.impedance``; ``configs/agents/sac_variable_impedance.yaml``). No wrapper changes
+(``fsmm_gym.control.impedance``; ``configs/agents/sac_variable_impedance.yaml``). No wrapper changes
 the actions.
 
 Observations. The env already scales every block to order one
-(``fsmm_gym.observation``: encoder angles / 0.05 rad, velocities / 0.5 rad/s, forces / 50
+(``fsmm_gym.control.observation``: encoder angles / 0.05 rad, velocities / 0.5 rad/s, forces / 50
 N, base acceleration / 1.7 g), so no ``VecNormalize`` is used and a saved model needs no
 statistics file: ``fsmm_gym.evaluation`` runs it on the plain env.
 """

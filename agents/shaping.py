@@ -10,7 +10,7 @@ sees changes. Evaluation never uses them: a trained model runs on the plain env.
   on the mean cost of the episodes that ended in the rollout (``ep_cost``: the episode sum of
   the per-step ``info["cost"]``, the agent steps in violation; ``agents.envs.EPISODE_KEYS``).
   The budget is therefore in agent steps: ``cost_budget * dt`` seconds in the benchmark's
-  cost unit (``fsmm_gym.task``; 5.0 steps = 0.05 s at the default 100 Hz). The shipped
+  cost unit (``fsmm_gym.tasks.force_step``; 5.0 steps = 0.05 s at the default 100 Hz). The shipped
   ``configs/agents/ppo_lagrangian.yaml`` and its model keep this convention.
 * ``VecActionRatePenalty``: ``r_t <- r_t - w * |a_t - a_{t-1}|^2`` (sum over the action's
   axes, SB3's clipped action in [-1, 1]); no penalty on an episode's first step.

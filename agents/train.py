@@ -327,7 +327,7 @@ def train(algo: str, base: str = "robust_force", timesteps: int | None = None, s
                                           "eval_wall_s": eval_wall}],
         "resumed_from": state["resumed_from"], "model_selection": selection, "eval_suite": cfg.eval_suite,
         "eval_freq": eval_freq, "residual_scale_n": residual_scale,
-        "observation_normalization": "none: the env scales observations (fsmm_gym.observation)",
+        "observation_normalization": "none: the env scales observations (fsmm_gym.control.observation)",
         "versions": versions(), "finished_utc": _now(), "run_dir": str(paths.root),
         "reward_shaping": {"lagrangian": cfg.lagrangian, "action_rate_weight": cfg.action_rate_weight,
                            "final_lambda": lagrange.penalty.lam if lagrange is not None else None},

@@ -1,11 +1,11 @@
 """Shared machinery of the analytical baselines: validation, the law statement, bind/command/predict.
 
-A baseline states its law once (``law()``, an ``fsmm_gym.law.ImpedanceLaw`` of linear blocks).
+A baseline states its law once (``law()``, an ``fsmm_gym.control.law.ImpedanceLaw`` of linear blocks).
 The envs run that statement in their batched core; ``fsmm_gym.validation`` builds the linear
 models from it; ``command`` and ``predict`` run the same compiled runtime
-(``fsmm_gym.law.LawRuntime``) from Python. A baseline sees only measured signals and the
+(``fsmm_gym.control.law.LawRuntime``) from Python. A baseline sees only measured signals and the
 nominal ``RigSpec``; the law's terms (task-space readout, quasi-static ``M~``, set-point
-``X_0 = (nominal_wall_x + F*/k_d, contact_y)``) are documented in ``fsmm_gym.law``.
+``X_0 = (nominal_wall_x + F*/k_d, contact_y)``) are documented in ``fsmm_gym.control.law``.
 """
 
 from __future__ import annotations
@@ -20,9 +20,9 @@ from typing import Any
 import numpy as np
 
 from fsmm_gym import analysis
-from fsmm_gym.controller import Measurement, RigSpec
+from fsmm_gym.control.controller import Measurement, RigSpec
 from fsmm_gym.errors import ControllerMismatchError, ControllerNotBoundError, InvalidParameterError
-from fsmm_gym.law import Block, ImpedanceLaw, LawRuntime
+from fsmm_gym.control.law import Block, ImpedanceLaw, LawRuntime
 
 ConfigFinder = Callable[["ImpedanceBaseline", int], tuple[str, ...]]
 _shipped_configs: list[ConfigFinder] = []  # the finder of shipped configs (``register_shipped_configs``)
@@ -92,7 +92,7 @@ class ImpedanceBaseline(ABC):
 
     @abstractmethod
     def law(self) -> ImpedanceLaw:
-        """The law as linear blocks (``fsmm_gym.law``), with Q in its switched-in form."""
+        """The law as linear blocks (``fsmm_gym.control.law``), with Q in its switched-in form."""
 
     @abstractmethod
     def admittance(self, m: float, G_b):

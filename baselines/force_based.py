@@ -23,7 +23,7 @@ pressing).
 from __future__ import annotations
 
 from fsmm_gym import analysis
-from fsmm_gym.law import FORCE_BASED, Block, ImpedanceLaw
+from fsmm_gym.control.law import FORCE_BASED, Block, ImpedanceLaw
 
 from .base import ImpedanceBaseline, check_number
 

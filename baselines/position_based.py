@@ -22,13 +22,13 @@ rig the ``G_m^-1 = M~ s^2`` term uses the nominal ``M~ = spec.task_space_inertia
 (quasi-static, as in eq. 3.10), while the servo and the desired impedance are isotropic.
 
 The filters start from the steady state of the first force reading (an episode that begins
-in contact does not kick); ``Q^-1`` is switched in bumplessly (``fsmm_gym.law``).
+in contact does not kick); ``Q^-1`` is switched in bumplessly (``fsmm_gym.control.law``).
 """
 
 from __future__ import annotations
 
 from fsmm_gym import analysis
-from fsmm_gym.law import POSITION_BASED, ImpedanceLaw
+from fsmm_gym.control.law import POSITION_BASED, ImpedanceLaw
 
 from .base import ImpedanceBaseline, check_number
 

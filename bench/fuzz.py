@@ -46,7 +46,7 @@ import numpy as np
 import fsmm_gym
 from fsmm_gym.baselines import load_baseline
 from fsmm_gym.errors import FSMMError
-from fsmm_gym.observation import PRIVILEGED_SIZE
+from fsmm_gym.control.observation import PRIVILEGED_SIZE
 
 try:
     from fsmm_gym.envs.sb3 import FSMMVecEnv
@@ -294,7 +294,7 @@ def _beyond_bounds(core, b: int, obs: np.ndarray) -> dict[str, float] | None:
     not its state (``base_damping=1e7`` pinned reads as a damping ratio of 5e4 there).
     """
     data, d = core.physics[b].data, core.task_dim
-    if core.privileged_observation:  # the block follows the layout's entries (fsmm_gym.core)
+    if core.privileged_observation:  # the block follows the layout's entries (fsmm_gym.batch.core)
         obs = np.delete(obs, np.s_[core.layout.size:core.layout.size + PRIVILEGED_SIZE])
     state = {"max_abs_qvel": float(np.max(np.abs(data.qvel))), "max_abs_base_qpos": float(np.max(np.abs(data.qpos[:d]))),
              "max_abs_obs": float(np.max(np.abs(obs)))}

@@ -24,7 +24,7 @@ It also routes MuJoCo's warnings (for example "Nan, Inf or huge value in QACC") 
 ``fsmm_gym.mujoco`` logger instead of MuJoCo's default, which appends them to
 ``MUJOCO_LOG.TXT`` in the working directory. On Linux without a display it sets
 ``MUJOCO_GL=egl`` (unless set) before importing MuJoCo, so that ``render_mode="rgb_array"``
-renders offscreen (``fsmm_gym.rendering``).
+renders offscreen (``fsmm_gym.sim.rendering``).
 """
 
 import atexit
@@ -45,6 +45,9 @@ import numba  # noqa: E402
 from gymnasium.envs.registration import register
 
 from fsmm_gym.identity import ENV_IDS, EPISODE_STEPS, __version__  # noqa: E402  (re-exported)
+from fsmm_gym.moved import install as _install_moved_paths  # noqa: E402
+
+_install_moved_paths()  # the pre-0.2 import paths (fsmm_gym.physics, ...) as deprecated aliases
 
 
 class CompiledCacheWarning(UserWarning):
@@ -102,7 +105,7 @@ def _compiled_cache_dir() -> str:
 
 numba.config.CACHE_DIR = _compiled_cache_dir()
 
-from fsmm_gym.controller import register_controller_names  # noqa: E402  (modules after the cache folder is set)
+from fsmm_gym.control.controller import register_controller_names  # noqa: E402  (modules after the cache folder is set)
 
 # Gymnasium's passive env checker is off: the envs pass gymnasium's and SB3's full check_env in
 # the tests, and the passive checker turns the first step after a reset that raised (bad input,
@@ -123,7 +126,7 @@ register(id="FSMMContactResidual-v0", entry_point="fsmm_gym.agents.envs:make_res
 def _baseline_controller(name: str):
     """The controller of a ``configs/baselines`` name or YAML path (``fsmm_gym.baselines.load_baseline``).
 
-    The names ``controller=`` takes (``fsmm_gym.controller.register_controller_names``): the
+    The names ``controller=`` takes (``fsmm_gym.control.controller.register_controller_names``): the
     baselines sit above the envs, so the package, above both, hands the envs their loader.
     """
     from fsmm_gym.baselines import load_baseline

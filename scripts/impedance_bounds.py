@@ -18,7 +18,7 @@ from pathlib import Path
 import fsmm_gym  # noqa: F401  (registers the envs)
 from fsmm_gym.baselines import load_baseline
 from fsmm_gym.evaluation.impedance_bounds import analyze_impedance_bounds, plot_impedance_bounds
-from fsmm_gym.impedance import ImpedanceBounds
+from fsmm_gym.control.impedance import ImpedanceBounds
 from fsmm_gym.io import atomic_write_json, atomic_write_text
 
 CASES = (("robust_force_fig4_7", "FSMMContact-v0"), ("robust_force_1d", "FSMMContact1D-v0"),

@@ -20,7 +20,7 @@ from fsmm_gym.errors import (
     InvalidParameterError,
     UnknownParameterError,
 )
-from fsmm_gym.randomization import ParameterSpace
+from fsmm_gym.tasks.randomization import ParameterSpace
 
 SHIPPED = Path(__file__).resolve().parents[1] / "configs" / "randomization" / "fsmm_contact_v0.yaml"
 

@@ -21,7 +21,7 @@ from fsmm_gym.baselines import (
     RobustPositionBasedImpedance,
     load_baseline,
 )
-from fsmm_gym.controller import Measurement
+from fsmm_gym.control.controller import Measurement
 from fsmm_gym.errors import (
     ConfigFileError,
     ControllerMismatchError,

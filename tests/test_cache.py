@@ -69,7 +69,7 @@ def test_a_policy_modules_source_is_in_the_fingerprint(tmp_path, monkeypatch):
 def test_simulation_sources_cover_the_code_and_data_that_determine_an_episode():
     labels = [label for label, _ in simulation_sources()]
     assert labels == sorted(labels)
-    for label in ("fsmm_gym/physics.py", "fsmm_gym/controller.py", "fsmm_gym/envs/base.py",
+    for label in ("fsmm_gym/sim/physics.py", "fsmm_gym/control/controller.py", "fsmm_gym/envs/base.py",
                   "fsmm_gym/envs/contact_v0.py", "fsmm_gym/assets/fsmm_2dof.xml", "fsmm_gym.baselines/force_based.py",
                   "fsmm_gym.configs/randomization/fsmm_contact_v0.yaml"):
         assert label in labels, label

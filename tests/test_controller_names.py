@@ -17,7 +17,7 @@ import fsmm_gym
 from fsmm_gym.baselines import BASELINE_CONFIGS, load_baseline
 from fsmm_gym.cli import build_parser
 from fsmm_gym.errors import ControllerMismatchError, UnknownParameterError
-from fsmm_gym.law import as_law
+from fsmm_gym.control.law import as_law
 
 PACKAGE = Path(fsmm_gym.__file__).resolve().parent
 

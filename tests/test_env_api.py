@@ -17,7 +17,7 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import fsmm_gym
 from fsmm_gym.envs.base import REWARD_TERMS
-from fsmm_gym.rig import LAB_ARM
+from fsmm_gym.sim.rig import LAB_ARM
 
 CONFIG_DIR = Path(__file__).resolve().parents[1] / "configs" / "randomization"
 YAML_FILES = {"FSMMContact-v0": "fsmm_contact_v0.yaml", "FSMMContact1D-v0": "fsmm_contact_1d_v0.yaml"}

@@ -1,4 +1,4 @@
-"""The two-link kinematics, written once in compiled code (fsmm_gym.kinematics), against
+"""The two-link kinematics, written once in compiled code (fsmm_gym.sim.kinematics), against
 independent calculations, and the law's quasi-static task-space model evaluated by it inside
 the compiled law (no round trip to Python) on the documented schedule (``REFRESH_RAD``)."""
 
@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 
 from fsmm_gym.baselines import load_baseline
-from fsmm_gym.kernel import torque_map
-from fsmm_gym.kinematics import A_L1, A_L2, arm_constants, mass_matrix, point_jacobian, task_space_inertia, tip_position
-from fsmm_gym.law import REFRESH_RAD, T_INERTIA, T_JAC, T_QREF, LawRuntime
-from fsmm_gym.physics import MODEL_RIG, RigPhysics
-from fsmm_gym.rig import LAB_ARM
+from fsmm_gym.batch.kernel import torque_map
+from fsmm_gym.sim.kinematics import A_L1, A_L2, arm_constants, mass_matrix, point_jacobian, task_space_inertia, tip_position
+from fsmm_gym.control.law import REFRESH_RAD, T_INERTIA, T_JAC, T_QREF, LawRuntime
+from fsmm_gym.sim.physics import MODEL_RIG, RigPhysics
+from fsmm_gym.sim.rig import LAB_ARM
 
 ARM = arm_constants(LAB_ARM)
 L1, L2 = ARM[A_L1], ARM[A_L2]

@@ -28,16 +28,13 @@ ROOT = Path(__file__).resolve().parents[1]
 # ``name.*`` is the package ``name`` and every module under it, a plain name that one module;
 # the longest entry that fits a module places it. Keep docs/layout.md saying the same.
 LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
-    ("foundation", ("fsmm_gym.errors", "fsmm_gym.rig", "fsmm_gym.parameters", "fsmm_gym.kinematics",
-                    "fsmm_gym.config", "fsmm_gym.configs.*", "fsmm_gym.io", "fsmm_gym.platform_info", "fsmm_gym.identity",
-                    "fsmm_gym.preflight")),
+    ("foundation", ("fsmm_gym.errors", "fsmm_gym.config", "fsmm_gym.configs.*", "fsmm_gym.io", "fsmm_gym.platform_info",
+                    "fsmm_gym.identity", "fsmm_gym.preflight", "fsmm_gym.moved")),
+    ("sim", ("fsmm_gym.sim.*",)),
     ("analysis", ("fsmm_gym.analysis.*",)),
-    ("physics", ("fsmm_gym.native", "fsmm_gym.physics")),
-    ("sensing and control", ("fsmm_gym.sensors", "fsmm_gym.randomization", "fsmm_gym.observation",
-                             "fsmm_gym.controller", "fsmm_gym.discrete", "fsmm_gym.law", "fsmm_gym.impedance",
-                             "fsmm_gym.passivity", "fsmm_gym.rendering")),
-    ("task", ("fsmm_gym.models", "fsmm_gym.task")),
-    ("batched core", ("fsmm_gym.kernel", "fsmm_gym.core")),
+    ("control", ("fsmm_gym.control.*",)),
+    ("tasks", ("fsmm_gym.tasks.*",)),
+    ("batch", ("fsmm_gym.batch.*",)),
     ("envs", ("fsmm_gym.envs.*", "fsmm_gym.video")),
     ("baselines", ("fsmm_gym.baselines.*",)),
     ("validation", ("fsmm_gym.validation.*",)),
@@ -212,7 +209,7 @@ def test_the_graph_covers_the_installed_packages_and_their_lazy_imports():
     found = {(e.importer, e.target, e.typing_only) for e in EDGES}
     assert ("fsmm_gym.evaluation.runner", "fsmm_gym.evaluation.ray_backend", False) in found  # inside evaluate()
     assert ("fsmm_gym.agents.envs", "fsmm_gym.agents.vec", False) in found  # relative, inside make_vec_env()
-    assert ("fsmm_gym.controller", "fsmm_gym.law", True) in found  # under TYPE_CHECKING
+    assert ("fsmm_gym.control.controller", "fsmm_gym.control.law", True) in found  # under TYPE_CHECKING
     assert ("fsmm_gym", "fsmm_gym.baselines", False) in found  # the names resolver, inside a function
 
 

@@ -16,9 +16,9 @@ import numpy as np
 import pytest
 
 import fsmm_gym
-from fsmm_gym.kinematics import PlanarArm
-from fsmm_gym.physics import Contact1DPhysics, PhysicsParameters, RigPhysics, load_model
-from fsmm_gym.rig import CONTACT_JOINT_ANGLES_RAD, LAB_ARM, LAB_BASE_MASS_KG
+from fsmm_gym.sim.kinematics import PlanarArm
+from fsmm_gym.sim.physics import Contact1DPhysics, PhysicsParameters, RigPhysics, load_model
+from fsmm_gym.sim.rig import CONTACT_JOINT_ANGLES_RAD, LAB_ARM, LAB_BASE_MASS_KG
 
 ARM = PlanarArm(LAB_ARM)
 WALL_STIFFNESSES = (1e2, 1e3, 1e4, 1e5, 1e6)  # N/m

@@ -91,7 +91,7 @@ def test_bad_render_kwargs_are_named(kwargs, name):
 
 
 def test_human_mode_without_a_display_is_a_named_error(monkeypatch):
-    from fsmm_gym.rendering import available_render_modes
+    from fsmm_gym.sim.rendering import available_render_modes
 
     monkeypatch.delenv("DISPLAY", raising=False)
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)

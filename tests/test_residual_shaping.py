@@ -10,7 +10,7 @@ import pytest
 import fsmm_gym  # noqa: F401
 from fsmm_gym.baselines import load_baseline
 from fsmm_gym.errors import InvalidParameterError
-from fsmm_gym.passivity import tank_step
+from fsmm_gym.control.passivity import tank_step
 
 
 def test_the_tank_never_lets_the_residual_inject_more_than_its_capacity():

@@ -32,10 +32,10 @@ with warnings.catch_warnings(record=True) as caught:
     import fsmm_gym
 import numba
 from numba.core.caching import UserProvidedCacheLocator
-import fsmm_gym.physics
+import fsmm_gym.sim.physics
 
 numba.config.reload_config()
-locator = UserProvidedCacheLocator.from_function(lambda: 0, fsmm_gym.physics.__file__)
+locator = UserProvidedCacheLocator.from_function(lambda: 0, fsmm_gym.sim.physics.__file__)
 child = subprocess.run([sys.executable, "-c", sys.argv[1]], capture_output=True, text=True, check=True) \
     if len(sys.argv) > 1 else None
 print(json.dumps({"warnings": [(w.category.__name__, str(w.message)) for w in caught],
@@ -136,7 +136,7 @@ def test_an_edited_metric_changes_the_episode_fingerprint_without_a_version_bump
     fingerprint = cache.entry_fingerprint(entry)
     sources_from(package_copy)
     labels = [label for label, _ in cache.simulation_sources()]
-    for label in ("fsmm_gym/evaluation/metrics.py", "fsmm_gym/evaluation/rollout.py", "fsmm_gym/rig.py",
+    for label in ("fsmm_gym/evaluation/metrics.py", "fsmm_gym/evaluation/rollout.py", "fsmm_gym/sim/rig.py",
                   "fsmm_gym/validation/__init__.py"):
         assert label in labels, label
     assert cache.entry_fingerprint(entry) == fingerprint  # the same sources elsewhere

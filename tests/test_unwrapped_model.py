@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import fsmm_gym
-from fsmm_gym.models import OneDofModel, RigModel
+from fsmm_gym.tasks.models import OneDofModel, RigModel
 
 
 @pytest.mark.parametrize("env_id, contact_model", [("FSMMContact-v0", RigModel), ("FSMMContact1D-v0", OneDofModel)])

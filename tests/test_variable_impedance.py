@@ -1,4 +1,4 @@
-"""The variable-impedance action mode (fsmm_gym.impedance) against independent calculations:
+"""The variable-impedance action mode (fsmm_gym.control.impedance) against independent calculations:
 the rate bounds tick by tick, the closed-form stiffness ramp, the static force of a set impedance,
 the frozen-impedance box check, the Gymnasium/SB3 faces and named errors."""
 
@@ -20,7 +20,7 @@ from fsmm_gym.evaluation.entries import load_entry
 from fsmm_gym.evaluation.impedance_bounds import analyze_impedance_bounds
 from fsmm_gym.evaluation.rollout import lockstep_rollouts
 from fsmm_gym.evaluation.suites import EpisodeSpec
-from fsmm_gym.impedance import ImpedanceBounds
+from fsmm_gym.control.impedance import ImpedanceBounds
 
 BOUNDS = ImpedanceBounds()
 

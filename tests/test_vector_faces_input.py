@@ -12,7 +12,7 @@ from gymnasium.error import ResetNeeded
 
 import fsmm_gym  # noqa: F401  (registers the ids)
 from fsmm_gym.baselines import load_baseline
-from fsmm_gym.core import MAX_PHYSICS_STEPS_PER_CALL, MAX_SLOTS
+from fsmm_gym.batch.core import MAX_PHYSICS_STEPS_PER_CALL, MAX_SLOTS
 from fsmm_gym.envs.base import MAX_REWARD_WEIGHT
 from fsmm_gym.errors import InvalidActionError, InvalidParameterError
 

@@ -5,7 +5,7 @@ algo: ppo                       # must equal --algo
 env_id: FSMMContact-v0          # the 2-DOF rig; the eval suite runs the same env
 env_kwargs:                     # passed to the env; a leaderboard entry of this model needs the same
   residual_scale: 8.0           # N per axis: less authority for the residual to add loop gain; still ~3x the base's typical error (14% of 15-40 N)
-  residual_entry: before_lag_inverse  # the residual is added in front of Q^-1 (fsmm_gym.core)
+  residual_entry: before_lag_inverse  # the residual is added in front of Q^-1 (fsmm_gym.batch.core)
 n_envs: 8                       # episodes per batched step; 8 x 256 = the 2048-step rollout of ppo.yaml
 n_timesteps: 272000             # as the shipped ppo_small_residual runs (~4 min each)
 eval_suite: validation          # 46 fixed-seed episodes, seeds disjoint from standard/test

@@ -1,5 +1,5 @@
 # Residual PPO with an energy tank on the residual (issue 12 ablation, passivity): ppo_small_residual.yaml
-# with a 0.02 J tank (fsmm_gym.passivity): the residual's net work on the arm stays below 0.02 J plus
+# with a 0.02 J tank (fsmm_gym.control.passivity): the residual's net work on the arm stays below 0.02 J plus
 # what it dissipated; a held correction costs nothing. The tank level is observed.
 algo: ppo                       # must equal --algo
 env_id: FSMMContact-v0          # the 2-DOF rig; the eval suite runs the same env

@@ -1,5 +1,5 @@
 # SAC in the variable-impedance action mode (issue 12): the action sets targets for the robust
-# force-based law's damping b_d and stiffness k_d inside the analysed box (fsmm_gym.impedance,
+# force-based law's damping b_d and stiffness k_d inside the analysed box (fsmm_gym.control.impedance,
 # results/variable_impedance/bounds.md), approached under the Kronander-Billard rate bound; no
 # force is added to the law's command. Otherwise sac_vec.yaml with a smaller budget.
 algo: sac                       # must equal --algo

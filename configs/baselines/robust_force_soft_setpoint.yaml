@@ -1,5 +1,5 @@
 # Not in the report: the Fig 4.7 robust force-based law with the set-point stiffness k_d lowered
-# from 1974 to 10 N/m, the softest corner of the variable-impedance box (fsmm_gym.impedance),
+# from 1974 to 10 N/m, the softest corner of the variable-impedance box (fsmm_gym.control.impedance),
 # whose every frozen impedance keeps walls 1e3-1e6 N/m stable on the nominal rig
 # (results/variable_impedance/bounds.md). At rest on a wall k_w the force is
 # F*/(1 + k_d/k_w + k_d/k_b): k_d = 1974 costs 66% of the target on a 1e3 N/m wall, 10 N/m costs 1%.

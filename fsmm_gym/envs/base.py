@@ -1,7 +1,7 @@
 """The single-episode Gymnasium face of the batched core; each versioned env file sets the model.
 
 ``make_core(model, num_slots, **kwargs)`` validates the constructor kwargs shared by every
-face (single env, vector env, SB3 ``VecEnv``) and builds the ``fsmm_gym.core.BatchedCore``;
+face (single env, vector env, SB3 ``VecEnv``) and builds the ``fsmm_gym.batch.core.BatchedCore``;
 ``FSMMContactEnv`` is a core with one slot. ``SlotAttributes`` (what a user reads of one slot:
 ``model``/``data``, ``params``, ``dt``, ...), ``SlotRendering`` (a ``SlotRenderer`` per slot) and
 ``reset_info`` are shared by the faces, so a sub-env of a vector face answers as a single env.
@@ -19,14 +19,14 @@ import mujoco
 import numpy as np
 from gymnasium import spaces
 
-from fsmm_gym.core import BatchedCore, Timing
+from fsmm_gym.batch.core import BatchedCore, Timing
 from fsmm_gym.errors import InvalidActionError, InvalidParameterError, UnknownParameterError
-from fsmm_gym.impedance import ACTION_MODES, ImpedanceBounds
-from fsmm_gym.law import law_of
-from fsmm_gym.models import ContactModel
-from fsmm_gym.physics import ContactPhysics
-from fsmm_gym.rendering import DEFAULT_SIZE, RENDER_MODES, SlotRenderer, available_render_modes
-from fsmm_gym.task import COST_ACCEL_LIMIT_M_S2, COST_FORCE_LIMIT_N, REWARD_TERMS, ContactTask, RewardWeights
+from fsmm_gym.control.impedance import ACTION_MODES, ImpedanceBounds
+from fsmm_gym.control.law import law_of
+from fsmm_gym.tasks.models import ContactModel
+from fsmm_gym.sim.physics import ContactPhysics
+from fsmm_gym.sim.rendering import DEFAULT_SIZE, RENDER_MODES, SlotRenderer, available_render_modes
+from fsmm_gym.tasks.force_step import COST_ACCEL_LIMIT_M_S2, COST_FORCE_LIMIT_N, REWARD_TERMS, ContactTask, RewardWeights
 
 __all__ = ["FSMMContactEnv", "MAX_REWARD_WEIGHT", "REWARD_TERMS", "SlotAttributes", "SlotRendering", "as_action",
            "env_class", "env_kwarg_names", "env_metadata", "make_core", "require", "require_options", "require_seed",
@@ -51,7 +51,7 @@ def _number(name: str, value: Any, low: float = 0.0, *, positive: bool = False) 
     return x
 
 
-# Each reward term lies in [-1, 0] times its weight (fsmm_gym.task), so |reward| <= the weights' sum:
+# Each reward term lies in [-1, 0] times its weight (fsmm_gym.tasks.force_step), so |reward| <= the weights' sum:
 # at this bound 4e6 per step, 1.2e9 per 300-step episode, far inside float32 (3.4e38), which SB3
 # stores rewards in (1e39 would be -inf there).
 MAX_REWARD_WEIGHT = 1e6
@@ -189,7 +189,7 @@ class SlotAttributes:
 
     ``model`` and ``data`` are the slot's ``mujoco.MjModel`` and ``mujoco.MjData`` (as on Gymnasium's
     MuJoCo envs; live: a step advances ``data``, a reset writes the episode's drawn parameters into ``model``);
-    the contact model that builds the core (``fsmm_gym.models``) is ``contact_model``.
+    the contact model that builds the core (``fsmm_gym.tasks.models``) is ``contact_model``.
     """
 
     core: BatchedCore
@@ -197,7 +197,7 @@ class SlotAttributes:
 
     @property
     def physics(self) -> ContactPhysics:
-        """The slot's ``fsmm_gym.physics.ContactPhysics`` (model, data, readouts)."""
+        """The slot's ``fsmm_gym.sim.physics.ContactPhysics`` (model, data, readouts)."""
         return self.core.physics[self._slot]
 
     @property
@@ -227,7 +227,7 @@ class SlotAttributes:
 
 
 class SlotRendering:
-    """Frames of every slot of a core in one render mode: a ``fsmm_gym.rendering.SlotRenderer`` per slot,
+    """Frames of every slot of a core in one render mode: a ``fsmm_gym.sim.rendering.SlotRenderer`` per slot,
     each opening its OpenGL context (or viewer) at its first frame.
 
     Args:
@@ -312,7 +312,7 @@ class FSMMContactEnv(SlotAttributes, gym.Env):
         return r.observation[0].copy(), float(r.reward[0]), info["diverged"], False, info
 
     def render(self):
-        """The current frame in ``render_mode`` (``fsmm_gym.rendering``): RGB (height, width, 3) uint8,
+        """The current frame in ``render_mode`` (``fsmm_gym.sim.rendering``): RGB (height, width, 3) uint8,
         depth (height, width) float32 in metres, or None for ``"human"`` (the viewer window is
         updated; call ``render()`` after each step). The wall reddens and an arrow grows with the
         contact force. Without a render mode it warns and returns None, as Gymnasium's envs do.

@@ -5,7 +5,7 @@ from __future__ import annotations
 from fsmm_gym.envs.docstring import COMMON_SECTIONS
 from fsmm_gym.envs.typed import TypedContactEnv
 from fsmm_gym.envs.vector import FSMMContactVectorEnv
-from fsmm_gym.models import OneDofModel
+from fsmm_gym.tasks.models import OneDofModel
 
 
 class FSMMContact1DEnv(TypedContactEnv):
@@ -27,7 +27,7 @@ class FSMMContact1DEnv(TypedContactEnv):
     ``Box(-inf, inf, (5,))``: encoder position (m, from the nominal contact, / 0.01 m),
     encoder velocity (/ 0.1 m/s), F/T force X (/ 50 N), base acceleration X (/ 1.7 g), target
     force (/ 50 N); then, in this order and only where enabled: 5 true parameters
-    (``privileged_observation=True``, ``fsmm_gym.observation``), the applied impedance (2, the
+    (``privileged_observation=True``, ``fsmm_gym.control.observation``), the applied impedance (2, the
     variable-impedance mode) or the energy-tank level (1), the integrated force error (1).
     """ + COMMON_SECTIONS
 

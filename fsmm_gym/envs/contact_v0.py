@@ -5,7 +5,7 @@ from __future__ import annotations
 from fsmm_gym.envs.docstring import COMMON_SECTIONS
 from fsmm_gym.envs.typed import TypedContactEnv
 from fsmm_gym.envs.vector import FSMMContactVectorEnv
-from fsmm_gym.models import RigModel
+from fsmm_gym.tasks.models import RigModel
 
 
 class FSMMContactRigEnv(TypedContactEnv):
@@ -13,7 +13,7 @@ class FSMMContactRigEnv(TypedContactEnv):
 
     Platform 11.97 kg on two horizontal springs (first mode 7 Hz nominal with the arm held
     rigid, ``k_b = (m_platform + m_arm1 + m_arm2)(2π f)²``), arms of Table 4.1 on hinges, joint
-    armature and torque limits from Table A.2 (``fsmm_gym.rig``), F/T sensor at the tip of arm 2,
+    armature and torque limits from Table A.2 (``fsmm_gym.sim.rig``), F/T sensor at the tip of arm 2,
     2-axis accelerometer under the platform, 1000-ppr encoders. The wall's surface normal is -X;
     the contact pose is q = (-45°, 90°), where the tip's task-space inertia M~ is about 8.75 kg
     along X (Y held) and the wall sees 1 / (M~^-1)_xx = 3.85 kg (tip free along the wall);
@@ -30,7 +30,7 @@ class FSMMContactRigEnv(TypedContactEnv):
     ``Box(-inf, inf, (9,))``: encoder angles (rad, from the contact pose, / 0.05 rad), encoder
     velocities (/ 0.5 rad/s), F/T force X, Y (/ 50 N), base acceleration X, Y (/ 1.7 g), target
     force (/ 50 N); then, in this order and only where enabled: 5 true parameters
-    (``privileged_observation=True``, ``fsmm_gym.observation``), the applied impedance (2, the
+    (``privileged_observation=True``, ``fsmm_gym.control.observation``), the applied impedance (2, the
     variable-impedance mode) or the energy-tank level (1), the integrated force error (1).
     """ + COMMON_SECTIONS
 

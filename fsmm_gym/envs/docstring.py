@@ -8,7 +8,7 @@ COMMON_SECTIONS = """
     k_d 10-2000 N/m, a box whose every frozen impedance keeps walls 1e3-1e6 N/m stable on the
     nominal rig: ``fsmm_gym.evaluation.impedance_bounds``). Each episode starts at the law's own
     impedance, which moves toward the targets at every control tick with ``|ḃ_d| <= 100 N·s/m/s``
-    and ``k̇_d + α ḃ_d <= 2 α (k_d + 1e3 N/m)`` (Kronander & Billard 2016; ``fsmm_gym.impedance``).
+    and ``k̇_d + α ḃ_d <= 2 α (k_d + 1e3 N/m)`` (Kronander & Billard 2016; ``fsmm_gym.control.impedance``).
     No force is added to the law's command. The observation gains the applied ``(b_d, k_d)``
     normalized to [-1, 1] over the box (after any privileged block), and ``info`` gains
     ``desired_damping`` and ``desired_stiffness``.
@@ -71,18 +71,18 @@ COMMON_SECTIONS = """
     ``force_step_time_s`` (1.0), ``randomize`` (True; False gives the nominal rig),
     ``randomization`` (overrides of config entries, e.g. ``{"wall_stiffness": {"low": 1e4}}``),
     ``sensor_noise`` (True), ``privileged_observation`` (False), ``controller`` (None; an
-    inner controller of ``fsmm_gym.controller.Controller``, which states its law; one object
+    inner controller of ``fsmm_gym.control.controller.Controller``, which states its law; one object
     may serve many envs: each runs the law with its own state), ``residual_scale`` (20 N),
     ``max_command_force`` (100 N), ``force_weight`` (1), ``vibration_weight`` (1),
     ``effort_weight`` (0.01), ``contact_loss_weight`` (1), ``contact_grace_s`` (0.5),
     ``initial_gap_m`` (0.001), ``cost_force_limit_n`` (80), ``cost_accel_limit_m_s2`` (1),
     ``residual_lowpass_hz`` (None), ``residual_entry`` (``"after_law"``; ``"before_lag_inverse"``
     adds the residual in front of a robust force-based law's ``Q⁻¹``), ``residual_energy_tank_j``
-    (None; a capacity in J puts an energy tank on the residual, ``fsmm_gym.passivity``, whose
+    (None; a capacity in J puts an energy tank on the residual, ``fsmm_gym.control.passivity``, whose
     level ``E/E_max`` is appended to the observation), ``action_mode`` (``"residual"``;
     ``"variable_impedance"`` above), ``impedance_bounds`` (None: the defaults; a mapping of
-    ``fsmm_gym.impedance.ImpedanceBounds`` fields), ``force_error_integral_observation`` (False: True appends
-    ``∫ (F* - F_measured)/50 N dt``, s, clipped to ±2), ``task`` (None: ``fsmm_gym.task.ContactTask``; a subclass or
+    ``fsmm_gym.control.impedance.ImpedanceBounds`` fields), ``force_error_integral_observation`` (False: True appends
+    ``∫ (F* - F_measured)/50 N dt``, s, clipped to ±2), ``task`` (None: ``fsmm_gym.tasks.force_step.ContactTask``; a subclass or
     factory for another task), ``record_trace`` (False).
     ``gym.make_vec(id, num_envs=N, vectorization_mode="vector_entry_point")`` runs N episodes in
     one batched core (``fsmm_gym.envs.vector``).
@@ -91,5 +91,5 @@ COMMON_SECTIONS = """
     ``render_mode`` (None, ``"rgb_array"``, ``"depth_array"`` or ``"human"``), ``width`` and
     ``height`` (480 px), ``camera_name`` (``"overview"``); ``metadata["render_fps"]`` is the
     agent rate. The wall reddens and an arrow grows with the contact force
-    (``fsmm_gym.rendering``; headless Linux: ``MUJOCO_GL=egl``).
+    (``fsmm_gym.sim.rendering``; headless Linux: ``MUJOCO_GL=egl``).
 """

@@ -8,7 +8,7 @@ Safety-Gymnasium's envs return ``(obs, reward, cost, terminated, truncated, info
     obs, reward, cost, terminated, truncated, info = env.step(env.action_space.sample())
 
 The cost unit is the benchmark's one: seconds of constraint violation (the constraints of
-``fsmm_gym.task``: contact lost after the grace time, force above ``cost_force_limit_n``,
+``fsmm_gym.tasks.force_step``: contact lost after the grace time, force above ``cost_force_limit_n``,
 base acceleration above ``cost_accel_limit_m_s2``). A step's cost is the env's
 ``info["cost"]`` (the fraction of the step's control ticks in violation) times the agent
 step ``dt``; a diverged step costs the rest of the episode from the step's start (the

@@ -39,7 +39,7 @@ from fsmm_gym.envs.base import (SlotAttributes, SlotRendering, as_action, env_cl
                                 make_core, require, require_options, require_seed, reset_info)
 from fsmm_gym.envs.vector import VECTOR_RENDER_MODES
 from fsmm_gym.errors import SubEnvAttributeError
-from fsmm_gym.rendering import DEFAULT_SIZE
+from fsmm_gym.sim.rendering import DEFAULT_SIZE
 
 # What a single env has but a sub-env cannot give, and why.
 REFUSED = {
@@ -78,7 +78,7 @@ class SubEnv(SlotAttributes):
     render_mode = property(lambda self: self._venv.render_mode)
     metadata = property(lambda self: env_metadata(self.dt), doc="The single env's metadata.")
     controller = property(lambda self: self._venv.env_kwargs.get("controller"))
-    contact_model = property(lambda self: self.core.model, doc="The contact model (fsmm_gym.models).")
+    contact_model = property(lambda self: self.core.model, doc="The contact model (fsmm_gym.tasks.models).")
     action_space = property(lambda self: self._venv.action_space)
     observation_space = property(lambda self: self._venv.observation_space)
 
@@ -164,7 +164,7 @@ class FSMMVecEnv(VecEnv):
 
     Attributes:
         env_kwargs: The kwargs as given (what ``get_attr("spec")[i].kwargs`` holds).
-        core: The ``fsmm_gym.core.BatchedCore`` of the N sub-envs.
+        core: The ``fsmm_gym.batch.core.BatchedCore`` of the N sub-envs.
 
     Raises:
         InvalidParameterError: For a bad id, kwarg or render mode.

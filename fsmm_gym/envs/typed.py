@@ -13,8 +13,8 @@ from collections.abc import Callable, Mapping
 from typing import Any
 
 from fsmm_gym.envs.base import FSMMContactEnv
-from fsmm_gym.rendering import DEFAULT_SIZE
-from fsmm_gym.task import COST_ACCEL_LIMIT_M_S2, COST_FORCE_LIMIT_N, ContactTask
+from fsmm_gym.sim.rendering import DEFAULT_SIZE
+from fsmm_gym.tasks.force_step import COST_ACCEL_LIMIT_M_S2, COST_FORCE_LIMIT_N, ContactTask
 
 
 class TypedContactEnv(FSMMContactEnv):

@@ -9,13 +9,13 @@ returns its reset observation with reward 0 and both flags False.
 
 Input is checked as the single env checks it: actions of shape (N, d) exactly (nothing is
 reshaped), ``ResetNeeded`` before a sub-env's first reset, seeds None, an int >= 0 or N such,
-``options["reset_mask"]`` a (N,) bool array. N is at most ``fsmm_gym.core.MAX_SLOTS`` and the
+``options["reset_mask"]`` a (N,) bool array. N is at most ``fsmm_gym.batch.core.MAX_SLOTS`` and the
 work of one step (N x physics steps per agent step) at most ``MAX_PHYSICS_STEPS_PER_CALL``.
 
 ``render_mode="rgb_array"`` (or ``"depth_array"``, with ``width``, ``height``, ``camera_name`` as on the
 single env) makes ``render()`` return a tuple of N frames, one per sub-env, as Gymnasium's
 ``SyncVectorEnv`` does, so ``gymnasium.wrappers.vector.RecordVideo`` tiles them into a video.
-Each sub-env is drawn by its own ``fsmm_gym.rendering.SlotRenderer`` (an OpenGL context opened at
+Each sub-env is drawn by its own ``fsmm_gym.sim.rendering.SlotRenderer`` (an OpenGL context opened at
 its first frame). ``"human"`` (N viewer windows) is not offered.
 """
 
@@ -33,8 +33,8 @@ from gymnasium.vector.utils import batch_space
 
 from fsmm_gym.identity import EPISODE_STEPS
 from fsmm_gym.envs.base import SlotRendering, as_action, require, require_options, require_seed
-from fsmm_gym.models import ContactModel
-from fsmm_gym.rendering import DEFAULT_SIZE
+from fsmm_gym.tasks.models import ContactModel
+from fsmm_gym.sim.rendering import DEFAULT_SIZE
 
 VECTOR_RENDER_MODES = ("rgb_array", "depth_array")  # offscreen: a frame per sub-env
 
@@ -47,7 +47,7 @@ class FSMMContactVectorEnv(VectorEnv):
         render_mode: None, ``"rgb_array"`` or ``"depth_array"`` (``render()`` returns N frames).
         width: Frame width, px.
         height: Frame height, px.
-        camera_name: A camera of the model's MJCF; None for the default (``fsmm_gym.rendering``).
+        camera_name: A camera of the model's MJCF; None for the default (``fsmm_gym.sim.rendering``).
         **kwargs: The single env's constructor kwargs (shared by all sub-envs).
 
     Raises:

@@ -80,7 +80,7 @@ def simulation_sources() -> list[tuple[str, Path]]:
 
     Every ``.py`` file of the package and of its baselines (found, not listed: a new module
     or an edited metric counts without a ``METRICS_VERSION`` bump), the MJCF assets and the
-    randomization configs. The labels (``fsmm_gym/physics.py``,
+    randomization configs. The labels (``fsmm_gym/sim/physics.py``,
     ``fsmm_gym/evaluation/metrics.py``, ``fsmm_gym.baselines/filters.py``, ...) do not depend
     on where the package is installed, so neither does ``simulation_hash()``.
     """

@@ -25,7 +25,7 @@ The leaderboard calls ``predict(obs, state, episode_start, deterministic=True)``
 step (100 Hz by default) with a **batch**: ``obs`` of shape (n, obs_dim), ``episode_start`` of
 shape (n,) (True at each episode's first step), and expects actions of shape (n, act_dim) in
 [-1, 1] (``fsmm_gym.evaluation.rollout``); videos call it with n = 1. The observation is
-scaled (``fsmm_gym.observation``: joint angles / 0.05 rad from the contact pose, rates / 0.5
+scaled (``fsmm_gym.control.observation``: joint angles / 0.05 rad from the contact pose, rates / 0.5
 rad/s, F/T force / 50 N — the wall's force on the tip, so pressing reads negative along X —,
 base acceleration / 1.7 g, target / 50 N); ``env.unwrapped.rig_spec.observation_layout
 .decode_batch(obs)`` gives the SI rows (q, q', f, a, F*) back. An action is a tip force in

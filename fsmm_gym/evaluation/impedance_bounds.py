@@ -3,10 +3,10 @@
 ``analyze_impedance_bounds`` closes the sampled linear model of an env's nominal rig
 (``fsmm_gym.evaluation.prediction.sampled_model_ranges``: the law as the env runs it, 1 kHz,
 held command, explicit wall, nominal wall damping) with the law at every ``(b_d, k_d)`` of a
-grid over an ``fsmm_gym.impedance.ImpedanceBounds`` box (corners included) and reports the
+grid over an ``fsmm_gym.control.impedance.ImpedanceBounds`` box (corners included) and reports the
 wall stiffnesses at which each frozen impedance is unstable. A box passes when no grid point
 is unstable at any wall in ``walls_n_per_m`` (1e3-1e6 N/m). The rate bounds of the action
-mode (``fsmm_gym.impedance``) are what keeps the time-varying law close to these frozen ones.
+mode (``fsmm_gym.control.impedance``) are what keeps the time-varying law close to these frozen ones.
 Compute here, draw with ``plot_impedance_bounds``.
 """
 
@@ -21,8 +21,8 @@ from typing import Any
 import numpy as np
 
 from fsmm_gym.evaluation.prediction import STIFFNESS_SPAN_N_PER_M, Ranges, sampled_model_ranges
-from fsmm_gym.impedance import ImpedanceBounds
-from fsmm_gym.law import ImpedanceLaw, as_law
+from fsmm_gym.control.impedance import ImpedanceBounds
+from fsmm_gym.control.law import ImpedanceLaw, as_law
 
 WALLS_N_PER_M = (1e3, 1e6)  # the benchmark's walls
 

@@ -53,7 +53,7 @@ import numpy as np
 
 from fsmm_gym.errors import TraceError
 from fsmm_gym.evaluation.trace import EpisodeTrace, runs
-from fsmm_gym.task import ContactTask, violating_ticks
+from fsmm_gym.tasks.force_step import ContactTask, violating_ticks
 
 METRICS_VERSION = 3  # bump when a definition changes: cached episode results are then recomputed
 FINAL_WINDOW_S = 1.0  # s, length of the final window used by `stable`
@@ -104,7 +104,7 @@ class EpisodeMetrics:
         saturation_fraction: Fraction of control ticks with a saturated actuator,
             whole episode, dimensionless in [0, 1].
         constraint_violation_s: The episode's cost: time in violation of any constraint of the
-            envs' cost signal (``fsmm_gym.task``: contact lost after the grace time, force above
+            envs' cost signal (``fsmm_gym.tasks.force_step``: contact lost after the grace time, force above
             80 N, base acceleration above 1 m/s²; the defaults of ``ContactTask``), s — the sum of
             the per-step ``info["cost"]`` times the agent step. Diverged: plus the time from the
             divergence to ``episode_duration_s`` (a diverged step costs 1).
@@ -225,7 +225,7 @@ def constraint_violation_s(trace: EpisodeTrace) -> float:
 @lru_cache(maxsize=4)
 def _default_task_constants(control_dt_s: float) -> np.ndarray:
     """The compiled per-tick constants of the default ``ContactTask`` (cost limits, grace time)."""
-    from fsmm_gym.models import RigModel
+    from fsmm_gym.tasks.models import RigModel
 
     return ContactTask(RigModel()).constants(control_dt_s)
 

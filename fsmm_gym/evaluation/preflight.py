@@ -29,7 +29,7 @@ from fsmm_gym.errors import ConfigFileError, FSMMError, InvalidActionError, RunI
 from fsmm_gym.evaluation.entries import Entry, policy_factory
 from fsmm_gym.evaluation.rollout import policy_output
 from fsmm_gym.evaluation.suites import EpisodeSpec, Suite
-from fsmm_gym.parameters import validate_options
+from fsmm_gym.tasks.parameters import validate_options
 
 PREFLIGHT_BATCH = 2  # observations in the preflight's predict: a batch, as the leaderboard's (n >= 2)
 

@@ -1,6 +1,6 @@
 """The one rollout path of the evaluation: many episodes of one policy in lockstep on the batched core.
 
-``lockstep_rollouts`` resets every episode in its own slot of a ``fsmm_gym.core.BatchedCore``
+``lockstep_rollouts`` resets every episode in its own slot of a ``fsmm_gym.batch.core.BatchedCore``
 (with its own seed and options, as ``env.reset(seed=..., options=...)`` does), then calls
 ``policy.predict`` once per agent step on the batch of all observations and steps them
 together until each has terminated (diverged) or reached the env's time limit. Episodes of
@@ -22,7 +22,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium.utils import seeding
 
-from fsmm_gym.core import BatchedCore
+from fsmm_gym.batch.core import BatchedCore
 from fsmm_gym.envs.base import as_action, env_class, make_core
 from fsmm_gym.errors import InvalidActionError
 from fsmm_gym.evaluation.suites import EpisodeSpec, stable_hash

@@ -30,7 +30,7 @@ from typing import Any
 
 from tqdm import tqdm
 
-from fsmm_gym.core import compile_kernels
+from fsmm_gym.batch.core import compile_kernels
 from fsmm_gym.errors import UnknownParameterError
 from fsmm_gym.evaluation.cache import entry_fingerprint, read_record, write_record
 from fsmm_gym.evaluation.entries import Entry

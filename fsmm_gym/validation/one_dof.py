@@ -48,7 +48,7 @@ import control
 import numpy as np
 
 from fsmm_gym.errors import InvalidParameterError
-from fsmm_gym.law import POSITION_BASED, ImpedanceLaw, as_law
+from fsmm_gym.control.law import POSITION_BASED, ImpedanceLaw, as_law
 
 LAW_INPUTS = ("F_e", "x_m", "v_m", "a_b", "F_star")
 
@@ -135,7 +135,7 @@ def _q_inv(law: ImpedanceLaw) -> tuple[list[float], list[float]]:
 def law_transfer_functions(ctrl: object, m_nominal: float) -> dict[str, tuple[list[float], list[float]]]:
     """The control law as (num, den) per input of ``LAW_INPUTS``: F = Σ G_i u_i.
 
-    Built from the law the controller states (``fsmm_gym.law.ImpedanceLaw``: structure, impedance,
+    Built from the law the controller states (``fsmm_gym.control.law.ImpedanceLaw``: structure, impedance,
     blocks; ``ctrl`` may be the law itself); ``m_nominal`` is the mass the controller assumes
     (``RigSpec.nominal_tip_mass``).
 

@@ -39,7 +39,7 @@ class RigContact:
     tip_y_stiffness: float = 0.0  # what-if: a spring holding the tip along the wall (no-slip contact)
 
     def pose(self) -> tuple[float, float]:
-        from fsmm_gym.rig import CONTACT_JOINT_ANGLES_RAD
+        from fsmm_gym.sim.rig import CONTACT_JOINT_ANGLES_RAD
 
         return self.joint_angles or CONTACT_JOINT_ANGLES_RAD
 
@@ -52,7 +52,7 @@ def rig_mass_matrix(q: tuple[float, float], base_mass: float) -> np.ndarray:
     ``[[M_tot I, Σ m_i J_pi], [Σ m_i J_piᵀ, M_arm(q)]]``; M_arm (with the reflected rotor
     inertia) is ``PlanarArm.mass_matrix``.
     """
-    from fsmm_gym.kinematics import PlanarArm, point_jacobian
+    from fsmm_gym.sim.kinematics import PlanarArm, point_jacobian
 
     arm = PlanarArm()
     q1, q2 = q
@@ -79,7 +79,7 @@ def rig_plant(p: RigContact) -> tuple[np.ndarray, ...]:
     Outputs ``RIG_OUTPUTS``: the F/T force (base axes), tip position and velocity relative to
     the base (the encoder readings mapped by J), base acceleration, contact force, base X, Y.
     """
-    from fsmm_gym.kinematics import PlanarArm
+    from fsmm_gym.sim.kinematics import PlanarArm
 
     q = p.pose()
     arm = PlanarArm()
@@ -121,7 +121,7 @@ def rig_closed_loop(ctrl: object, p: RigContact, dt: float | None = None, physic
     (:func:`~fsmm_gym.validation.task_space.close_loop_sampled`).
     ``inertia`` is the controller's M~ (default: the nominal ``task_space_inertia`` at the pose).
     """
-    from fsmm_gym.kinematics import PlanarArm
+    from fsmm_gym.sim.kinematics import PlanarArm
 
     if inertia is None:
         inertia = PlanarArm().task_space_inertia(*p.pose())
@@ -151,7 +151,7 @@ def rig_admittance(ctrl: object, p: RigContact, inertia: np.ndarray | None = Non
     Breaking the loop at the wall, ``1 + k_w T(s) = 0`` gives the contact poles exactly as in
     the 1-D theory, so ``analyze_contact_stability`` applies unchanged.
     """
-    from fsmm_gym.kinematics import PlanarArm
+    from fsmm_gym.sim.kinematics import PlanarArm
 
     free = RigContact(k_w=0.0, b_w=0.0, base_mass=p.base_mass, base_stiffness=p.base_stiffness,
                       base_damping=p.base_damping, joint_angles=p.joint_angles,

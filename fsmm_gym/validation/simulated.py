@@ -15,7 +15,7 @@ from functools import partial
 
 import numpy as np
 
-from fsmm_gym.task import ContactTask
+from fsmm_gym.tasks.force_step import ContactTask
 
 
 class RampedKickTask(ContactTask):

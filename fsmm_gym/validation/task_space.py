@@ -12,7 +12,7 @@ import control
 import numpy as np
 
 from fsmm_gym.errors import InvalidParameterError
-from fsmm_gym.law import POSITION_BASED, as_law
+from fsmm_gym.control.law import POSITION_BASED, as_law
 from fsmm_gym.validation.one_dof import _q_inv
 
 
@@ -28,7 +28,7 @@ def _per_axis(blk, d: int):
 
 
 def task_space_law(ctrl: object, inertia: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """The law a controller states (``fsmm_gym.law``) in the task space as a continuous state space (A, B, C, D).
+    """The law a controller states (``fsmm_gym.control.law``) in the task space as a continuous state space (A, B, C, D).
 
     Inputs ``[f_e (d), x_m (d), v_m (d), a_b (d), F* (1)]`` (d = 1 or 2 task axes, deviations
     from the contact pose; ``F*`` moves the set-point by ``F*/k_d`` along X), output the tip

@@ -1,12 +1,12 @@
 """The compiled inner loop of the batched core: B episodes advanced by one agent step.
 
 ``advance_batch`` runs, for every active slot of a batch and every control tick of the step,
-the pieces that the layers below define once: the inner law (``fsmm_gym.law.law_command``,
+the pieces that the layers below define once: the inner law (``fsmm_gym.control.law.law_command``,
 which re-evaluates its task-space model in place), the torque map (``torque_map``, here), the
-physics with its wall (``fsmm_gym.physics.advance``), the sensors (``fsmm_gym.sensors.measure``)
-and the task's per-tick terms (``fsmm_gym.task.tick_costs``); at the end of a slot's step it
-evaluates the task's reward and cost (``fsmm_gym.task.step_reward``) and encodes the observation
-(``fsmm_gym.observation.encode_row``). It records the true signals of every tick (the trace).
+physics with its wall (``fsmm_gym.sim.physics.advance``), the sensors (``fsmm_gym.sim.sensors.measure``)
+and the task's per-tick terms (``fsmm_gym.tasks.force_step.tick_costs``); at the end of a slot's step it
+evaluates the task's reward and cost (``fsmm_gym.tasks.force_step.step_reward``) and encodes the observation
+(``fsmm_gym.control.observation.encode_row``). It records the true signals of every tick (the trace).
 Slots are independent: a slot's numbers never depend on the others, so results do not depend
 on the batch size or on which episodes share a batch.
 
@@ -22,20 +22,20 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from fsmm_gym.impedance import impedance_observation, impedance_tick
-from fsmm_gym.kinematics import point_jacobian
-from fsmm_gym.law import L_PRE_LAG, S_BD, S_KD, law_command, tip_velocity
-from fsmm_gym.native import P_QACC, P_QPOS, f64_view
-from fsmm_gym.observation import FORCE_SCALE_N, INTEGRAL_LIMIT_S, encode_row
-from fsmm_gym.passivity import tank_step
-from fsmm_gym.physics import MODEL_1D, S_FORCE, S_PENETRATION, advance
-from fsmm_gym.sensors import measure
-from fsmm_gym.task import COST_TERMS, N_ACCUMULATORS, REWARD_TERMS, step_reward, tick_costs
+from fsmm_gym.control.impedance import impedance_observation, impedance_tick
+from fsmm_gym.sim.kinematics import point_jacobian
+from fsmm_gym.control.law import L_PRE_LAG, S_BD, S_KD, law_command, tip_velocity
+from fsmm_gym.sim.native import P_QACC, P_QPOS, f64_view
+from fsmm_gym.control.observation import FORCE_SCALE_N, INTEGRAL_LIMIT_S, encode_row
+from fsmm_gym.control.passivity import tank_step
+from fsmm_gym.sim.physics import MODEL_1D, S_FORCE, S_PENETRATION, advance
+from fsmm_gym.sim.sensors import measure
+from fsmm_gym.tasks.force_step import COST_TERMS, N_ACCUMULATORS, REWARD_TERMS, step_reward, tick_costs
 
-# columns of a slot's step-output row: the task's per-tick sums first (fsmm_gym.task.A_*), then
+# columns of a slot's step-output row: the task's per-tick sums first (fsmm_gym.tasks.force_step.A_*), then
 O_TICKS, O_SATURATED, O_CLIPPED, O_EFFORT, O_DIVERGED = range(N_ACCUMULATORS, N_ACCUMULATORS + 5)
-O_REWARD = N_ACCUMULATORS + 5  # then the reward terms, cost, cost terms (fsmm_gym.task.step_reward)
-N_STEP_TERMS = len(REWARD_TERMS) + 1 + len(COST_TERMS)  # fsmm_gym.core.STEP_TERMS
+O_REWARD = N_ACCUMULATORS + 5  # then the reward terms, cost, cost terms (fsmm_gym.tasks.force_step.step_reward)
+N_STEP_TERMS = len(REWARD_TERMS) + 1 + len(COST_TERMS)  # fsmm_gym.batch.core.STEP_TERMS
 N_OUT = O_REWARD + 1 + N_STEP_TERMS
 # columns of a slot's info row (the per-step info, written by ``write_info``): readouts after the
 # step, the step terms, then the base acceleration and the commanded force (task_dim each) and,
@@ -52,21 +52,21 @@ def info_width(n: int) -> int:
 
 
 class StepConstants(NamedTuple):
-    """What a batch's options fix for its whole life (``fsmm_gym.core.BatchedCore``)."""
+    """What a batch's options fix for its whole life (``fsmm_gym.batch.core.BatchedCore``)."""
 
-    kind: int  # fsmm_gym.physics.MODEL_1D or MODEL_RIG
+    kind: int  # fsmm_gym.sim.physics.MODEL_1D or MODEL_RIG
     n: int  # task dimension
     substeps: int  # physics steps per control tick
     has_law: bool  # an inner law runs (else the action is the whole command)
-    law_params: np.ndarray  # fsmm_gym.law.law_parameters
-    sensor_consts: np.ndarray  # fsmm_gym.sensors.SensorSuite.constants
+    law_params: np.ndarray  # fsmm_gym.control.law.law_parameters
+    sensor_consts: np.ndarray  # fsmm_gym.sim.sensors.SensorSuite.constants
     torque_consts: np.ndarray  # torque_map
-    task_consts: np.ndarray  # fsmm_gym.task.ContactTask.constants
-    obs_consts: np.ndarray  # fsmm_gym.observation.ObservationLayout.constants
+    task_consts: np.ndarray  # fsmm_gym.tasks.force_step.ContactTask.constants
+    obs_consts: np.ndarray  # fsmm_gym.control.observation.ObservationLayout.constants
     scale: float  # the held value of an action is action x scale
     residual_alpha: float  # low-pass of the residual per tick (0: applied as held)
     integral_dt: float  # control period of the force-error integral (0: not observed)
-    impedance_consts: np.ndarray  # fsmm_gym.impedance (variable-impedance mode)
+    impedance_consts: np.ndarray  # fsmm_gym.control.impedance (variable-impedance mode)
     impedance_at: int  # where the tail holds the applied impedance (-1: residual mode)
     tank_consts: np.ndarray  # (capacity J, control dt s) of the energy tank
     tank_at: int  # where the tail holds the tank level (-1: no tank)
@@ -76,9 +76,9 @@ class StepConstants(NamedTuple):
 class SlotTables(NamedTuple):
     """Every slot's rows that persist from step to step (row ``b``: slot ``b``)."""
 
-    pointers: np.ndarray  # (B, N_POINTERS) MuJoCo pointers (fsmm_gym.native)
-    walls: np.ndarray  # (B, N_WALL) fsmm_gym.physics
-    states: np.ndarray  # (B, N_STATE) fsmm_gym.physics
+    pointers: np.ndarray  # (B, N_POINTERS) MuJoCo pointers (fsmm_gym.sim.native)
+    walls: np.ndarray  # (B, N_WALL) fsmm_gym.sim.physics
+    states: np.ndarray  # (B, N_STATE) fsmm_gym.sim.physics
     meas: np.ndarray  # (B, sensor row) the last measurement
     stds: np.ndarray  # (B, 2) sensor noise
     law_state: np.ndarray  # (B, N_LAW_STATE)
@@ -181,12 +181,12 @@ def advance_batch(mj_step, c, t, x, y):
     Per slot ``b``: ``x.actions[b]`` is the agent's normalized action (scaled by ``c.scale`` N and
     held over the step; with ``c.residual_alpha > 0`` the applied force ``t.residual[b]`` follows it
     through a first-order low-pass, ``r += alpha (push - r)`` at every tick). With
-    ``c.impedance_at >= 0`` (the variable-impedance action mode, ``fsmm_gym.impedance``) the action
+    ``c.impedance_at >= 0`` (the variable-impedance action mode, ``fsmm_gym.control.impedance``) the action
     instead moves the law's ``(b_d, k_d)`` after each tick's command (``impedance_tick`` with
     ``c.impedance_consts``), no force is added, and the applied impedance is observed at
     ``tail[b, impedance_at:impedance_at + 2]``. With ``L_PRE_LAG`` set in the law's parameters the
     residual enters in front of the law's ``Q⁻¹`` instead of after the law; with ``c.tank_at >= 0``
-    an energy tank of ``c.tank_consts = (capacity J, control dt s)`` (``fsmm_gym.passivity``)
+    an energy tank of ``c.tank_consts = (capacity J, control dt s)`` (``fsmm_gym.control.passivity``)
     scales it, its level kept and observed at ``tail[b, tank_at]``. ``y.out[b]`` must be zero at the
     start of the step; the observation (``t.obs[b]``) and ``t.measured_force[b]`` (F/T along the
     wall normal, N) are updated unless the slot diverged (its last finite observation stays).
@@ -219,7 +219,7 @@ def advance_batch(mj_step, c, t, x, y):
                 if alpha > 0.0:
                     for i in range(n):
                         t.residual[b, i] = rr[i]
-                if c.tank_at >= 0:  # the energy tank pays for the residual's work (fsmm_gym.passivity)
+                if c.tank_at >= 0:  # the energy tank pays for the residual's work (fsmm_gym.control.passivity)
                     tip_velocity(tm, n, m, vel)
                     tail[c.tank_at] = tank_step(c.tank_consts[0], c.tank_consts[1], tail[c.tank_at], rr, vel, n)
                 if not c.has_law:

@@ -24,11 +24,11 @@ import mujoco
 import numpy as np
 from numba import njit
 
-from fsmm_gym.kinematics import PlanarArm, point_jacobian, tip_position
-from fsmm_gym.native import (
+from fsmm_gym.sim.kinematics import PlanarArm, point_jacobian, tip_position
+from fsmm_gym.sim.native import (
     N_POINTERS, P_BADQACC, P_CTRL, P_DATA, P_MODEL, P_QACC, P_QFRC, P_QPOS, P_QVEL, f64_view, i32_at, slot_pointers,
 )
-from fsmm_gym.rig import CONTACT_JOINT_ANGLES_RAD, LAB_ARM
+from fsmm_gym.sim.rig import CONTACT_JOINT_ANGLES_RAD, LAB_ARM
 
 # A state faster than this (m/s or rad/s; any DOF, or the tip) is treated as a diverged simulation,
 # and so is a base displaced by more than RUNAWAY_BASE_DISPLACEMENT (m; the springs hold it to mm).
@@ -258,7 +258,7 @@ class ContactPhysics(ABC):
     # -- stepping -----------------------------------------------------------------
     def step(self, torques: tuple[float, ...], n_substeps: int) -> None:
         """Hold the actuator torques (N or N·m) for ``n_substeps`` physics steps."""
-        from fsmm_gym.native import MJ_STEP
+        from fsmm_gym.sim.native import MJ_STEP
 
         advance(MJ_STEP, self.kind, self.pointers, self.wall, self.state, np.asarray(torques, dtype=np.float64),
                 int(n_substeps))

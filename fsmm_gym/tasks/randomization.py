@@ -11,7 +11,7 @@ import numpy as np
 
 from fsmm_gym.config import check_keys, config_path, load_yaml
 from fsmm_gym.errors import ConfigFileError, FSMMError, InvalidParameterError, UnknownParameterError
-from fsmm_gym.parameters import PARAMETERS
+from fsmm_gym.tasks.parameters import PARAMETERS
 
 DISTRIBUTIONS = ("uniform", "loguniform")
 _ENTRY_KEYS = {"nominal", "distribution", "low", "high"}

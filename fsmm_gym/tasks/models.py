@@ -14,12 +14,12 @@ from abc import ABC, abstractmethod
 
 import numpy as np
 
-from fsmm_gym.controller import RigSpec
-from fsmm_gym.kinematics import PlanarArm
-from fsmm_gym.observation import ObservationLayout
-from fsmm_gym.physics import Contact1DPhysics, ContactPhysics, RigPhysics
-from fsmm_gym.randomization import ParameterSpace
-from fsmm_gym.rig import CONTACT_JOINT_ANGLES_RAD, LAB_ARM, SensorSpec
+from fsmm_gym.control.controller import RigSpec
+from fsmm_gym.sim.kinematics import PlanarArm
+from fsmm_gym.control.observation import ObservationLayout
+from fsmm_gym.sim.physics import Contact1DPhysics, ContactPhysics, RigPhysics
+from fsmm_gym.tasks.randomization import ParameterSpace
+from fsmm_gym.sim.rig import CONTACT_JOINT_ANGLES_RAD, LAB_ARM, SensorSpec
 
 ACTUATOR_LIMIT_N = 500.0  # the 1-DOF model's force actuator
 

@@ -2,7 +2,7 @@
 
 An inner controller sees only measured signals (``Measurement``) and a description of the
 nominal rig (``RigSpec``), never the true state or the episode's parameters. It states its law
-once (``Controller.law``: an ``fsmm_gym.law.ImpedanceLaw``), which the batched core runs; the
+once (``Controller.law``: an ``fsmm_gym.control.law.ImpedanceLaw``), which the batched core runs; the
 commanded force at the tip, in the base axes (N), is mapped to joint torques with
 ``tau = J(q_measured)^T f`` and the motor limits.
 
@@ -20,31 +20,12 @@ from typing import TYPE_CHECKING, Protocol, runtime_checkable
 import numpy as np
 
 from fsmm_gym.errors import ControllerMismatchError
-from fsmm_gym.kinematics import PlanarArm
+from fsmm_gym.sim.kinematics import PlanarArm
+from fsmm_gym.sim.sensors import Measurement  # re-exported: what a controller sees
 
 if TYPE_CHECKING:
-    from fsmm_gym.law import ImpedanceLaw
-    from fsmm_gym.observation import ObservationLayout
-
-
-@dataclass(slots=True)
-class Measurement:
-    """One control-period sample of the rig's sensors.
-
-    Attributes:
-        joint_positions: encoder readings (m for the 1-DOF slide, rad for the hinges).
-        joint_velocities: encoder difference over one control period (m/s or rad/s).
-        force: F/T sensor, force of the environment on the tip in base axes (N).
-            Pressing into the wall (normal -X) gives a negative X component.
-        base_acceleration: accelerometer under the base, along the base axes (m/s²).
-        target_force: desired normal force on the wall (N, positive pushes into it).
-    """
-
-    joint_positions: tuple[float, ...]
-    joint_velocities: tuple[float, ...]
-    force: tuple[float, ...]
-    base_acceleration: tuple[float, ...]
-    target_force: float
+    from fsmm_gym.control.law import ImpedanceLaw
+    from fsmm_gym.control.observation import ObservationLayout
 
 
 @dataclass(frozen=True)
@@ -98,13 +79,13 @@ class RigSpec:
 class Controller(Protocol):
     """An inner controller the batched core can run: it states its law as linear blocks.
 
-    The core runs the law (``fsmm_gym.law.law_command``) at every control tick of every
+    The core runs the law (``fsmm_gym.control.law.law_command``) at every control tick of every
     episode with its own per-episode state, so one controller object may serve any number of
     envs at once (each env holds its own copy of the law's state).
     """
 
     def law(self) -> "ImpedanceLaw":
-        """The law, as ``fsmm_gym.law.ImpedanceLaw``."""
+        """The law, as ``fsmm_gym.control.law.ImpedanceLaw``."""
         ...
 
     def check_rig(self, spec: RigSpec) -> None:
@@ -116,7 +97,7 @@ _resolver: list[ControllerResolver] = []  # the one resolver of controller names
 
 
 def register_controller_names(resolver: ControllerResolver) -> None:
-    """Let ``controller=`` (and ``fsmm_gym.law.as_law``) take a name: ``resolver(name)`` builds its controller.
+    """Let ``controller=`` (and ``fsmm_gym.control.law.as_law``) take a name: ``resolver(name)`` builds its controller.
 
     The names are a higher layer's (the baseline configs of ``fsmm_gym.baselines``): the
     package registers that layer's loader when it is imported (``fsmm_gym/__init__.py``), so

@@ -18,7 +18,7 @@ import math
 import numpy as np
 from numba import njit
 
-from fsmm_gym.rig import LAB_ARM, PlanarArmSpec
+from fsmm_gym.sim.rig import LAB_ARM, PlanarArmSpec
 
 # columns of an arm-constants vector: link lengths, link masses, centre-of-mass distances from
 # each link's joint, inertias about the centres of mass, reflected rotor inertias of the joints

@@ -1,6 +1,6 @@
 """Discrete SISO LTI filters for the control loop: Tustin discretization and one recursion.
 
-Every continuous block of a law (``fsmm_gym.law``: ``Q⁻¹``, the acceleration filter, the
+Every continuous block of a law (``fsmm_gym.control.law``: ``Q⁻¹``, the acceleration filter, the
 position-based force filters) is discretized **once** with the bilinear (Tustin) transform
 ``s = (2/T)(z - 1)/(z + 1)`` through ``scipy.signal.cont2discrete(..., method="bilinear")``,
 without frequency pre-warping. Tustin keeps a stable filter stable, maps the DC gain exactly
@@ -36,7 +36,7 @@ N_FILTER = 1 + (MAX_ORDER + 1) + MAX_ORDER  # order, b_0..b_3, a_1..a_3
 class Block:
     """A continuous SISO transfer function ``num(s)/den(s)`` (highest power first), per axis.
 
-    The blocks of a law (``fsmm_gym.law.ImpedanceLaw``) and of a ``DiscreteFilter``; defined here,
+    The blocks of a law (``fsmm_gym.control.law.ImpedanceLaw``) and of a ``DiscreteFilter``; defined here,
     below the law, because discretizing one is this module's job.
     """
 

@@ -32,8 +32,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from fsmm_gym.controller import Measurement
-from fsmm_gym.rig import STANDARD_GRAVITY
+from fsmm_gym.sim.sensors import Measurement
+from fsmm_gym.sim.rig import STANDARD_GRAVITY
 
 FORCE_SCALE_N = 50.0
 ACCEL_SCALE_M_S2 = 1.7 * STANDARD_GRAVITY
@@ -80,7 +80,7 @@ class ObservationLayout:
         return np.array([self.position_scale, self.velocity_scale, *self.joint_origin])
 
     def decode_batch(self, obs: np.ndarray) -> np.ndarray:
-        """Measurement rows (``fsmm_gym.sensors.MeasurementRow`` columns q, q', f, a, F*) of a batch (B, size)."""
+        """Measurement rows (``fsmm_gym.sim.sensors.MeasurementRow`` columns q, q', f, a, F*) of a batch (B, size)."""
         o = np.asarray(obs, dtype=np.float64)
         n, d = self.n_joints, self.task_dim
         return np.concatenate([o[:, :n] * self.position_scale + np.asarray(self.joint_origin),
@@ -91,7 +91,7 @@ class ObservationLayout:
 
 @njit(cache=True)
 def encode_row(consts, n, meas, privileged, out):
-    """Encode a measurement row (``fsmm_gym.sensors.MeasurementRow``, ``n`` joints) into ``out``
+    """Encode a measurement row (``fsmm_gym.sim.sensors.MeasurementRow``, ``n`` joints) into ``out``
     (float32), as ``ObservationLayout.encode`` does, with the privileged block if ``out`` has room."""
     for i in range(n):
         out[i] = (meas[i] - consts[2 + i]) / consts[0]

@@ -1,6 +1,6 @@
 """Sensor models of Appendix A: encoders, the 6-axis F/T sensor, the 2-axis accelerometer.
 
-* Encoders quantize to their resolution (``fsmm_gym.rig``); velocity is the encoder
+* Encoders quantize to their resolution (``fsmm_gym.sim.rig``); velocity is the encoder
   difference over one control period.
 * F/T: white noise of one count (1/32 N) times ``sensor_noise_scale``, quantized to
   1/32 N per axis, clipped to ±660 N. (Noise and quantization are applied in the base
@@ -22,8 +22,27 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from fsmm_gym.controller import Measurement
-from fsmm_gym.rig import SensorSpec
+from fsmm_gym.sim.rig import SensorSpec
+
+@dataclass(slots=True)
+class Measurement:
+    """One control-period sample of the rig's sensors.
+
+    Attributes:
+        joint_positions: encoder readings (m for the 1-DOF slide, rad for the hinges).
+        joint_velocities: encoder difference over one control period (m/s or rad/s).
+        force: F/T sensor, force of the environment on the tip in base axes (N).
+            Pressing into the wall (normal -X) gives a negative X component.
+        base_acceleration: accelerometer under the base, along the base axes (m/s²).
+        target_force: desired normal force on the wall (N, positive pushes into it).
+    """
+
+    joint_positions: tuple[float, ...]
+    joint_velocities: tuple[float, ...]
+    force: tuple[float, ...]
+    base_acceleration: tuple[float, ...]
+    target_force: float
+
 
 # sensor constants: C_ENABLED, C_FORCE_RES, C_FORCE_LIM, C_ACCEL_LIM, C_INV_DT, then one encoder resolution per joint
 C_ENABLED, C_FORCE_RES, C_FORCE_LIM, C_ACCEL_LIM, C_INV_DT, C_ENCODER = range(6)

@@ -13,17 +13,17 @@ with the blocks ``lag_inverse`` (``Q⁻¹``, switched in at ``q_enable_time_s``,
 ``base_filter`` (``K_b``, on the accelerometer) and, for the position-based structure,
 ``servo_impedance = G_s G_d`` and ``inertia_impedance = s² G_d``. A force-based law's ``b_d`` and
 ``k_d`` may vary per episode and tick (``L_VARIABLE``: read from the law state, where
-``fsmm_gym.impedance`` moves them); with ``k_d = 0`` the spring term is its limit ``-F*`` along
+``fsmm_gym.control.impedance`` moves them); with ``k_d = 0`` the spring term is its limit ``-F*`` along
 the wall normal (no set-point). ``x`` is the measured tip
 position relative to the base, ``v = J(q) q̇`` its rate, ``M~ = (J M⁻¹ Jᵀ)⁻¹`` the nominal
 task-space inertia, evaluated quasi-statically in the compiled law itself (closed form,
-``fsmm_gym.kinematics``; re-evaluated at the measured joints when one has moved more than
+``fsmm_gym.sim.kinematics``; re-evaluated at the measured joints when one has moved more than
 ``REFRESH_RAD`` since the last evaluation: over 1 mrad ``M~`` changes by < 0.3 %), and the
 set-point ``X_0 = (nominal_wall_x + F*/k_d, contact_y)``.
 
 From this one statement ``fsmm_gym.validation`` builds the linear models (transfer
 functions, state spaces) and ``LawProgram`` the runtime: each block discretized once with
-Tustin's method at the control period (``fsmm_gym.discrete``) and run by the compiled
+Tustin's method at the control period (``fsmm_gym.control.discrete``) and run by the compiled
 ``law_command`` inside the batched core.
 """
 
@@ -35,10 +35,10 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from fsmm_gym.controller import RigSpec, resolve_controller
-from fsmm_gym.discrete import MAX_ORDER, N_FILTER, Block, filter_reset, filter_step, pack_filter, steady_gain
+from fsmm_gym.control.controller import RigSpec, resolve_controller
+from fsmm_gym.control.discrete import MAX_ORDER, N_FILTER, Block, filter_reset, filter_step, pack_filter, steady_gain
 from fsmm_gym.errors import ControllerMismatchError, InvalidParameterError
-from fsmm_gym.kinematics import A_L1, A_L2, N_ARM, point_jacobian, task_space_inertia, tip_position
+from fsmm_gym.sim.kinematics import A_L1, A_L2, N_ARM, point_jacobian, task_space_inertia, tip_position
 
 FORCE_BASED, POSITION_BASED = "force_based", "position_based"
 STRUCTURES = (FORCE_BASED, POSITION_BASED)
@@ -49,10 +49,10 @@ REFRESH_RAD = 1e-3  # joint motion (rad) after which J and M~ are re-evaluated
  L_FIXED, L_VARIABLE, L_PRE_LAG) = range(14)
 L_Q = 14  # then four packed filters: Q⁻¹, K_b, G_s G_d, s² G_d
 L_BASE, L_SERVO, L_INERTIA = L_Q + N_FILTER, L_Q + 2 * N_FILTER, L_Q + 3 * N_FILTER
-L_ARM = L_Q + 4 * N_FILTER  # then the nominal arm's constants (fsmm_gym.kinematics.arm_constants)
+L_ARM = L_Q + 4 * N_FILTER  # then the nominal arm's constants (fsmm_gym.sim.kinematics.arm_constants)
 N_LAW = L_ARM + N_ARM
 # law state (one row per episode): tick, Q active, started, the applied (b_d, k_d) of a variable
-# impedance (L_VARIABLE set: fsmm_gym.impedance), then 2 axes x MAX_ORDER states per filter
+# impedance (L_VARIABLE set: fsmm_gym.control.impedance), then 2 axes x MAX_ORDER states per filter
 S_TICK, S_Q_ACTIVE, S_STARTED, S_BD, S_KD = range(5)
 Z_Q, Z_BASE, Z_SERVO, Z_INERTIA = (5 + 2 * MAX_ORDER * k for k in range(4))
 N_LAW_STATE = 5 + 8 * MAX_ORDER
@@ -109,7 +109,7 @@ class ImpedanceLaw:
 
 def as_law(controller: object) -> ImpedanceLaw:
     """The ``ImpedanceLaw`` itself, the one a controller states through ``law()``, or that of
-    the controller a name stands for (``fsmm_gym.controller.resolve_controller``).
+    the controller a name stands for (``fsmm_gym.control.controller.resolve_controller``).
 
     Raises:
         ControllerMismatchError: If the object states no ``ImpedanceLaw`` (a controller that
@@ -124,11 +124,11 @@ def as_law(controller: object) -> ImpedanceLaw:
     if not callable(state):
         raise ControllerMismatchError(
             f"controller {type(controller).__name__} states no law: it needs law() returning an "
-            "fsmm_gym.law.ImpedanceLaw (see fsmm_gym.controller.Controller) to run in the batched core")
+            "fsmm_gym.control.law.ImpedanceLaw (see fsmm_gym.control.controller.Controller) to run in the batched core")
     law = state()
     if not isinstance(law, ImpedanceLaw):
         raise ControllerMismatchError(f"{type(controller).__name__}.law() returned {type(law).__name__}, "
-                                      "not an fsmm_gym.law.ImpedanceLaw")
+                                      "not an fsmm_gym.control.law.ImpedanceLaw")
     return law
 
 

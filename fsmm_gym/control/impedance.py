@@ -36,7 +36,7 @@ import numpy as np
 from numba import njit
 
 from fsmm_gym.errors import InvalidParameterError, UnknownParameterError, require_positive_number
-from fsmm_gym.law import FORCE_BASED, S_BD, S_KD, ImpedanceLaw
+from fsmm_gym.control.law import FORCE_BASED, S_BD, S_KD, ImpedanceLaw
 
 ACTION_MODES = ("residual", "variable_impedance")
 IMPEDANCE_ACTION_SIZE = 2  # (b_d, k_d) targets

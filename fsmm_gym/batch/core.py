@@ -4,7 +4,7 @@ Every face of the benchmark runs on this one implementation: the single env
 (``gym.make("FSMMContact-v0")`` is a batch of one), the native vector env, the SB3 ``VecEnv``
 adapter and the leaderboard runner. A slot holds one episode; ``reset_slot`` starts a new
 episode in a slot from that episode's own random generator, and ``step`` advances every
-active slot by one agent step through the compiled ``fsmm_gym.kernel.advance_batch``. Each
+active slot by one agent step through the compiled ``fsmm_gym.batch.kernel.advance_batch``. Each
 episode draws its sensor noise from its own generator, so a result never depends on the batch
 size or on which episodes share a batch.
 """
@@ -18,20 +18,20 @@ from typing import Any, Mapping
 import numpy as np
 
 from fsmm_gym.errors import BatchMismatchError, InvalidActionError, InvalidParameterError, require_positive_number
-from fsmm_gym.impedance import ACTION_MODES, IMPEDANCE_ACTION_SIZE, ImpedanceBounds, impedance_observation
-from fsmm_gym.kernel import (I_BASE_ACCELERATION, I_CLIPPED, I_CONTACT, I_DIVERGED, I_IN_CONTACT, I_MEASURED,
+from fsmm_gym.control.impedance import ACTION_MODES, IMPEDANCE_ACTION_SIZE, ImpedanceBounds, impedance_observation
+from fsmm_gym.batch.kernel import (I_BASE_ACCELERATION, I_CLIPPED, I_CONTACT, I_DIVERGED, I_IN_CONTACT, I_MEASURED,
                              I_PENETRATION, I_SATURATION, I_TARGET, I_TERMS, I_TIME, N_OUT, O_DIVERGED, O_REWARD,
                              O_TICKS, SlotTables, StepConstants, StepInputs, StepOutputs, advance_batch, info_width)
-from fsmm_gym.law import (FORCE_BASED, L_PRE_LAG, L_VARIABLE, N_LAW, N_LAW_STATE, N_TASK, S_BD, S_KD, ImpedanceLaw, law_parameters,
+from fsmm_gym.control.law import (FORCE_BASED, L_PRE_LAG, L_VARIABLE, N_LAW, N_LAW_STATE, N_TASK, S_BD, S_KD, ImpedanceLaw, law_parameters,
                           reset_task_model)
-from fsmm_gym.models import ContactModel
-from fsmm_gym.native import MJ_STEP, N_POINTERS
-from fsmm_gym.observation import PRIVILEGED_SIZE, encode_row
-from fsmm_gym.physics import N_STATE, N_WALL
-from fsmm_gym.sensors import SensorSuite, measure
-from fsmm_gym.task import COST_TERMS, REWARD_TERMS, ContactTask
+from fsmm_gym.tasks.models import ContactModel
+from fsmm_gym.sim.native import MJ_STEP, N_POINTERS
+from fsmm_gym.control.observation import PRIVILEGED_SIZE, encode_row
+from fsmm_gym.sim.physics import N_STATE, N_WALL
+from fsmm_gym.sim.sensors import SensorSuite, measure
+from fsmm_gym.tasks.force_step import COST_TERMS, REWARD_TERMS, ContactTask
 
-STEP_TERMS = (*REWARD_TERMS, "cost", *COST_TERMS)  # in the order of fsmm_gym.task.step_reward
+STEP_TERMS = (*REWARD_TERMS, "cost", *COST_TERMS)  # in the order of fsmm_gym.tasks.force_step.step_reward
 # the info of every step: readouts after it, then STEP_TERMS (BatchedCore.step_info, built once)
 INFO_KEYS = ("time_s", "target_force", "contact_force", "measured_force", "penetration", "base_acceleration",
              "in_contact", "diverged", "action_clipped", "actuator_saturation_fraction", "commanded_force", *STEP_TERMS)
@@ -156,15 +156,15 @@ class BatchedCore:
         residual_lowpass_hz: Corner of a first-order low-pass between the action (held over
             the agent step) and the force it applies, Hz; None: applied as held.
         force_error_integral_observation: Append the integrated measured force error
-            (``fsmm_gym.observation``) to observations.
+            (``fsmm_gym.control.observation``) to observations.
         action_mode: ``"residual"`` (the action is a force, N, added to the law's command or,
             without a law, the whole command) or ``"variable_impedance"`` (the action moves the
-            force-based law's ``(b_d, k_d)``, ``fsmm_gym.impedance``; the applied pair is observed).
+            force-based law's ``(b_d, k_d)``, ``fsmm_gym.control.impedance``; the applied pair is observed).
         impedance_bounds: The box and rates of ``"variable_impedance"`` (None: the defaults).
         residual_entry: ``"after_law"`` (the residual is added to the law's command) or
             ``"before_lag_inverse"`` (added in front of a force-based law's ``Q⁻¹``).
         residual_energy_tank_j: Capacity of an energy tank on the residual, J
-            (``fsmm_gym.passivity``; its level is observed); None: no tank.
+            (``fsmm_gym.control.passivity``; its level is observed); None: no tank.
     """
 
     def __init__(self, model: ContactModel, task: ContactTask, num_slots: int, timing: Timing,
@@ -371,8 +371,8 @@ class BatchedCore:
 
 def compile_kernels() -> None:
     """Compile (or load from numba's cache) the core's kernels by stepping a tiny batch once."""
-    from fsmm_gym.law import FORCE_BASED
-    from fsmm_gym.models import RigModel
+    from fsmm_gym.control.law import FORCE_BASED
+    from fsmm_gym.tasks.models import RigModel
 
     model = RigModel()
     timing = Timing()

@@ -2,7 +2,7 @@
 
 ``ContactTask`` owns what an episode *asks*: the parameter space it draws from at every reset
 (``configs/randomization``), the target-force profile, the command disturbance (none), the
-reward terms and the termination rule. The batched core (``fsmm_gym.core``) owns how the
+reward terms and the termination rule. The batched core (``fsmm_gym.batch.core``) owns how the
 model *answers*; it evaluates the task on arrays of ``B`` episodes at once. A new task (a
 force ramp, a kick, a moving target) is a subclass that overrides ``target_forces`` or
 ``command_disturbance``, not an edit of the env.
@@ -35,11 +35,11 @@ from typing import Any, Mapping
 import numpy as np
 from numba import njit
 
-from fsmm_gym.models import ContactModel
-from fsmm_gym.observation import privileged_features
-from fsmm_gym.parameters import DERIVED_FROM, resolve_derived, validate_options
-from fsmm_gym.physics import PhysicsParameters
-from fsmm_gym.randomization import ParameterSpace
+from fsmm_gym.tasks.models import ContactModel
+from fsmm_gym.control.observation import privileged_features
+from fsmm_gym.tasks.parameters import DERIVED_FROM, resolve_derived, validate_options
+from fsmm_gym.sim.physics import PhysicsParameters
+from fsmm_gym.tasks.randomization import ParameterSpace
 
 VIBRATION_REFERENCE_M_S2 = 1.0  # base acceleration that costs as much as a 100% force error
 REWARD_TERMS = ("reward_force_tracking", "reward_vibration", "reward_residual_effort", "reward_contact_loss")
@@ -183,7 +183,7 @@ class ContactTask:
         return self.model.initial_arm_positions(self.initial_gap_m)
 
     def privileged(self, p: Mapping[str, float]) -> list[float]:
-        """The privileged observation block of an episode (``fsmm_gym.observation``)."""
+        """The privileged observation block of an episode (``fsmm_gym.control.observation``)."""
         return privileged_features(p, self.space.ranges["base_mass"].nominal)
 
     # -- during an episode --------------------------------------------------------------------

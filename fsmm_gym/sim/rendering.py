@@ -1,6 +1,6 @@
 """Pictures of one simulation slot: RGB and depth frames offscreen, or MuJoCo's interactive viewer.
 
-``SlotRenderer`` draws a slot's ``fsmm_gym.physics.ContactPhysics`` from a camera of its MJCF
+``SlotRenderer`` draws a slot's ``fsmm_gym.sim.physics.ContactPhysics`` from a camera of its MJCF
 (default ``"overview"``: fixed in the world, looking down on platform, arm and wall) and makes
 the contact force visible two ways:
 
@@ -26,7 +26,7 @@ import mujoco
 import numpy as np
 
 from fsmm_gym.errors import InvalidParameterError, RenderingUnavailableError
-from fsmm_gym.physics import ContactPhysics
+from fsmm_gym.sim.physics import ContactPhysics
 
 RENDER_MODES = ("human", "rgb_array", "depth_array")
 DEFAULT_CAMERA = "overview"

@@ -1,6 +1,6 @@
 """Named episode parameters: units, valid domains, and the derived quantities.
 
-Primary parameters are drawn at every reset (``fsmm_gym.randomization``); derived ones
+Primary parameters are drawn at every reset (``fsmm_gym.tasks.randomization``); derived ones
 follow from them unless pinned through ``reset(options=...)``:
 
 * ``wall_damping = 2 · wall_damping_ratio · sqrt(wall_stiffness · m_tip)``

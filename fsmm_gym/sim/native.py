@@ -1,10 +1,10 @@
 """Compiled access to MuJoCo for the physics layer: ``mj_step`` and ``MjData`` arrays in numba.
 
-The batched core advances every episode of a batch in one compiled call (``fsmm_gym.core``),
+The batched core advances every episode of a batch in one compiled call (``fsmm_gym.batch.core``),
 so MuJoCo is called from numba, not from Python: ``MJ_STEP`` is the C function ``mj_step`` of
 the ``libmujoco`` that the ``mujoco`` package itself loaded, and a slot's arrays (``qpos``,
 ``qvel`` ...) are reached through their addresses (``slot_pointers``). Only
-``fsmm_gym.physics`` uses this module.
+``fsmm_gym.sim.physics`` uses this module.
 
 ``mjData.warning[mjWARN_BADQACC].number`` (MuJoCo's own divergence counter) has no array
 view in the bindings; its byte offset follows from the layout of ``struct mjData_`` in
@@ -76,7 +76,7 @@ def _verify_badqacc_offset() -> None:
     for probe in (123457, 0):
         stat.number = probe
         if cell.value != probe:
-            raise PhysicsBindingError(f"mujoco {mujoco.__version__}: mjData.warning is not at byte {BADQACC_OFFSET - 4 - 8 * int(mujoco.mjtWarning.mjWARN_BADQACC)}; update fsmm_gym.native for this MuJoCo release")
+            raise PhysicsBindingError(f"mujoco {mujoco.__version__}: mjData.warning is not at byte {BADQACC_OFFSET - 4 - 8 * int(mujoco.mjtWarning.mjWARN_BADQACC)}; update fsmm_gym.sim.native for this MuJoCo release")
 
 
 _verify_badqacc_offset()
