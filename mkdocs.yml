@@ -32,6 +32,7 @@ plugins:
 nav:
   - Home: index.md
   - The environments: envs.md
+  - Writing a task: tasks.md
   - Baselines and analysis: baselines.md
   - The leaderboard: leaderboard.md
   - Residual RL agents: agents.md

@@ -34,11 +34,11 @@ def test_from_imports_of_old_paths_give_the_same_objects():
 
 
 def test_objects_pickled_under_an_old_path_load():
-    from fsmm_gym.tasks.force_step import RewardWeights
+    from fsmm_gym.tasks.force_step import RewardWeights  # defined in tasks.contact_terms, re-exported
 
     # protocol 0 names the class as text lines ("c<module>\n<name>\n"), as a pickle of 0.1.0 did
     data = pickle.dumps(RewardWeights(force=2.0), protocol=0)
-    old = data.replace(b"cfsmm_gym.tasks.force_step\n", b"cfsmm_gym.task\n")
+    old = data.replace(b"cfsmm_gym.tasks.contact_terms\n", b"cfsmm_gym.task\n")
     assert old != data
     sys.modules.pop("fsmm_gym.task", None)
     with pytest.warns(DeprecationWarning, match="fsmm_gym.task moved"):

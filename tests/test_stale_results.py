@@ -101,12 +101,12 @@ def _compiled_modules(package: Path) -> list[str]:
 
 
 def test_the_compiled_cache_folder_changes_with_every_source_the_kernels_read(package_copy):
-    """rig.py has no compiled function but its link lengths are compiled in; none is listed by hand."""
+    """sim/rig.py has no compiled function but its link lengths are compiled in; none is listed by hand."""
     digest = fsmm_gym.compiled_sources_digest(package_copy)
     assert digest == fsmm_gym.compiled_sources_digest(PACKAGE)  # does not depend on where the package is
     compiled = _compiled_modules(package_copy)
-    assert "physics.py" in compiled and "evaluation/policies.py" in compiled
-    for name in ["rig.py", *compiled]:
+    assert "sim/physics.py" in compiled and "evaluation/policies.py" in compiled
+    for name in ["sim/rig.py", *compiled]:
         path = package_copy / name
         original = path.read_bytes()
         path.write_bytes(original.replace(b"\n", b"\n ", 1))

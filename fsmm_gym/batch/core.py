@@ -12,9 +12,11 @@ size or on which episodes share a batch.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Mapping
 
+import numba
 import numpy as np
 
 from fsmm_gym.errors import BatchMismatchError, InvalidActionError, InvalidParameterError, require_positive_number
@@ -27,9 +29,12 @@ from fsmm_gym.control.law import (FORCE_BASED, L_PRE_LAG, L_VARIABLE, N_LAW, N_L
 from fsmm_gym.tasks.models import ContactModel
 from fsmm_gym.sim.native import MJ_STEP, N_POINTERS
 from fsmm_gym.control.observation import PRIVILEGED_SIZE, encode_row
-from fsmm_gym.sim.physics import N_STATE, N_WALL
-from fsmm_gym.sim.sensors import SensorSuite, measure
-from fsmm_gym.tasks.force_step import COST_TERMS, REWARD_TERMS, ContactTask
+from fsmm_gym.sim.physics import N_STATE, N_WALL, W_HAS_EXTERNAL
+from fsmm_gym.sim.sensors import MAX_FORCE_DELAY_TICKS, SensorSuite, measure
+from fsmm_gym.tasks.base import (CH_BASE_FORCE, CH_FORCE_DELAY, CH_TIP_FORCE, CHANNELS, COL_FORCE_BIAS, COL_FORCE_DELAY, COL_SETPOINT, COL_TARGET,
+                                 N_SCHEDULE_COLUMNS, StepTrace, Task, TickTimes, require_schedule)
+from fsmm_gym.tasks.contact_terms import COST_TERMS, REWARD_TERMS
+from fsmm_gym.tasks.force_step import ContactTask
 
 STEP_TERMS = (*REWARD_TERMS, "cost", *COST_TERMS)  # in the order of fsmm_gym.tasks.force_step.step_reward
 # the info of every step: readouts after it, then STEP_TERMS (BatchedCore.step_info, built once)
@@ -46,6 +51,8 @@ MAX_SLOTS = 16_384
 # trace buffers of at most about 80 B per slot and tick (2.4 GB); the leaderboard's batches of
 # 256 episodes stay below it at MAX_PHYSICS_STEPS_PER_STEP.
 MAX_PHYSICS_STEPS_PER_CALL = 30_000_000
+# control ticks of the task's schedules evaluated in one call (32 agent steps at the default rates)
+SCHEDULE_TICKS = 320
 
 
 @dataclass(frozen=True)
@@ -108,6 +115,8 @@ class StepResult:
     observation: np.ndarray
     out: np.ndarray
     info: np.ndarray
+    terminated: np.ndarray  # (B,) bool: the task ended the episode (Task.terminated; a divergence by default)
+    task_info: dict[str, np.ndarray]  # the task's extra info keys (Task.info), (B,) each
 
     @property
     def reward(self) -> np.ndarray:
@@ -167,7 +176,7 @@ class BatchedCore:
             (``fsmm_gym.control.passivity``; its level is observed); None: no tank.
     """
 
-    def __init__(self, model: ContactModel, task: ContactTask, num_slots: int, timing: Timing,
+    def __init__(self, model: ContactModel, task: Task, num_slots: int, timing: Timing,
                  law: ImpedanceLaw | None = None, sensor_noise: bool = True, privileged_observation: bool = False,
                  residual_scale: float = 20.0, max_command_force: float = 100.0,
                  residual_lowpass_hz: float | None = None, force_error_integral_observation: bool = False,
@@ -176,6 +185,10 @@ class BatchedCore:
         self._check_num_slots(num_slots, timing)
         B, d = int(num_slots), model.task_dim
         self.model, self.task, self.timing, self.law, self.num_slots, self.task_dim = model, task, timing, law, B, d
+        task.bind(timing.control_dt)
+        self.scheduled = np.array([name in task.channels for name in CHANNELS], np.bool_)
+        self._task_hooks = task.uses_step_hooks()
+        self.n_task_obs = len(task.observation_names)
         self.rig_spec = model.rig_spec(task.space, timing.control_dt, timing.agent_dt, max_command_force)
         self.sensors = SensorSuite(model.sensor_spec, model.encoder_resolutions, d, timing.control_dt,
                                    enabled=bool(sensor_noise))
@@ -213,7 +226,7 @@ class BatchedCore:
         self.impedance_constants = (self.impedance_bounds.constants(law, timing.control_dt) if variable
                                     else np.zeros(0))
         n_tail = n_privileged + (2 if variable else 0) + (1 if tank else 0) + (1 if force_error_integral_observation else 0)
-        self.obs_size = self.layout.size + n_tail
+        self.obs_size = self.layout.size + n_tail + self.n_task_obs
         self.pointers = np.zeros((B, N_POINTERS), np.int64)
         self.walls, self.states = np.zeros((B, N_WALL)), np.zeros((B, N_STATE))
         self.physics = [model.physics_type(timing.physics_timestep_s, self._rows(b)) for b in range(B)]
@@ -222,30 +235,60 @@ class BatchedCore:
         self.law_params[L_VARIABLE] = float(variable)
         self.law_params[L_PRE_LAG] = float(residual_entry == "before_lag_inverse")
         self.law_state, self.task_model = np.zeros((B, N_LAW_STATE)), np.zeros((B, N_TASK))
-        self.profiles, self.ticks = np.zeros((B, 2)), np.zeros(B, np.int64)
+        self.ticks = np.zeros(B, np.int64)
+        # the episode parameters the task's schedules read, as (B, 1) column views
+        self.episode_values = np.zeros((B, len(task.schedule_parameters)))
+        self._bind_schedule_params()
         self.tail = np.zeros((B, n_tail))  # the observation's extra entries (privileged, integral)
         self.obs = np.zeros((B, self.obs_size), np.float32)
         self.measured_force = np.zeros(B)  # F/T along the wall normal at the last observation, N
         self.params: list[dict[str, float]] = [{} for _ in range(B)]
         T = timing.ticks_per_step
         self.trace_force, self.trace_accel = np.zeros((B, T)), np.zeros((B, T, d))
-        self.trace_sat, self.targets = np.zeros((B, T), np.bool_), np.zeros((B, T))
+        self.trace_sat = np.zeros((B, T), np.bool_)
+        self.trace_tangential, self.trace_tip = np.zeros((B, T)), np.zeros((B, T, 2))
+        # the task's channels for the next SCHEDULE_TICKS ticks of each slot (at least one step), evaluated
+        # in one call of its schedules for many steps: row j of slot b is its tick schedule_start[b] + j + 1
+        self.schedule_ticks = max(T, (SCHEDULE_TICKS // T) * T)
+        self.schedule = np.zeros((B, self.schedule_ticks, N_SCHEDULE_COLUMNS))
+        self.schedule_start = np.full(B, -2 * self.schedule_ticks, np.int64)  # stale: filled at the first step
+        self._offsets = np.zeros(B, np.int64)
+        self._safe_steps = 0  # steps every slot's schedule rows still cover (0: check them)
+        self._slot_index = np.arange(B)[:, None]
+        self._step_ticks = np.arange(T)
         self.commands, self._push, self._noise = np.zeros((B, d)), np.zeros((B, self.action_size)), np.zeros((B, T, 2 * d))
         self.residual = np.zeros((B, d))  # the low-passed applied force, N
-        self._no_disturbance = np.zeros((B, T, d))
         self._tick_offsets = np.arange(1, T + 1)
         self._all = np.ones(B, np.bool_)
         self._constants = StepConstants(
-            int(model.kind), d, timing.substeps, law is not None, self.law_params, self.sensors.constants,
-            self.torque_constants, self.task_constants, self.obs_constants, float(self.action_scale),
-            float(self.residual_alpha), float(self.integral_dt), self.impedance_constants, int(self.impedance_at),
-            self.tank_constants, int(self.tank_at), float(timing.control_dt))
+            kind=int(model.kind), n=d, substeps=timing.substeps, has_law=law is not None, law_params=self.law_params,
+            sensor_consts=self.sensors.constants, torque_consts=self.torque_constants, task_consts=self.task_constants,
+            scheduled=self.scheduled, obs_width=self.layout.size + n_tail, setpoint_at=self.sensors.row.setpoint_column,
+            obs_consts=self.obs_constants, scale=float(self.action_scale), residual_alpha=float(self.residual_alpha),
+            integral_dt=float(self.integral_dt), impedance_consts=self.impedance_constants,
+            impedance_at=int(self.impedance_at), tank_consts=self.tank_constants, tank_at=int(self.tank_at),
+            control_dt=float(timing.control_dt))
         self._tables = SlotTables(self.pointers, self.walls, self.states, self.meas, self.stds, self.law_state,
                                   self.task_model, self.ticks, self.residual, self.commands, self.tail, self.obs,
                                   self.measured_force)
-        self._outputs = StepOutputs(np.zeros((B, N_OUT)), np.zeros((B, info_width(d))), self.trace_force,
-                                    self.trace_accel, self.trace_sat)
+        self._outputs = StepOutputs(np.zeros((B, N_OUT)), np.empty((B, info_width(d))), self.trace_force,
+                                    self.trace_accel, self.trace_sat, self.trace_tangential, self.trace_tip)
         self._info_layout = info_layout(d, variable)
+        self._advance: Callable[..., None] = self._first_advance
+
+    def _first_advance(self, *args: Any) -> None:
+        """``advance_batch`` through numba's dispatcher, then its compiled entry point for these argument
+        types: the dispatcher's type resolution costs about 7 us a call, and the types never change
+        (the core owns every array it passes, and ``step`` makes the actions and mask C-contiguous
+        and writeable float64 and bool)."""
+        advance_batch(*args)
+        compiled = advance_batch.overloads.get(tuple(numba.typeof(a) for a in args))
+        self._advance = advance_batch if compiled is None else compiled.entry_point
+
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        state.pop("_advance")  # a compiled function: found again after unpickling
+        return state
 
     @staticmethod
     def _check_num_slots(num_slots: Any, timing: Timing) -> None:
@@ -279,8 +322,15 @@ class BatchedCore:
     def _rows(self, b: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         return self.pointers[b], self.walls[b], self.states[b]
 
+    def _bind_schedule_params(self) -> None:
+        """``schedule_params``: the task's schedule parameters as (B, 1) views of ``episode_values``."""
+        names = self.task.schedule_parameters
+        self.schedule_params = {name: self.episode_values[:, i:i + 1] for i, name in enumerate(names)}
+
     def __setstate__(self, state: dict) -> None:
         self.__dict__.update(state)
+        self._advance = self._first_advance
+        self._bind_schedule_params()  # pickling copied the views apart from the table
         for b, ph in enumerate(self.physics):  # pickling copied the rows apart from the tables
             ph.attach(self._rows(b))
 
@@ -290,11 +340,14 @@ class BatchedCore:
         p = self.task.episode_parameters(rng, options)
         ph = self.physics[b]
         ph.set_parameters(self.task.physics_parameters(p))
-        ph.reset(self.task.initial_arm_positions())
+        ph.reset(self.task.initial_arm_positions(p))
+        self.walls[b, W_HAS_EXTERNAL] = float(self.scheduled[CH_BASE_FORCE] or self.scheduled[CH_TIP_FORCE])
         self.params[b] = p
         self.stds[b] = self.sensors.noise_stds(p["sensor_noise_scale"])
-        self.profiles[b] = self.task.profile(p)
+        self.episode_values[b] = [p[name] for name in self.task.schedule_parameters]
         self.ticks[b] = 0
+        self.schedule_start[b] = -2 * self.schedule_ticks  # the next step evaluates the new episode's schedules
+        self._safe_steps = 0
         self.law_state[b] = 0.0
         if self.impedance_bounds is not None:  # every episode starts at the law's own impedance
             self.law_state[b, S_BD], self.law_state[b, S_KD] = self.law.b_d, self.law.k_d
@@ -310,18 +363,106 @@ class BatchedCore:
         self.meas[b] = 0.0
         noise = (rng.standard_normal((1, self.sensors.n_noise_channels))[0] if self.sensors.enabled
                  else np.zeros(self.sensors.n_noise_channels))
-        target = self.task.target_forces(self.profiles[b:b + 1], np.zeros((1, 1)))[0, 0]
+        s = self._slot_schedule(b, 0)
         d = self.task_dim
-        measure(d, self.sensors.constants, self.stds[b], ph.data.qpos[d:], ph.contact_force, ph.data.qacc, target,
-                noise, self.meas[b])
-        encode_row(self.obs_constants, d, self.meas[b], self.tail[b], self.obs[b])
+        force = np.array(ph.contact_force_vector())
+        effects = np.concatenate([s[COL_FORCE_BIAS:COL_FORCE_BIAS + d],
+                                  [np.rint(s[COL_FORCE_DELAY] / self.timing.control_dt) if self.scheduled[CH_FORCE_DELAY] else 0.0]])
+        measure(d, self.sensors.constants, self.stds[b], ph.data.qpos[d:], force, ph.data.qacc, s[COL_TARGET],
+                noise, effects, self.meas[b])
+        self.meas[b, self.sensors.row.setpoint_column] = s[COL_SETPOINT]
+        encode_row(self.obs_constants, d, self.meas[b], self.tail[b], self.obs[b, :self._constants.obs_width])
+        self._observe_task(np.array([b]))
         self.measured_force[b] = -self.meas[b, 2 * d]
         return p
 
+    def _slot_schedule(self, b: int, tick: int) -> np.ndarray:
+        """Slot ``b``'s schedule columns at the end of episode tick ``tick`` (a tick that starts one
+        period before), as the kernel reads them."""
+        dt = self.timing.control_dt
+        times = TickTimes(np.array([[(tick - 1) * dt]]), np.array([[tick * dt]]))
+        out = np.zeros((1, 1, N_SCHEDULE_COLUMNS))
+        self._fill_schedule(times, {k: v[b:b + 1] for k, v in self.schedule_params.items()}, out)
+        return out[0, 0]
+
+    def _fill_schedule(self, times: TickTimes, p: Mapping[str, np.ndarray], out: np.ndarray) -> dict[str, np.ndarray]:
+        """The task's channels for ``times`` into the schedule columns ``out`` (B, T, columns); return them."""
+        values = self.task.schedules(times, p)
+        B, T = times.end_s.shape
+        for name in self.task.channels:
+            if name not in values:
+                raise InvalidParameterError(f"{type(self.task).__name__}.schedules()", sorted(values),
+                                            f"must return every channel the task declares: {name!r} is missing")
+            spec = CHANNELS[name]
+            d = self.task_dim
+            v = require_schedule(self.task, name, values[name], (B, T, d) if spec.vector else (B, T))
+            if spec.vector:
+                out[:, :, spec.column:spec.column + d] = v
+            else:
+                out[:, :, spec.column] = v
+        if self.scheduled[CH_FORCE_DELAY]:
+            ticks = np.rint(out[:, :, COL_FORCE_DELAY] / self.timing.control_dt)
+            if ((ticks < 0) | (ticks >= MAX_FORCE_DELAY_TICKS)).any():
+                raise InvalidParameterError(f"{type(self.task).__name__}.schedules()['force_sensor_delay_s']",
+                                            float(out[:, :, COL_FORCE_DELAY].max()),
+                                            f"must round to 0..{MAX_FORCE_DELAY_TICKS - 1} control ticks")
+        return values
+
+    def _observe_task(self, slots: np.ndarray) -> None:
+        """Write the task's extra observation entries of ``slots`` at their current time."""
+        if not self.n_task_obs or slots.size == 0:
+            return
+        time_s = (self.ticks[slots] * self.timing.control_dt)[:, None]
+        entries = np.asarray(self.task.observation(time_s, {k: v[slots] for k, v in self.schedule_params.items()}),
+                             dtype=np.float64)
+        if entries.shape != (slots.size, self.n_task_obs) or not np.isfinite(entries).all():
+            raise InvalidParameterError(f"{type(self.task).__name__}.observation()", entries.shape,
+                                        f"must be finite, of shape ({slots.size}, {self.n_task_obs})")
+        self.obs[slots, self.obs_size - self.n_task_obs:] = entries
+
     def target_force(self, b: int) -> float:
         """Target force of slot ``b`` at its current time, N."""
-        t = np.array([[self.ticks[b] * self.timing.control_dt]])
-        return float(self.task.target_forces(self.profiles[b:b + 1], t)[0, 0])
+        return float(self._slot_schedule(b, int(self.ticks[b]))[COL_TARGET])
+
+    @property
+    def targets(self) -> np.ndarray:
+        """(B, T) target normal force of the last step's ticks, N."""
+        return self.schedule[self._slot_index, self._offsets[:, None] + self._step_ticks, COL_TARGET]
+
+    def _step_schedule(self) -> dict[str, np.ndarray]:
+        """The task's channels of the last step's ticks, (B, T) or (B, T, d), as its hooks see them."""
+        rows = self.schedule[self._slot_index, self._offsets[:, None] + self._step_ticks]
+        d = self.task_dim
+        return {name: rows[:, :, CHANNELS[name].column:CHANNELS[name].column + d] if CHANNELS[name].vector
+                else rows[:, :, CHANNELS[name].column] for name in self.task.channels}
+
+    def _refresh_schedules(self, active: np.ndarray) -> None:
+        """Evaluate the schedules of every active slot whose rows do not cover this step's ticks
+        (all of them together, for the next ``schedule_ticks`` ticks of each); ``_safe_steps`` counts
+        the steps after which none can need it, so that most steps check nothing."""
+        if self._safe_steps > 0:
+            self._safe_steps -= 1
+            return
+        T, L = self.timing.ticks_per_step, self.schedule_ticks
+        covered = self.schedule_start + L - self.ticks  # ticks left in each slot's rows
+        stale = active & (covered < T)
+        slots = np.flatnonzero(stale)
+        if slots.size:
+            self._evaluate_schedules(slots)
+            covered[slots] = L
+        # finished episodes (inactive until a reset, which sets _safe_steps to 0) do not count
+        self._safe_steps = int(covered[active].min()) // T - 1 if active.any() else 0  # this step takes one
+
+    def _evaluate_schedules(self, slots: np.ndarray) -> None:
+        """The schedules of ``slots`` for their next ``schedule_ticks`` ticks."""
+        L = self.schedule_ticks
+        self.schedule_start[slots] = self.ticks[slots]
+        tick_index = self.ticks[slots, None] + np.arange(1, L + 1)  # episode tick after each tick
+        dt = self.timing.control_dt
+        rows = np.zeros((slots.size, L, N_SCHEDULE_COLUMNS))
+        self._fill_schedule(TickTimes((tick_index - 1) * dt, tick_index * dt),
+                            {k: v[slots] for k, v in self.schedule_params.items()}, rows)
+        self.schedule[slots] = rows
 
     # -- stepping -------------------------------------------------------------------------------
     def step(self, actions: np.ndarray, rngs, active: np.ndarray | None = None) -> StepResult:
@@ -338,35 +479,75 @@ class BatchedCore:
         """
         B, d, T = self.num_slots, self.task_dim, self.timing.ticks_per_step
         a = np.asarray(actions, dtype=np.float64)
+        if not (a.flags.c_contiguous and a.flags.writeable):
+            a = a.copy()
         if a.shape != (B, self.action_size):
             raise BatchMismatchError(f"actions have shape {a.shape}, expected ({B}, {self.action_size}) for {B} slots")
-        act = self._all if active is None else np.asarray(active, dtype=np.bool_)
+        act = self._all if active is None else np.array(active, dtype=np.bool_)
+        if act.shape != (B,):
+            raise BatchMismatchError(f"active has shape {act.shape}, expected ({B},)")
         if not math.isfinite(a.sum()) and not np.isfinite(a if active is None else a[act]).all():
             raise InvalidActionError(f"action {a[act].tolist()} contains NaN or inf")
         if self.sensors.enabled:
             for b in (range(B) if active is None else np.flatnonzero(act)):
-                self._noise[b] = rngs[b].standard_normal((T, 2 * d))
-        tick_index = self.ticks[:, None] + self._tick_offsets  # episode tick after each tick of the step
-        dt = self.timing.control_dt
-        self.targets[:] = self.task.target_forces(self.profiles, tick_index * dt)
-        disturbance = self.task.command_disturbance((tick_index - 1) * dt, d)
-        outputs = self._outputs._replace(out=np.zeros((B, N_OUT)), info=np.empty(self._outputs.info.shape))
-        inputs = StepInputs(a, self._push, self._no_disturbance if disturbance is None else disturbance, self._noise,
-                            self.targets, act)
-        advance_batch(MJ_STEP, self._constants, self._tables, inputs, outputs)
-        return StepResult(self.obs, outputs.out, outputs.info)
+                rngs[b].standard_normal(out=self._noise[b])  # (T, 2 d), in the order of standard_normal((T, 2 d))
+        self._refresh_schedules(act)
+        outputs = self._outputs
+        outputs.out.fill(0.0)
+        inputs = StepInputs(a, self._push, self.schedule, self.schedule_start, self._offsets, self._noise, act)
+        self._advance(MJ_STEP, self._constants, self._tables, inputs, outputs)
+        r = StepResult(self.obs, outputs.out, outputs.info, outputs.out[:, O_DIVERGED] != 0.0, {})
+        if self._task_hooks:
+            tick_index = self.ticks[:, None] - r.out[:, O_TICKS, None].astype(np.int64) + self._tick_offsets
+            dt = self.timing.control_dt
+            self._apply_task_hooks(r, TickTimes((tick_index - 1) * dt, tick_index * dt), self._step_schedule(), act)
+        if self.n_task_obs:
+            self._observe_task(np.flatnonzero(act & ~r.diverged))
+        return r
+
+    def _apply_task_hooks(self, r: StepResult, times: TickTimes, values: Mapping[str, np.ndarray],
+                          active: np.ndarray) -> None:
+        """Run the task's NumPy hooks over the step's trace: its reward and cost replace the compiled
+        ones (in ``out`` and the info rows), its ``terminated`` and info keys are the result's."""
+        cost_at = I_TERMS + STEP_TERMS.index("cost")
+        trace = StepTrace(times, self.schedule_params, values, self.trace_force, self.trace_tangential, self.trace_tip,
+                          self.trace_accel, self.trace_sat, self.measured_force, r.valid_ticks, r.diverged,
+                          r.out[:, O_REWARD].copy(), r.info[:, cost_at].copy(), active)
+        task, name = self.task, type(self.task).__name__
+        B = self.num_slots
+        reward = np.asarray(task.reward(trace), dtype=np.float64)
+        cost = np.asarray(task.cost(trace), dtype=np.float64)
+        terminated = np.asarray(task.terminated(trace))
+        for what, value in (("reward", reward), ("cost", cost), ("terminated", terminated)):
+            if value.shape != (B,):
+                raise InvalidParameterError(f"{name}.{what}()", value.shape, f"must have shape ({B},)")
+        if not (np.isfinite(reward[active]).all() and np.isfinite(cost[active]).all()):
+            raise InvalidParameterError(f"{name}.reward()/cost()", "non-finite values", "must be finite")
+        r.out[active, O_REWARD] = reward[active]
+        r.info[active, cost_at] = cost[active]
+        r.terminated = (terminated.astype(np.bool_) | r.diverged) & active
+        info = task.info(trace)
+        if set(info) != set(task.info_keys):
+            raise InvalidParameterError(f"{name}.info()", sorted(info), f"must give exactly {task.info_keys}")
+        r.task_info = {key: np.asarray(info[key]) for key in task.info_keys}
 
     # -- readouts -----------------------------------------------------------------------------------
     def step_info(self, r: StepResult) -> dict[str, np.ndarray]:
         """The per-step info (``INFO_KEYS``, then ``IMPEDANCE_INFO_KEYS`` in the variable-impedance
         mode) of every slot, as arrays (B, ...), from the kernel's info rows."""
-        return {key: (r.info[:, col:col + width].copy() if width else r.info[:, col].astype(kind))
+        info = {key: (r.info[:, col:col + width].copy() if width else r.info[:, col].astype(kind))
                 for key, col, width, kind in self._info_layout}
+        info.update({key: value.copy() for key, value in r.task_info.items()})
+        return info
 
     def slot_infos(self, r: StepResult) -> list[dict[str, Any]]:
         """The per-step info of each slot (``step_info``) as plain Python values (vectors as tuples)."""
-        return [{key: tuple(row[col:col + width]) if width else kind(row[col]) for key, col, width, kind in self._info_layout}
-                for row in r.info.tolist()]
+        infos = [{key: tuple(row[col:col + width]) if width else kind(row[col]) for key, col, width, kind in self._info_layout}
+                 for row in r.info.tolist()]
+        for key, value in r.task_info.items():
+            for b, v in enumerate(value.tolist()):
+                infos[b][key] = v
+        return infos
 
 
 def compile_kernels() -> None:

@@ -1,11 +1,15 @@
 """The compiled inner loop of the batched core: B episodes advanced by one agent step.
 
 ``advance_batch`` runs, for every active slot of a batch and every control tick of the step,
-the pieces that the layers below define once: the inner law (``fsmm_gym.control.law.law_command``,
-which re-evaluates its task-space model in place), the torque map (``torque_map``, here), the
-physics with its wall (``fsmm_gym.sim.physics.advance``), the sensors (``fsmm_gym.sim.sensors.measure``)
-and the task's per-tick terms (``fsmm_gym.tasks.force_step.tick_costs``); at the end of a slot's step it
-evaluates the task's reward and cost (``fsmm_gym.tasks.force_step.step_reward``) and encodes the observation
+the pieces that the layers below define once: the task's schedules for the tick (the
+``StepInputs.schedule`` columns of ``fsmm_gym.tasks.base.CHANNELS``: the wall moved by
+``fsmm_gym.sim.physics.schedule_wall``, external forces on the base and tip, a command
+disturbance, the set-point's tangential offset, F/T bias and delay), the inner law
+(``fsmm_gym.control.law.law_command``, which re-evaluates its task-space model in place), the
+torque map (``torque_map``, here), the physics with its wall (``fsmm_gym.sim.physics.advance``),
+the sensors (``fsmm_gym.sim.sensors.measure``) and the compiled contact terms
+(``fsmm_gym.tasks.contact_terms.tick_costs``); at the end of a slot's step it evaluates their
+reward and cost (``step_reward``) and encodes the observation
 (``fsmm_gym.control.observation.encode_row``). It records the true signals of every tick (the trace).
 Slots are independent: a slot's numbers never depend on the others, so results do not depend
 on the batch size or on which episodes share a batch.
@@ -28,9 +32,14 @@ from fsmm_gym.control.law import L_PRE_LAG, S_BD, S_KD, law_command, tip_velocit
 from fsmm_gym.sim.native import P_QACC, P_QPOS, f64_view
 from fsmm_gym.control.observation import FORCE_SCALE_N, INTEGRAL_LIMIT_S, encode_row
 from fsmm_gym.control.passivity import tank_step
-from fsmm_gym.sim.physics import MODEL_1D, S_FORCE, S_PENETRATION, advance
+from fsmm_gym.sim.physics import (MODEL_1D, S_FORCE, S_PENETRATION, S_TANGENTIAL, S_TIP_X, S_TIP_Y, W_BASE_FX,
+                                  W_DAMPING, W_STIFFNESS, W_TIP_FX, W_X, W_X_NOMINAL, advance, schedule_wall)
 from fsmm_gym.sim.sensors import measure
-from fsmm_gym.tasks.force_step import COST_TERMS, N_ACCUMULATORS, REWARD_TERMS, step_reward, tick_costs
+from fsmm_gym.tasks.base import (CH_BASE_FORCE, CH_COMMAND, CH_FORCE_BIAS, CH_FORCE_DELAY, CH_SETPOINT, CH_TIP_FORCE,
+                                 CH_WALL_DAMPING, CH_WALL_POSITION, CH_WALL_STIFFNESS, COL_BASE_FORCE, COL_COMMAND,
+                                 COL_FORCE_BIAS, COL_FORCE_DELAY, COL_SETPOINT, COL_TARGET, COL_TIP_FORCE,
+                                 COL_WALL_DAMPING, COL_WALL_POSITION, COL_WALL_STIFFNESS)
+from fsmm_gym.tasks.contact_terms import COST_TERMS, N_ACCUMULATORS, REWARD_TERMS, step_reward, tick_costs
 
 # columns of a slot's step-output row: the task's per-tick sums first (fsmm_gym.tasks.force_step.A_*), then
 O_TICKS, O_SATURATED, O_CLIPPED, O_EFFORT, O_DIVERGED = range(N_ACCUMULATORS, N_ACCUMULATORS + 5)
@@ -61,7 +70,10 @@ class StepConstants(NamedTuple):
     law_params: np.ndarray  # fsmm_gym.control.law.law_parameters
     sensor_consts: np.ndarray  # fsmm_gym.sim.sensors.SensorSuite.constants
     torque_consts: np.ndarray  # torque_map
-    task_consts: np.ndarray  # fsmm_gym.tasks.force_step.ContactTask.constants
+    task_consts: np.ndarray  # fsmm_gym.tasks.base.Task.constants
+    scheduled: np.ndarray  # (len(CHANNELS),) bool: the channels the task schedules (fsmm_gym.tasks.base)
+    obs_width: int  # the observation's columns the kernel writes (the task's own entries follow)
+    setpoint_at: int  # the measurement row's set-point column (fsmm_gym.sim.sensors.MeasurementRow)
     obs_consts: np.ndarray  # fsmm_gym.control.observation.ObservationLayout.constants
     scale: float  # the held value of an action is action x scale
     residual_alpha: float  # low-pass of the residual per tick (0: applied as held)
@@ -96,9 +108,10 @@ class StepInputs(NamedTuple):
 
     actions: np.ndarray  # (B, action size) normalized actions
     push: np.ndarray  # (B, action size) scratch: the held value of the action
-    disturbance: np.ndarray  # (B, T, d) added to the command, N
+    schedule: np.ndarray  # (B, L, N_SCHEDULE_COLUMNS) the task's channels (fsmm_gym.tasks.base), L >= T ticks
+    schedule_start: np.ndarray  # (B,) int64: the episode tick before each slot's first schedule row
+    offsets: np.ndarray  # (B,) int64 scratch: the schedule row of each slot's first tick of this step
     noise: np.ndarray  # (B, T, 2 d) standard normal sensor noise
-    targets: np.ndarray  # (B, T) target force, N
     active: np.ndarray  # (B,) bool
 
 
@@ -111,6 +124,8 @@ class StepOutputs(NamedTuple):
     trace_force: np.ndarray  # (B, T) contact force, N
     trace_accel: np.ndarray  # (B, T, d) base acceleration, m/s²
     trace_sat: np.ndarray  # (B, T) bool, an actuator saturated
+    trace_tangential: np.ndarray  # (B, T) friction force on the tip along +Y, N
+    trace_tip: np.ndarray  # (B, T, 2) tip position, world X and Y, m
 
 
 @njit(cache=True)
@@ -158,7 +173,7 @@ def write_info(c, t, x, y, b):
     ticks = max(o[O_TICKS], 1.0)
     force = t.states[b, S_FORCE]
     row[I_TIME] = t.ticks[b] * c.control_dt
-    row[I_TARGET] = x.targets[b, int(ticks) - 1]
+    row[I_TARGET] = x.schedule[b, x.offsets[b] + int(ticks) - 1, COL_TARGET]
     row[I_CONTACT], row[I_MEASURED], row[I_PENETRATION] = force, t.measured_force[b], t.states[b, S_PENETRATION]
     row[I_IN_CONTACT] = 1.0 if force > 0.0 else 0.0
     row[I_DIVERGED] = 1.0 if o[O_DIVERGED] != 0.0 else 0.0
@@ -195,17 +210,36 @@ def advance_batch(mj_step, c, t, x, y):
     ``∫ (F* - F_measured) / FORCE_SCALE_N dt`` over the episode, s, clipped to ±INTEGRAL_LIMIT_S).
     Every slot's info row ``y.info[b]`` is written (``write_info``).
     """
-    n, n_ticks, alpha, lp = c.n, x.targets.shape[1], c.residual_alpha, c.law_params
+    n, n_ticks, alpha, lp = c.n, y.trace_force.shape[1], c.residual_alpha, c.law_params
     cmd, tq, rr, vel = np.empty(n), np.empty(n), np.zeros(n), np.empty(n)
+    ft, effects = np.zeros(n), np.zeros(n + 1)
     pre_lag = lp[L_PRE_LAG] != 0.0
+    sc = c.scheduled
+    wall_moves = sc[CH_WALL_STIFFNESS] or sc[CH_WALL_DAMPING] or sc[CH_WALL_POSITION]
+    external = sc[CH_BASE_FORCE] or sc[CH_TIP_FORCE]
+    sensed = sc[CH_FORCE_BIAS] or sc[CH_FORCE_DELAY]
+    last_offset = x.schedule.shape[1] - n_ticks
     for b in range(t.pointers.shape[0]):
+        x.offsets[b] = t.ticks[b] - x.schedule_start[b]  # the core refreshed the rows of every active slot
         if not x.active[b]:
+            x.offsets[b] = min(max(x.offsets[b], 0), last_offset)  # (rows of a finished episode)
             write_info(c, t, x, y, b)
             continue
         o, ptr, m, push, tm, ls, tail = y.out[b], t.pointers[b], t.meas[b], x.push[b], t.task_model[b], t.law_state[b], t.tail[b]
+        wall, sched = t.walls[b], x.schedule[b]
         _start_step(x.actions[b], c.scale, push, o)
         diverged = False
         for k in range(n_ticks):
+            s = sched[x.offsets[b] + k]
+            if wall_moves:
+                schedule_wall(wall, s[COL_WALL_STIFFNESS] if sc[CH_WALL_STIFFNESS] else wall[W_STIFFNESS],
+                              s[COL_WALL_DAMPING] if sc[CH_WALL_DAMPING] else wall[W_DAMPING],
+                              s[COL_WALL_POSITION] if sc[CH_WALL_POSITION] else wall[W_X] - wall[W_X_NOMINAL],
+                              c.control_dt)
+            if external:
+                for i in range(2):
+                    wall[W_BASE_FX + i] = s[COL_BASE_FORCE + i] if sc[CH_BASE_FORCE] else 0.0
+                    wall[W_TIP_FX + i] = s[COL_TIP_FORCE + i] if sc[CH_TIP_FORCE] else 0.0
             if c.impedance_at < 0:  # this tick's residual force (low-passed)
                 for i in range(n):
                     rr[i] = push[i] if alpha == 0.0 else t.residual[b, i] + alpha * (push[i] - t.residual[b, i])
@@ -214,7 +248,7 @@ def advance_batch(mj_step, c, t, x, y):
             if c.impedance_at >= 0:  # the action moves the law's impedance; no force is added
                 impedance_tick(c.impedance_consts, push, ls)
                 for i in range(n):
-                    cmd[i] = cmd[i] + x.disturbance[b, k, i]
+                    cmd[i] = cmd[i] + s[COL_COMMAND + i]
             else:
                 if alpha > 0.0:
                     for i in range(n):
@@ -227,10 +261,10 @@ def advance_batch(mj_step, c, t, x, y):
                         cmd[i] = rr[i]
                 elif pre_lag:  # the residual entered in front of Q^-1 (law_command)
                     for i in range(n):
-                        cmd[i] = cmd[i] + x.disturbance[b, k, i]
+                        cmd[i] = cmd[i] + s[COL_COMMAND + i]
                 else:
                     for i in range(n):
-                        cmd[i] = (cmd[i] + x.disturbance[b, k, i]) + rr[i]
+                        cmd[i] = (cmd[i] + s[COL_COMMAND + i]) + rr[i]
             for i in range(n):
                 t.commands[b, i] = cmd[i]
             sat = torque_map(c.kind, cmd, m, c.torque_consts, tq)
@@ -241,13 +275,25 @@ def advance_batch(mj_step, c, t, x, y):
             if diverged:
                 break
             qacc, qpos = f64_view(ptr[P_QACC], 2 * n), f64_view(ptr[P_QPOS], 2 * n)
-            force = t.states[b, S_FORCE]
+            st = t.states[b]
+            force = st[S_FORCE]
             y.trace_force[b, k] = force
             y.trace_sat[b, k] = sat
+            y.trace_tangential[b, k] = st[S_TANGENTIAL]
+            y.trace_tip[b, k, 0], y.trace_tip[b, k, 1] = st[S_TIP_X], st[S_TIP_Y]
             for i in range(n):
                 y.trace_accel[b, k, i] = qacc[i]
-            tick_costs(c.task_consts, force, x.targets[b, k], qacc, n, t.ticks[b], o)
-            measure(n, c.sensor_consts, t.stds[b], qpos[n:], force, qacc, x.targets[b, k], x.noise[b, k], m)
+            tick_costs(c.task_consts, force, s[COL_TARGET], qacc, n, t.ticks[b], o)
+            ft[0] = -force
+            if n == 2:
+                ft[1] = st[S_TANGENTIAL]
+            if sensed:
+                for i in range(n):
+                    effects[i] = s[COL_FORCE_BIAS + i] if sc[CH_FORCE_BIAS] else 0.0
+                effects[n] = np.rint(s[COL_FORCE_DELAY] / c.control_dt) if sc[CH_FORCE_DELAY] else 0.0
+            measure(n, c.sensor_consts, t.stds[b], qpos[n:], ft, qacc, s[COL_TARGET], x.noise[b, k], effects, m)
+            if sc[CH_SETPOINT]:
+                m[c.setpoint_at] = s[COL_SETPOINT]
             if c.integral_dt > 0.0:
                 j = tail.shape[0] - 1
                 e = tail[j] + (m[4 * n] + m[2 * n]) / FORCE_SCALE_N * c.integral_dt  # F* - (-F/T_x)
@@ -257,6 +303,6 @@ def advance_batch(mj_step, c, t, x, y):
         if not diverged:
             if c.impedance_at >= 0:
                 impedance_observation(c.impedance_consts, ls, tail[c.impedance_at:])
-            encode_row(c.obs_consts, n, m, tail, t.obs[b])
+            encode_row(c.obs_consts, n, m, tail, t.obs[b, :c.obs_width])
             t.measured_force[b] = -m[2 * n]
         write_info(c, t, x, y, b)

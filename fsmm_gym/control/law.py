@@ -19,7 +19,8 @@ position relative to the base, ``v = J(q) q̇`` its rate, ``M~ = (J M⁻¹ Jᵀ)
 task-space inertia, evaluated quasi-statically in the compiled law itself (closed form,
 ``fsmm_gym.sim.kinematics``; re-evaluated at the measured joints when one has moved more than
 ``REFRESH_RAD`` since the last evaluation: over 1 mrad ``M~`` changes by < 0.3 %), and the
-set-point ``X_0 = (nominal_wall_x + F*/k_d, contact_y)``.
+set-point ``X_0 = (nominal_wall_x + F*/k_d, contact_y + y_s)`` with ``y_s`` the tangential offset a
+task may schedule (``fsmm_gym.sim.sensors.MeasurementRow.setpoint_column``; 0 by default).
 
 From this one statement ``fsmm_gym.validation`` builds the linear models (transfer
 functions, state spaces) and ``LawProgram`` the runtime: each block discretized once with
@@ -254,6 +255,8 @@ def law_command(lp, ls, tm, n, meas, out, pre_lag):
     else:
         x[0], x[1] = tip_position(0.0, 0.0, lp[L_ARM + A_L1], lp[L_ARM + A_L2], meas[0], meas[1])
         x0[1] = lp[L_CONTACT_Y]
+        if meas.shape[0] > 5 * n + 2:  # a full measurement row carries the set-point's tangential offset
+            x0[1] += meas[5 * n + 2]
     b_d, k_d = lp[L_BD], lp[L_KD]
     if lp[L_VARIABLE] != 0.0:
         b_d, k_d = ls[S_BD], ls[S_KD]

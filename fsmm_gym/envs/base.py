@@ -26,7 +26,9 @@ from fsmm_gym.control.law import law_of
 from fsmm_gym.tasks.models import ContactModel
 from fsmm_gym.sim.physics import ContactPhysics
 from fsmm_gym.sim.rendering import DEFAULT_SIZE, RENDER_MODES, SlotRenderer, available_render_modes
-from fsmm_gym.tasks.force_step import COST_ACCEL_LIMIT_M_S2, COST_FORCE_LIMIT_N, REWARD_TERMS, ContactTask, RewardWeights
+from fsmm_gym.tasks.base import Task
+from fsmm_gym.tasks.contact_terms import COST_ACCEL_LIMIT_M_S2, COST_FORCE_LIMIT_N, REWARD_TERMS, RewardWeights
+from fsmm_gym.tasks.force_step import ContactTask
 
 __all__ = ["FSMMContactEnv", "MAX_REWARD_WEIGHT", "REWARD_TERMS", "SlotAttributes", "SlotRendering", "as_action",
            "env_class", "env_kwarg_names", "env_metadata", "make_core", "require", "require_options", "require_seed",
@@ -55,6 +57,8 @@ def _number(name: str, value: Any, low: float = 0.0, *, positive: bool = False) 
 # at this bound 4e6 per step, 1.2e9 per 300-step episode, far inside float32 (3.4e38), which SB3
 # stores rewards in (1e39 would be -inf there).
 MAX_REWARD_WEIGHT = 1e6
+# the farthest start from the wall (free space): the arm reaches it on the contact configuration's side
+MAX_INITIAL_GAP_M = 0.05
 
 
 def _weight(name: str, value: Any) -> float:
@@ -88,7 +92,7 @@ def make_core(model: ContactModel, num_slots: int, *, agent_frequency_hz: float 
               force_error_integral_observation: bool = False, action_mode: str = "residual",
               impedance_bounds: Mapping[str, Any] | None = None, residual_entry: str = "after_law",
               residual_energy_tank_j: float | None = None,
-              task: Callable[..., ContactTask] | None = None, **unknown: Any) -> BatchedCore:
+              task: Callable[..., Task] | None = None, **unknown: Any) -> BatchedCore:
     """Validate the env kwargs (see the env docstrings) and build a core of ``num_slots`` slots.
 
     Raises:
@@ -103,15 +107,16 @@ def make_core(model: ContactModel, num_slots: int, *, agent_frequency_hz: float 
         ("force_weight", force_weight), ("vibration_weight", vibration_weight), ("effort_weight", effort_weight),
         ("contact_loss_weight", contact_loss_weight))))
     gap = _number("initial_gap_m", initial_gap_m)
-    require("initial_gap_m", initial_gap_m, gap <= 0.01, "must lie in [0, 0.01] m")
+    require("initial_gap_m", initial_gap_m, gap <= MAX_INITIAL_GAP_M, f"must lie in [0, {MAX_INITIAL_GAP_M}] m")
     require("randomization", randomization, randomization is None or isinstance(randomization, Mapping),
             "must be a mapping {parameter: {low: ..., high: ...}} or None")
-    require("task", task, task is None or callable(task), "must be a ContactTask class or factory, or None")
+    require("task", task, task is None or callable(task), "must be a Task class (fsmm_gym.tasks) or factory, or None")
     task = (task or ContactTask)(model, randomize=_flag("randomize", randomize), randomization=randomization,
                        force_step_time_s=_number("force_step_time_s", force_step_time_s), weights=weights,
                        contact_grace_s=_number("contact_grace_s", contact_grace_s), initial_gap_m=gap,
                        cost_force_limit_n=_number("cost_force_limit_n", cost_force_limit_n, positive=True),
                        cost_accel_limit_m_s2=_number("cost_accel_limit_m_s2", cost_accel_limit_m_s2, positive=True))
+    require("task", task, isinstance(task, Task), "must build a fsmm_gym.tasks.base.Task")
     max_force = _number("max_command_force", max_command_force, positive=True)
     law = None
     if controller is not None:
@@ -309,7 +314,7 @@ class FSMMContactEnv(SlotAttributes, gym.Env):
         info = self.core.slot_infos(r)[0]
         if self.record_trace:
             info["trace"] = self._trace(int(r.valid_ticks[0]))
-        return r.observation[0].copy(), float(r.reward[0]), info["diverged"], False, info
+        return r.observation[0].copy(), float(r.reward[0]), bool(r.terminated[0]), False, info
 
     def render(self):
         """The current frame in ``render_mode`` (``fsmm_gym.sim.rendering``): RGB (height, width, 3) uint8,

@@ -255,12 +255,12 @@ class FSMMVecEnv(VecEnv):
         r = core.step(self._actions, self._rngs)
         self._elapsed += 1
         truncated = self._elapsed >= self.max_episode_steps
-        dones = r.diverged | truncated
+        dones = r.terminated | truncated
         infos = core.slot_infos(r)
         obs = core.obs.copy()
         for i in np.flatnonzero(dones):
             infos[i]["terminal_observation"] = obs[i].copy()
-            infos[i]["TimeLimit.truncated"] = bool(truncated[i] and not r.diverged[i])
+            infos[i]["TimeLimit.truncated"] = bool(truncated[i] and not r.terminated[i])
             self._reset_one(int(i))
             obs[i] = core.obs[i]
         return obs, r.reward.astype(np.float32), dones, infos

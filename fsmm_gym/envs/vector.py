@@ -143,7 +143,7 @@ class FSMMContactVectorEnv(VectorEnv):
         for i in np.flatnonzero(resetting):
             self._reset_one(i)
         self._elapsed[stepping] += 1
-        terminated = r.diverged & stepping
+        terminated = r.terminated & stepping
         truncated = (self._elapsed >= self.max_episode_steps) & stepping  # as TimeLimit does
         reward = np.where(stepping, r.reward, 0.0)
         self._autoreset = terminated | truncated

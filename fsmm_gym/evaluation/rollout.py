@@ -90,9 +90,9 @@ def _run(core: BatchedCore, episodes: Sequence[EpisodeSpec], policy: Any,
         r = core.step(actions, rngs, active)
         force[step], target[step], accel[step], sat[step] = core.trace_force, core.targets, core.trace_accel, core.trace_sat
         steps[active] += 1
-        ended = r.diverged & active
+        ended = r.terminated & active
         last_valid[ended] = r.valid_ticks[ended]
-        diverged |= ended
+        diverged |= r.diverged & active
         active &= ~ended
         if not active.any():
             break

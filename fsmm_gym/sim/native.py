@@ -1,8 +1,10 @@
 """Compiled access to MuJoCo for the physics layer: ``mj_step`` and ``MjData`` arrays in numba.
 
 The batched core advances every episode of a batch in one compiled call (``fsmm_gym.batch.core``),
-so MuJoCo is called from numba, not from Python: ``MJ_STEP`` is the C function ``mj_step`` of
-the ``libmujoco`` that the ``mujoco`` package itself loaded, and a slot's arrays (``qpos``,
+so MuJoCo is called from numba, not from Python: ``MJ_STEP`` is the address of the C function
+``mj_step`` of the ``libmujoco`` that the ``mujoco`` package itself loaded (an integer, called by
+``call_at``: an integer argument costs nothing to pass, where a ctypes function object costs
+about 5 us a call to unbox), and a slot's arrays (``qpos``,
 ``qvel`` ...) are reached through their addresses (``slot_pointers``). Only
 ``fsmm_gym.sim.physics`` uses this module.
 
@@ -21,6 +23,7 @@ import os
 import mujoco
 import numpy as np
 from numba import carray, njit, types
+from llvmlite import ir
 from numba.core import cgutils
 from numba.extending import intrinsic
 
@@ -40,9 +43,8 @@ def _load_library() -> ctypes.CDLL:
 
 
 _LIB = _load_library()
-_STEP_TYPE = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_void_p)
 # passed to compiled code as an argument (not a global), so that cached kernels hold no address
-MJ_STEP = _STEP_TYPE(ctypes.cast(_LIB.mj_step, ctypes.c_void_p).value)
+MJ_STEP: int = ctypes.cast(_LIB.mj_step, ctypes.c_void_p).value
 
 
 def _badqacc_offset() -> int:
@@ -88,6 +90,18 @@ def _voidptr(typingctx, address):  # noqa: ARG001 (numba's intrinsic signature)
         return builder.inttoptr(args[0], cgutils.voidptr_t)
 
     return types.voidptr(types.int64), codegen
+
+
+@intrinsic
+def call_at(typingctx, function, first, second):  # noqa: ARG001 (numba's intrinsic signature)
+    """Call the C function ``void f(void*, void*)`` at address ``function`` with two addresses."""
+    def codegen(context, builder, signature, args):  # noqa: ARG001
+        fnty = ir.FunctionType(ir.VoidType(), [cgutils.voidptr_t, cgutils.voidptr_t])
+        fn = builder.inttoptr(args[0], fnty.as_pointer())
+        builder.call(fn, [builder.inttoptr(args[1], cgutils.voidptr_t), builder.inttoptr(args[2], cgutils.voidptr_t)])
+        return context.get_dummy_value()
+
+    return types.none(types.int64, types.int64, types.int64), codegen
 
 
 @njit(cache=True, inline="always")

@@ -3,12 +3,25 @@
 The wall is a unilateral spring-damper in SI units, applied each physics step from
 the current state (MuJoCo's soft contacts do not give a wall of ``k`` N/m, see
 NOTES.md). With penetration ``d = x_tip - x_wall`` (the wall's surface normal is -X)
-the normal force is ``F = max(0, k_w d + b_w d')`` for ``d > 0`` and zero otherwise,
-and it acts on the tip along -X (frictionless wall).
+the normal force is ``F = max(0, k_w d + b_w (d' ))`` for ``d > 0`` and zero otherwise
+(``d' = v_tip - v_wall``: a wall may move), and it acts on the tip along -X.
+
+On the rig the wall also has Coulomb friction along its surface (Y): ``F_t = -μ F sgn(v_t)``,
+regularised as a viscous law below the breakaway speed: ``F_t = -clip(c v_t, -μ F, μ F)`` with
+``c = min(μ F / v_ε, m_t / h)`` (``v_ε`` = ``friction_breakaway_speed_m_s``, 1 mm/s by default; the
+cap ``m_t / h``, with ``m_t`` the tip's tangential effective mass at reset and ``h`` the timestep,
+keeps the explicit step stable: it is reached only below ``v_ε`` for the wall's hardest presses).
+Steady sliding faster than ``v_ε`` gives ``|F_t| = μ F`` exactly. The surface is cut into
+``N_PATCHES`` patches along Y (``patch_width_m`` wide from the contact point at reset; the last
+one extends to infinity, as the first to -infinity); each has its own friction coefficient and
+stiffness scale. External forces (a shaker on the base, a push on the tip) add to the
+generalized forces through the same Jacobian.
 
 The wall law is written once, in the compiled ``contact_update``; ``advance`` holds the
 actuator commands for a number of physics steps and is what both ``ContactPhysics.step``
-(one slot, from Python) and the batched core (every slot of a batch, compiled) call. A
+(one slot, from Python) and the batched core (every slot of a batch, compiled) call;
+``schedule_wall`` moves the wall (stiffness, damping, position) between control ticks and
+re-evaluates the explicit-step integrability check when the stiffness or damping changes. A
 slot's numbers live in three small arrays (``ContactPhysics.pointers``, ``.wall``,
 ``.state``) that the batched core may own as rows of its own tables.
 """
@@ -26,7 +39,7 @@ from numba import njit
 
 from fsmm_gym.sim.kinematics import PlanarArm, point_jacobian, tip_position
 from fsmm_gym.sim.native import (
-    N_POINTERS, P_BADQACC, P_CTRL, P_DATA, P_MODEL, P_QACC, P_QFRC, P_QPOS, P_QVEL, f64_view, i32_at, slot_pointers,
+    N_POINTERS, P_BADQACC, P_CTRL, P_DATA, P_MODEL, P_QACC, P_QFRC, P_QPOS, P_QVEL, call_at, f64_view, i32_at, slot_pointers,
 )
 from fsmm_gym.sim.rig import CONTACT_JOINT_ANGLES_RAD, LAB_ARM
 
@@ -39,11 +52,24 @@ RUNAWAY_BASE_DISPLACEMENT = 0.5
 EXPLICIT_STABILITY_LIMIT = 4.0
 
 MODEL_1D, MODEL_RIG = 0, 1  # the ``kind`` of compiled code
-# columns of a slot's wall row and state row
-W_X, W_STIFFNESS, W_DAMPING, W_INTEGRABLE, W_BASE_INTEGRABLE = range(5)
-N_WALL = 5
-S_FORCE, S_PENETRATION, S_DIVERGED = range(3)
-N_STATE = 3
+N_PATCHES = 8  # patches of the wall surface along Y, each with its friction coefficient and stiffness scale
+FRICTION_BREAKAWAY_SPEED_M_S = 1e-3  # v_eps of the regularised Coulomb friction
+# columns of a slot's wall row (what the tip meets: the wall and the external forces): the surface
+# X now and at the nominal place, its X velocity, stiffness, damping, whether the explicit step can
+# hold it and the base, the mass the wall sees at reset, the timestep, the friction's breakaway
+# speed and slope cap, the patches' origin and width, whether there is friction or an external
+# force, the external forces (base X, Y; tip X, Y; N), then the patches' friction coefficients and
+# stiffness scales
+(W_X, W_STIFFNESS, W_DAMPING, W_INTEGRABLE, W_BASE_INTEGRABLE, W_X_NOMINAL, W_VX, W_MASS, W_TIMESTEP,
+ W_FRICTION_VEPS, W_FRICTION_SLOPE_CAP, W_PATCH_Y0, W_PATCH_WIDTH, W_HAS_FRICTION, W_HAS_EXTERNAL,
+ W_BASE_FX, W_BASE_FY, W_TIP_FX, W_TIP_FY) = range(19)
+W_PATCH_MU = 19
+W_PATCH_K = W_PATCH_MU + N_PATCHES
+N_WALL = W_PATCH_K + N_PATCHES
+# columns of a slot's state row: normal force (N, >= 0), penetration (m), diverged, tangential
+# force of the wall on the tip (N, along +Y), the tip position in world X, Y (m)
+S_FORCE, S_PENETRATION, S_DIVERGED, S_TANGENTIAL, S_TIP_X, S_TIP_Y = range(6)
+N_STATE = 6
 _L1, _L2 = LAB_ARM.link_lengths_m
 _X_1D = 0.05  # tip X of the 1-DOF model at ee_x = 0, m
 
@@ -62,50 +88,100 @@ def _runaway(kind, qpos, qvel):
 
 
 @njit(cache=True)
+def wall_stability_index(wall):
+    """``(w h)^2 + 2 (b/m) h`` of the wall's stiffest patch now, with the mass it saw at reset."""
+    k = wall[W_STIFFNESS]
+    scale = 0.0
+    for i in range(N_PATCHES):
+        scale = max(scale, wall[W_PATCH_K + i])
+    m, h = wall[W_MASS], wall[W_TIMESTEP]
+    return (k * scale / m) * h * h + 2.0 * (wall[W_DAMPING] / m) * h
+
+
+@njit(cache=True)
+def schedule_wall(wall, stiffness, damping, position_offset, dt):
+    """Set the wall's stiffness (N/m), damping (N·s/m) and surface X (``position_offset`` m from its
+    nominal place) for the next control tick of ``dt`` s; its velocity is the move over ``dt``.
+    The integrability check is re-evaluated when the stiffness or damping changed."""
+    x = wall[W_X_NOMINAL] + position_offset
+    wall[W_VX] = (x - wall[W_X]) / dt
+    wall[W_X] = x
+    if stiffness != wall[W_STIFFNESS] or damping != wall[W_DAMPING]:
+        wall[W_STIFFNESS], wall[W_DAMPING] = stiffness, damping
+        wall[W_INTEGRABLE] = 1.0 if wall_stability_index(wall) < EXPLICIT_STABILITY_LIMIT else 0.0
+
+
+@njit(cache=True)
+def _patch(wall, y):
+    """The surface patch under tip Y (m)."""
+    width = wall[W_PATCH_WIDTH]
+    if not width < np.inf:
+        return 0
+    i = np.floor((y - wall[W_PATCH_Y0]) / width)
+    return int(max(0.0, min(N_PATCHES - 1.0, i)))
+
+
+@njit(cache=True)
 def contact_update(kind, ptr, wall, state):
-    """Set ``qfrc_applied`` to the wall force at the current state; False if diverged."""
+    """Set ``qfrc_applied`` to the wall's and the external forces at the current state; False if diverged."""
     n = 2 if kind == MODEL_1D else 4
     qpos, qvel, qfrc = f64_view(ptr[P_QPOS], n), f64_view(ptr[P_QVEL], n), f64_view(ptr[P_QFRC], n)
     if wall[W_BASE_INTEGRABLE] == 0.0 or _runaway(kind, qpos, qvel):
         return False
     integrable = wall[W_INTEGRABLE] != 0.0
+    external = wall[W_HAS_EXTERNAL] != 0.0
     if kind == MODEL_1D:
         v = qvel[0] + qvel[1]
         if not -RUNAWAY_VELOCITY < v < RUNAWAY_VELOCITY:
             return False
-        d = qpos[0] + qpos[1] + _X_1D - wall[W_X]
-        state[S_PENETRATION] = d
+        x = qpos[0] + qpos[1] + _X_1D
+        d = x - wall[W_X]
+        state[S_PENETRATION], state[S_TIP_X] = d, x
         f = 0.0
         if d > 0.0:
-            f = wall[W_STIFFNESS] * d + wall[W_DAMPING] * v
+            f = wall[W_STIFFNESS] * d + wall[W_DAMPING] * (v - wall[W_VX])
             if f < 0.0:
                 f = 0.0
         state[S_FORCE] = f
         if f != 0.0 and not integrable:
             return False
-        qfrc[0] = -f
-        qfrc[1] = -f
+        fx = -f + wall[W_TIP_FX] if external else -f
+        qfrc[0] = fx + wall[W_BASE_FX] if external else fx
+        qfrc[1] = fx
         return True
-    xb, q1, q2 = qpos[0], qpos[2], qpos[3]
+    xb, yb, q1, q2 = qpos[0], qpos[1], qpos[2], qpos[3]
     vb, w1, w2 = qvel[0], qvel[2], qvel[3]
-    dx_dq1, dx_dq2, _, _ = point_jacobian(_L1, _L2, q1, q2)
-    v = vb + dx_dq1 * w1 + dx_dq2 * w2
+    j00, j01, j10, j11 = point_jacobian(_L1, _L2, q1, q2)
+    v = vb + j00 * w1 + j01 * w2
     if not (-RUNAWAY_VELOCITY < v < RUNAWAY_VELOCITY and -RUNAWAY_VELOCITY < w1 + w2 < RUNAWAY_VELOCITY
             and -RUNAWAY_VELOCITY < w1 < RUNAWAY_VELOCITY):
         return False
-    d = tip_position(xb, 0.0, _L1, _L2, q1, q2)[0] - wall[W_X]
-    state[S_PENETRATION] = d
+    x, y = tip_position(xb, yb, _L1, _L2, q1, q2)
+    d = x - wall[W_X]
+    state[S_PENETRATION], state[S_TIP_X], state[S_TIP_Y] = d, x, y
+    patch = _patch(wall, y)
     f = 0.0
     if d > 0.0:
         if not integrable:
             return False
-        f = wall[W_STIFFNESS] * d + wall[W_DAMPING] * v
+        f = wall[W_STIFFNESS] * wall[W_PATCH_K + patch] * d + wall[W_DAMPING] * (v - wall[W_VX])
         if f < 0.0:
             f = 0.0
-    state[S_FORCE] = f
-    qfrc[0] = -f
-    qfrc[2] = -f * dx_dq1
-    qfrc[3] = -f * dx_dq2
+    ft = 0.0
+    if f > 0.0 and wall[W_HAS_FRICTION] != 0.0:  # regularised Coulomb friction (module docstring)
+        vt = qvel[1] + j10 * w1 + j11 * w2
+        limit = wall[W_PATCH_MU + patch] * f
+        ft = -min(limit / wall[W_FRICTION_VEPS], wall[W_FRICTION_SLOPE_CAP]) * vt
+        ft = max(-limit, min(limit, ft))
+    state[S_FORCE], state[S_TANGENTIAL] = f, ft
+    fx, fy = -f, ft  # on the tip, base axes
+    if external:
+        fx, fy = fx + wall[W_TIP_FX], fy + wall[W_TIP_FY]
+        qfrc[0], qfrc[1] = fx + wall[W_BASE_FX], fy + wall[W_BASE_FY]
+    else:
+        qfrc[0], qfrc[1] = fx, fy
+    qfrc[2] = j00 * fx + j10 * fy
+    qfrc[3] = j01 * fx + j11 * fy
     return True
 
 
@@ -116,7 +192,7 @@ def advance(mj_step, kind, ptr, wall, state, torques, n_substeps):
     for i in range(torques.shape[0]):
         ctrl[i] = torques[i]
     for _ in range(n_substeps):
-        mj_step(ptr[P_MODEL], ptr[P_DATA])
+        call_at(mj_step, ptr[P_MODEL], ptr[P_DATA])
         if not contact_update(kind, ptr, wall, state):
             state[S_DIVERGED] = 1.0
             return True
@@ -136,6 +212,11 @@ class PhysicsParameters:
     base_stiffness: float  # N/m, per horizontal axis
     base_damping: float  # N·s/m, per horizontal axis
     ee_mass: float | None = None  # kg, 1-DOF model only
+    friction_coefficient: float = 0.0  # Coulomb μ of every patch (rig only)
+    patch_friction: tuple[float, ...] | None = None  # μ per patch (N_PATCHES values), overrides the one above
+    patch_stiffness_scale: tuple[float, ...] | None = None  # wall stiffness factor per patch (N_PATCHES values)
+    patch_width_m: float = float("inf")  # width of a patch along Y, m
+    friction_breakaway_speed_m_s: float = FRICTION_BREAKAWAY_SPEED_M_S  # v_eps, m/s
 
 
 @lru_cache(maxsize=8)
@@ -211,8 +292,21 @@ class ContactPhysics(ABC):
             m.dof_damping[dof] = p.base_damping
         self.wall[W_STIFFNESS] = p.wall_stiffness
         self.wall[W_DAMPING] = p.wall_damping
+        self.wall[W_X_NOMINAL] = self.nominal_wall_x
         self.wall[W_X] = self.nominal_wall_x + p.wall_position_offset
+        self.wall[W_VX] = 0.0
         m.body_pos[self._wall_body][0] = self.wall[W_X]
+        mu = p.patch_friction if p.patch_friction is not None else (p.friction_coefficient,) * N_PATCHES
+        scale = p.patch_stiffness_scale if p.patch_stiffness_scale is not None else (1.0,) * N_PATCHES
+        if len(mu) != N_PATCHES or len(scale) != N_PATCHES:
+            raise ValueError(f"patch_friction and patch_stiffness_scale take {N_PATCHES} values each")
+        self.wall[W_PATCH_MU:W_PATCH_MU + N_PATCHES] = mu
+        self.wall[W_PATCH_K:W_PATCH_K + N_PATCHES] = scale
+        self.wall[W_HAS_FRICTION] = float(any(x != 0.0 for x in mu))
+        self.wall[W_PATCH_WIDTH] = p.patch_width_m
+        self.wall[W_FRICTION_VEPS] = p.friction_breakaway_speed_m_s
+        self.wall[W_HAS_EXTERNAL] = 0.0
+        self.wall[W_BASE_FX:W_TIP_FY + 1] = 0.0
 
     def reset(self, arm_positions: tuple[float, ...]) -> None:
         """Base at rest at its spring's origin, arm at ``arm_positions``, all at rest."""
@@ -222,10 +316,12 @@ class ContactPhysics(ABC):
         self.state[S_DIVERGED] = 0.0
         contact_update(self.kind, self.pointers, self.wall, self.state)
         mujoco.mj_forward(self.model, self.data)
-        m_wall = self.wall_effective_mass()
-        h = self.model.opt.timestep
-        k_w, b_w = self.wall[W_STIFFNESS], self.wall[W_DAMPING]
-        self.wall_stability_index = float((k_w / m_wall) * h * h + 2.0 * (b_w / m_wall) * h)
+        self.wall[W_MASS] = self.wall_effective_mass()
+        self.wall[W_TIMESTEP] = h = self.model.opt.timestep
+        self.wall[W_PATCH_Y0] = self.tip_y()
+        # the largest friction slope the explicit step holds: the tangential mass over h
+        self.wall[W_FRICTION_SLOPE_CAP] = self.tangential_effective_mass() / h
+        self.wall_stability_index = float(wall_stability_index(self.wall))
         self.wall[W_INTEGRABLE] = float(self.wall_stability_index < EXPLICIT_STABILITY_LIMIT)
         self.base_stability_index = self._base_stability_index()
         self.wall[W_BASE_INTEGRABLE] = float(self.base_stability_index < EXPLICIT_STABILITY_LIMIT)
@@ -249,11 +345,22 @@ class ContactPhysics(ABC):
 
     def wall_effective_mass(self) -> float:
         """Mass the wall sees at the current pose, 1 / (J M^-1 J^T) along X, kg."""
+        return self._effective_mass(self._tip_x_jacobian)
+
+    def tangential_effective_mass(self) -> float:
+        """Mass the tip has along the wall surface (Y) at the current pose, kg (inf: no such axis)."""
+        return float("inf")
+
+    def _effective_mass(self, jacobian) -> float:
         jac = np.zeros(self.model.nv)
-        self._tip_x_jacobian(jac)
+        jacobian(jac)
         x = np.zeros(self.model.nv)
         mujoco.mj_solveM(self.model, self.data, x.reshape(1, -1), jac.reshape(1, -1))
         return float(1.0 / (jac @ x))
+
+    def tip_y(self) -> float:
+        """Tip Y in the world, m (0 for the 1-DOF model)."""
+        return 0.0
 
     # -- stepping -----------------------------------------------------------------
     def step(self, torques: tuple[float, ...], n_substeps: int) -> None:
@@ -306,9 +413,14 @@ class ContactPhysics(ABC):
         """Joint coordinates relative to the base (m for the 1-DOF slide, rad for hinges)."""
         return tuple(self.data.qpos.tolist()[self._n_base :])
 
+    @property
+    def tangential_force(self) -> float:
+        """Friction force of the wall on the tip along +Y at the current state, N."""
+        return float(self.state[S_TANGENTIAL])
+
     def contact_force_vector(self) -> tuple[float, ...]:
-        """Force of the wall on the tip in the base axes, N (X component <= 0)."""
-        return (-self.contact_force, 0.0) if self._n_base == 2 else (-self.contact_force,)
+        """Force of the wall on the tip in the base axes, N (X component <= 0; Y: friction)."""
+        return (-self.contact_force, self.tangential_force) if self._n_base == 2 else (-self.contact_force,)
 
 
 class Contact1DPhysics(ContactPhysics):
@@ -344,6 +456,16 @@ class RigPhysics(ContactPhysics):
     def _tip_x_jacobian(self, out: np.ndarray) -> None:
         _, _, q1, q2 = self.data.qpos.tolist()
         out[:] = (1.0, 0.0, *point_jacobian(_L1, _L2, q1, q2)[:2])
+
+    def _tip_y_jacobian(self, out: np.ndarray) -> None:
+        _, _, q1, q2 = self.data.qpos.tolist()
+        out[:] = (0.0, 1.0, *point_jacobian(_L1, _L2, q1, q2)[2:])
+
+    def tangential_effective_mass(self) -> float:
+        return self._effective_mass(self._tip_y_jacobian)
+
+    def tip_y(self) -> float:
+        return self.tip_position()[1]
 
     def tip_position(self) -> tuple[float, float]:
         """Tip position in the world's horizontal axes, m."""

@@ -10,6 +10,11 @@
 
 With ``enabled=False`` every reading is exact (for comparisons with theory).
 
+Sensor effects a task may schedule per tick (``measure``'s ``effects``): a bias added to the F/T
+reading (N per axis, e.g. a thermal drift), and a delay of the F/T reading by a whole number of
+control ticks (at most ``MAX_FORCE_DELAY_TICKS``; the row keeps a ring of past readings, filled
+with the first reading of the episode).
+
 A sample lives in a *measurement row* (``MeasurementRow``: encoder positions and rates, F/T
 force, acceleration, target force, and the previous encoder reading); ``measure`` fills one
 and is compiled, so that the batched core calls it at every control tick of every episode.
@@ -44,6 +49,8 @@ class Measurement:
     target_force: float
 
 
+MAX_FORCE_DELAY_TICKS = 64  # longest F/T delay, control ticks (64 ms at 1 kHz)
+
 # sensor constants: C_ENABLED, C_FORCE_RES, C_FORCE_LIM, C_ACCEL_LIM, C_INV_DT, then one encoder resolution per joint
 C_ENABLED, C_FORCE_RES, C_FORCE_LIM, C_ACCEL_LIM, C_INV_DT, C_ENCODER = range(6)
 
@@ -53,13 +60,19 @@ class MeasurementRow:
     """A measurement row for ``n`` joints (= task dimensions, 1 or 2): columns ``[0, n)`` encoder
     positions, ``[n, 2n)`` encoder rates, ``[2n, 3n)`` F/T force (base axes), ``[3n, 4n)``
     accelerometer, ``4n`` target normal force, then the previous encoder reading and whether
-    there is one (the compiled ``measure``, ``law_command`` and ``encode_row`` use these offsets)."""
+    there is one, the set-point's tangential offset (m, ``setpoint_column``: a command, written by
+    the batched core), the F/T delay ring's position and the ring (``MAX_FORCE_DELAY_TICKS`` past
+    F/T readings) (the compiled ``measure``, ``law_command`` and ``encode_row`` use these offsets)."""
 
     n: int
 
     @property
-    def size(self) -> int:  # + previous encoder reading (n) and whether there is one
+    def setpoint_column(self) -> int:
         return 5 * self.n + 2
+
+    @property
+    def size(self) -> int:
+        return 5 * self.n + 4 + MAX_FORCE_DELAY_TICKS * self.n
 
     def measurement(self, row: np.ndarray) -> Measurement:
         """The row as a ``Measurement`` (plain floats)."""
@@ -73,15 +86,18 @@ def _clip(y, lim):
 
 
 @njit(cache=True)
-def measure(n, consts, stds, joints, contact_force, accel, target, noise, row):
-    """One sample into ``row``: true joints/accel arrays, true contact force (N), target (N).
+def measure(n, consts, stds, joints, force, accel, target, noise, effects, row):
+    """One sample into ``row``: true joints and accelerations (arrays), the true force of the wall
+    on the tip in base axes (``force``, N, ``n`` axes), the target normal force (N).
 
     ``noise`` holds ``2 n`` standard-normal draws (force axes, then accelerometer axes);
-    ``stds`` is ``(force_std, accel_std)`` of the episode.
+    ``stds`` is ``(force_std, accel_std)`` of the episode; ``effects`` is the F/T bias (N, ``n``
+    axes) then its delay (control ticks, a whole number in [0, MAX_FORCE_DELAY_TICKS)).
     """
     prev, has_prev = 4 * n + 1, 5 * n + 1
+    at, ring = 5 * n + 3, 5 * n + 4
     for i in range(n):
-        f_true = -contact_force if i == 0 else 0.0  # the wall pushes along -X only
+        f_true = force[i] + effects[i]
         if consts[C_ENABLED] != 0.0:
             r = consts[C_ENCODER + i]
             row[i] = np.rint(joints[i] / r) * r
@@ -92,6 +108,19 @@ def measure(n, consts, stds, joints, contact_force, accel, target, noise, row):
             row[i] = joints[i]
             row[2 * n + i] = f_true
             row[3 * n + i] = accel[i]
+    delay = int(effects[n])
+    if delay > 0 or row[at] != 0.0:  # the ring runs once a delay was asked for
+        if row[at] == 0.0:  # the ring starts: filled with this reading
+            for j in range(MAX_FORCE_DELAY_TICKS):
+                for i in range(n):
+                    row[ring + j * n + i] = row[2 * n + i]
+        pos = int(row[at]) % MAX_FORCE_DELAY_TICKS
+        for i in range(n):
+            row[ring + pos * n + i] = row[2 * n + i]
+        old = (pos - delay) % MAX_FORCE_DELAY_TICKS
+        for i in range(n):
+            row[2 * n + i] = row[ring + old * n + i]
+        row[at] = float(pos + 1 + MAX_FORCE_DELAY_TICKS)  # never 0 again this episode
     inv_dt = consts[C_INV_DT]
     for i in range(n):
         previous = row[prev + i] if row[has_prev] != 0.0 else row[i]

@@ -1,214 +1,32 @@
-"""The contact task, apart from the physics (as in dm_control): parameters, target, reward, end.
+"""The task of ``FSMMContact-v0``: press on the wall and follow a force step.
 
-``ContactTask`` owns what an episode *asks*: the parameter space it draws from at every reset
-(``configs/randomization``), the target-force profile, the command disturbance (none), the
-reward terms and the termination rule. The batched core (``fsmm_gym.batch.core``) owns how the
-model *answers*; it evaluates the task on arrays of ``B`` episodes at once. A new task (a
-force ramp, a kick, a moving target) is a subclass that overrides ``target_forces`` or
-``command_disturbance``, not an edit of the env.
-
-Reward of an agent step (the sum of four terms, each averaged over the step's control ticks):
-``-force_weight · mean(min(((F - F*)/F*)², 1))``, ``-vibration_weight · mean(min(|a_b|²/(1 m/s²)², 1))``,
-``-effort_weight · mean(action²)``, ``-contact_loss_weight · (fraction of ticks out of contact
-after contact_grace_s)``; a diverged step takes the worst value (1) of every per-tick cost.
-
-Cost of an agent step (a constraint-violation signal for safe RL, next to the reward, as
-Safety-Gymnasium's ``info["cost"]``): the fraction of the step's control ticks that violate
-any constraint — contact lost after ``contact_grace_s`` (``cost_contact_loss``), contact force
-above ``cost_force_limit_n`` (``cost_force_limit``), base acceleration above
-``cost_accel_limit_m_s2`` (``cost_base_acceleration``) — and 1 for a diverged step. Each
-constraint's own fraction is reported too. The per-tick terms are compiled (``tick_costs``,
-``step_reward``) because the batched core evaluates them at every tick of every episode.
-
-The benchmark's one cost unit is seconds of constraint violation: a step's cost times the
-agent step ``dt`` (a fraction of the step, so this is the time it spent in violation).
-Summed over an episode it is the leaderboard's ``constraint_violation_s``
-(``fsmm_gym.evaluation.metrics``, where a diverged episode also costs its remaining time);
-``fsmm_gym.envs.safety.SafetyGymnasiumEnv`` returns it per step (docs/safe_rl.md).
+The target steps from ``preload_force`` to ``target_force`` at ``force_step_time_s``; the wall is
+static and flat, nothing disturbs the rig, and the reward, cost and end are the defaults of
+``fsmm_gym.tasks.base.Task`` (the compiled contact terms of ``fsmm_gym.tasks.contact_terms``,
+re-exported here, and the end at a divergence).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Any, Mapping
+from collections.abc import Mapping
 
 import numpy as np
-from numba import njit
 
-from fsmm_gym.tasks.models import ContactModel
-from fsmm_gym.control.observation import privileged_features
-from fsmm_gym.tasks.parameters import DERIVED_FROM, resolve_derived, validate_options
-from fsmm_gym.sim.physics import PhysicsParameters
-from fsmm_gym.tasks.randomization import ParameterSpace
-
-VIBRATION_REFERENCE_M_S2 = 1.0  # base acceleration that costs as much as a 100% force error
-REWARD_TERMS = ("reward_force_tracking", "reward_vibration", "reward_residual_effort", "reward_contact_loss")
-COST_TERMS = ("cost_contact_loss", "cost_force_limit", "cost_base_acceleration")
-COST_FORCE_LIMIT_N = 80.0  # twice the largest target of the shipped randomization (40 N)
-COST_ACCEL_LIMIT_M_S2 = 1.0  # the vibration reference: a stable contact stays near 0.05 m/s²
-# the compiled terms' constants (ContactTask.constants)
-K_W_FORCE, K_W_VIB, K_W_EFFORT, K_W_LOST, K_GRACE_TICKS, K_FORCE_LIMIT, K_ACCEL_LIMIT = range(7)
-# per-step sums of the per-tick terms (one row per episode; see tick_costs)
-(A_FORCE, A_VIB, A_LOST, A_COST_FORCE, A_COST_ACCEL, A_COST_ANY) = range(6)
-N_ACCUMULATORS = 6
+from fsmm_gym.tasks.base import Task, TickTimes
+from fsmm_gym.tasks.contact_terms import (  # noqa: F401  (re-exported: the terms' old home)
+    COST_ACCEL_LIMIT_M_S2, COST_FORCE_LIMIT_N, COST_TERMS, N_ACCUMULATORS, REWARD_TERMS, VIBRATION_REFERENCE_M_S2,
+    RewardWeights, step_reward, tick_costs, tick_violations, violating_ticks)
 
 
-@njit(cache=True)
-def tick_violations(k, force, a2, tick):
-    """The constraints one control tick violates: (contact lost, force limit, base acceleration).
+class ContactTask(Task):
+    """Press on the wall; the target steps from ``preload_force`` to ``target_force`` at
+    ``force_step_time_s`` (the shared options of ``Task``)."""
 
-    ``force``: true normal force after the tick (N); ``a2``: squared norm of the base
-    acceleration (m²/s⁴); ``tick``: the episode's tick count after it.
-    """
-    return force <= 0.0 and tick > k[K_GRACE_TICKS], force > k[K_FORCE_LIMIT], a2 > k[K_ACCEL_LIMIT] ** 2
+    schedule_parameters = ("preload_force", "target_force")
 
+    def schedules(self, times: TickTimes, p: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+        return {"normal_force_target": self.target_forces(p, times.end_s)}
 
-@njit(cache=True)
-def tick_costs(k, force, target, accel, n, tick, acc):
-    """Add one control tick's costs to the step's sums ``acc`` (in tick order, as the reward defines them).
-
-    ``force``, ``target``: true normal force and target after the tick (N); ``accel``: base
-    acceleration (m/s², ``n`` axes); ``tick``: the episode's tick count after it.
-    """
-    err = (force - target) / target
-    acc[A_FORCE] += min(err * err, 1.0)
-    a2 = 0.0
-    for i in range(n):
-        a2 += accel[i] * accel[i]
-    acc[A_VIB] += min(a2 / VIBRATION_REFERENCE_M_S2**2, 1.0)
-    lost, over_force, over_accel = tick_violations(k, force, a2, tick)
-    if lost:
-        acc[A_LOST] += 1.0
-    if over_force:
-        acc[A_COST_FORCE] += 1.0
-    if over_accel:
-        acc[A_COST_ACCEL] += 1.0
-    if lost or over_force or over_accel:
-        acc[A_COST_ANY] += 1.0
-
-
-@njit(cache=True)
-def violating_ticks(k, force, accel):
-    """How many ticks of an episode's trace (force (n,), accel (n, axes); tick i is tick count i + 1)
-    violate any constraint (``tick_violations``)."""
-    count = 0
-    for i in range(force.shape[0]):
-        a2 = 0.0
-        for j in range(accel.shape[1]):
-            a2 += accel[i, j] * accel[i, j]
-        lost, over_force, over_accel = tick_violations(k, force[i], a2, i + 1)
-        if lost or over_force or over_accel:
-            count += 1
-    return count
-
-
-@njit(cache=True)
-def step_reward(k, acc, ticks, effort, diverged, out):
-    """Reward terms (``REWARD_TERMS``), cost terms (``COST_TERMS``) and ``cost`` of one step into
-    ``out`` (9 values: reward, 4 reward terms, cost, 3 cost terms); return the reward.
-
-    Each term is the mean of its per-tick value over the step's ticks; a diverged step takes
-    the worst value (1) of every per-tick cost, and its ``cost`` is 1.
-    """
-    fc, vc, lost = acc[A_FORCE] / ticks, acc[A_VIB] / ticks, acc[A_LOST] / ticks
-    if diverged:
-        fc, vc, lost = 1.0, 1.0, 1.0
-    t0, t1, t2, t3 = -k[K_W_FORCE] * fc, -k[K_W_VIB] * vc, -k[K_W_EFFORT] * effort, -k[K_W_LOST] * lost
-    out[0] = t0 + t1 + t2 + t3
-    out[1], out[2], out[3], out[4] = t0, t1, t2, t3
-    out[5] = 1.0 if diverged else acc[A_COST_ANY] / ticks
-    out[6] = 1.0 if diverged else acc[A_LOST] / ticks
-    out[7] = acc[A_COST_FORCE] / ticks
-    out[8] = acc[A_COST_ACCEL] / ticks
-    return out[0]
-
-
-@dataclass(frozen=True)
-class RewardWeights:
-    """Weights of the four reward terms (each >= 0)."""
-
-    force: float = 1.0
-    vibration: float = 1.0
-    effort: float = 0.01
-    contact_loss: float = 1.0
-
-
-class ContactTask:
-    """Press on the wall; the target steps from ``preload_force`` to ``target_force`` at ``force_step_time_s``.
-
-    Args:
-        model: The contact model (for its parameter file and the masses of derived parameters).
-        randomize: Draw parameters at reset (else the nominal values).
-        randomization: Overrides of the model's randomization entries.
-        force_step_time_s: Time of the target step, s.
-        weights: Reward weights.
-        contact_grace_s: Time after reset before losing contact costs, s.
-        initial_gap_m: Gap between the tip and the nominal wall at reset, m.
-        cost_force_limit_n: Contact force above which a tick violates the force constraint, N.
-        cost_accel_limit_m_s2: Base acceleration (norm) above which a tick violates the vibration
-            constraint, m/s².
-    """
-
-    def __init__(self, model: ContactModel, *, randomize: bool = True,
-                 randomization: Mapping[str, Mapping[str, Any]] | None = None, force_step_time_s: float = 1.0,
-                 weights: RewardWeights = RewardWeights(), contact_grace_s: float = 0.5,
-                 initial_gap_m: float = 1e-3, cost_force_limit_n: float = COST_FORCE_LIMIT_N,
-                 cost_accel_limit_m_s2: float = COST_ACCEL_LIMIT_M_S2) -> None:
-        self.model = model
-        self.space = ParameterSpace.shipped(model.randomization_file, randomization)
-        self.randomize = bool(randomize)
-        self.force_step_time_s = float(force_step_time_s)
-        self.weights = weights
-        self.contact_grace_s = float(contact_grace_s)
-        self.initial_gap_m = float(initial_gap_m)
-        self.cost_force_limit_n, self.cost_accel_limit_m_s2 = float(cost_force_limit_n), float(cost_accel_limit_m_s2)
-        self.allowed_options = set(self.space.ranges) | set(DERIVED_FROM)
-
-    # -- reset ------------------------------------------------------------------------------
-    def episode_parameters(self, rng: np.random.Generator, options: Mapping[str, Any] | None) -> dict[str, float]:
-        """Every parameter of one episode: drawn from ``rng`` (or nominal), pinned by ``options``."""
-        pinned = validate_options(dict(options or {}), self.allowed_options)
-        values = self.space.draw(rng, self.randomize, pinned)
-        carried = self.model.carried_mass(values["base_mass"])
-        return resolve_derived(values, pinned, self.model.wall_reference_mass(self.space), carried)
-
-    @staticmethod
-    def physics_parameters(p: Mapping[str, float]) -> PhysicsParameters:
-        return PhysicsParameters(
-            wall_stiffness=p["wall_stiffness"], wall_damping=p["wall_damping"],
-            wall_position_offset=p["wall_position_offset"], base_mass=p["base_mass"],
-            base_stiffness=p["base_stiffness"], base_damping=p["base_damping"], ee_mass=p.get("ee_mass"))
-
-    def initial_arm_positions(self) -> tuple[float, ...]:
-        return self.model.initial_arm_positions(self.initial_gap_m)
-
-    def privileged(self, p: Mapping[str, float]) -> list[float]:
-        """The privileged observation block of an episode (``fsmm_gym.control.observation``)."""
-        return privileged_features(p, self.space.ranges["base_mass"].nominal)
-
-    # -- during an episode --------------------------------------------------------------------
-    def target_forces(self, profile: np.ndarray, times_s: np.ndarray) -> np.ndarray:
-        """Target normal force (N) at ``times_s`` (B, T) for episodes with ``profile`` (B, 2)
-        = (preload_force, target_force)."""
-        return np.where(times_s < self.force_step_time_s, profile[:, :1], profile[:, 1:2])
-
-    @staticmethod
-    def profile(p: Mapping[str, float]) -> tuple[float, float]:
-        """The per-episode numbers of the target profile."""
-        return (p["preload_force"], p["target_force"])
-
-    def command_disturbance(self, times_s: np.ndarray, task_dim: int) -> np.ndarray | None:
-        """A force (N, base axes, (B, T, task_dim)) added to the inner controller's command during
-        the control ticks that start at ``times_s`` (B, T); None: no disturbance."""
-        return None
-
-    def constants(self, control_dt_s: float) -> np.ndarray:
-        """The numbers the compiled per-tick terms need (``tick_costs``, ``step_reward``)."""
-        w = self.weights
-        return np.array([w.force, w.vibration, w.effort, w.contact_loss, self.contact_grace_s / control_dt_s,
-                         self.cost_force_limit_n, self.cost_accel_limit_m_s2])
-
-    @staticmethod
-    def terminated(diverged: np.ndarray) -> np.ndarray:
-        """An episode ends when its simulation diverges (the time limit truncates it)."""
-        return diverged.copy()
+    def target_forces(self, p: Mapping[str, np.ndarray], times_s: np.ndarray) -> np.ndarray:
+        """Target normal force (N) at ``times_s`` (B, T)."""
+        return np.where(times_s < self.force_step_time_s, p["preload_force"], p["target_force"])

@@ -80,6 +80,8 @@ PARAMETERS: dict[str, ParameterInfo] = {
         _info("preload_force", "N", "target normal force before the step", high=500.0),
         _info("target_force", "N", "target normal force after the step", high=500.0),
         _info("sensor_noise_scale", "", "multiplier of the Appendix A sensor noise", low_inclusive=True, high=100.0),
+        _info("friction_coefficient", "", "Coulomb friction coefficient of the wall surface (rig)", low_inclusive=True,
+              high=10.0),
     )
 }
 
@@ -91,12 +93,14 @@ DERIVED_FROM = {
 }
 
 
-def validate_options(options: Mapping[str, object], allowed: set[str]) -> dict[str, float]:
+def validate_options(options: Mapping[str, object], allowed: set[str],
+                     infos: Mapping[str, ParameterInfo] = PARAMETERS) -> dict[str, float]:
     """Check names, values and conflicts of ``reset(options=...)`` parameter pins.
 
     Args:
         options: Parameter name -> value.
-        allowed: The names the env accepts (``ContactTask.allowed_options``).
+        allowed: The names the env accepts (``Task.allowed_options``).
+        infos: The domain of each name (``PARAMETERS`` and a task's own parameters).
 
     Returns:
         The pinned values as floats.
@@ -112,7 +116,7 @@ def validate_options(options: Mapping[str, object], allowed: set[str]) -> dict[s
     for name, value in options.items():
         if not isinstance(name, str) or name not in allowed:
             raise UnknownParameterError(str(name), sorted(allowed), where="reset option")
-        pinned[name] = PARAMETERS[name].validate(value)
+        pinned[name] = infos[name].validate(value)
     for derived, primary in DERIVED_FROM.items():
         if derived in pinned and primary in pinned:
             raise ConflictingParametersError(

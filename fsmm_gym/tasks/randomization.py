@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -11,7 +11,7 @@ import numpy as np
 
 from fsmm_gym.config import check_keys, config_path, load_yaml
 from fsmm_gym.errors import ConfigFileError, FSMMError, InvalidParameterError, UnknownParameterError
-from fsmm_gym.tasks.parameters import PARAMETERS
+from fsmm_gym.tasks.parameters import PARAMETERS, ParameterInfo
 
 DISTRIBUTIONS = ("uniform", "loguniform")
 _ENTRY_KEYS = {"nominal", "distribution", "low", "high"}
@@ -26,9 +26,11 @@ class ParameterRange:
     distribution: str
     low: float
     high: float
+    info: ParameterInfo | None = field(default=None, compare=False)  # None: PARAMETERS[name]
 
     def __post_init__(self) -> None:
-        info = PARAMETERS[self.name]
+        info = self.info or PARAMETERS[self.name]
+        object.__setattr__(self, "info", info)
         for field in ("nominal", "low", "high"):  # YAML 1.1 reads 1.0e3 as a string
             object.__setattr__(self, field, info.validate(getattr(self, field)))
         if self.distribution not in DISTRIBUTIONS:
@@ -89,6 +91,29 @@ class ParameterSpace:
     @classmethod
     def shipped(cls, env_file: str, overrides: Mapping[str, Mapping[str, Any]] | None = None) -> "ParameterSpace":
         return cls.from_yaml(config_path("randomization", env_file), overrides)
+
+    def with_ranges(self, extra: Mapping[str, ParameterRange],
+                    overrides: Mapping[str, Mapping[str, Any]] | None = None) -> "ParameterSpace":
+        """This space and a task's own ranges after it (drawn after the shared ones); ``overrides``
+        replaces fields of the extra entries (InvalidParameterError / UnknownParameterError as ``from_yaml``)."""
+        ranges = dict(self.ranges)
+        for name, r in extra.items():
+            fields = (overrides or {}).get(name)
+            if fields is not None:
+                if not isinstance(fields, Mapping) or any(k not in _ENTRY_KEYS for k in fields):
+                    raise InvalidParameterError(f"randomization[{name!r}]", fields,
+                                                f"must be a mapping of fields among {sorted(_ENTRY_KEYS)}")
+                try:
+                    r = ParameterRange(name, **{**{k: getattr(r, k) for k in _ENTRY_KEYS}, **fields}, info=r.info)
+                except FSMMError as exc:
+                    raise InvalidParameterError(f"randomization[{name!r}]", dict(fields), str(exc)) from None
+            ranges[name] = r
+        return ParameterSpace(ranges)
+
+    @property
+    def infos(self) -> dict[str, ParameterInfo]:
+        """The domain of every parameter (shared and the task's own)."""
+        return {**PARAMETERS, **{name: r.info for name, r in self.ranges.items()}}
 
     def draw(self, rng: np.random.Generator, randomize: bool, pinned: Mapping[str, float]) -> dict[str, float]:
         """One value per primary parameter: pinned, else drawn (randomize) or nominal.

@@ -37,15 +37,14 @@ class RampedKickTask(ContactTask):
         self.ramp_s, self.kick_time_s = float(ramp_s), float(kick_time_s)
         self.kick_n, self.kick_s = float(kick_n), float(kick_s)
 
-    def target_forces(self, profile: np.ndarray, times_s: np.ndarray) -> np.ndarray:
-        scale = np.where(times_s >= self.ramp_s, 1.0, 0.5 * (1.0 - np.cos(np.pi * times_s / self.ramp_s)))
-        return super().target_forces(profile, times_s) * scale
+    channels = ("normal_force_target", "command_force")
 
-    def command_disturbance(self, times_s: np.ndarray, task_dim: int) -> np.ndarray | None:
-        t = times_s
-        out = np.zeros(t.shape + (task_dim,))
-        out[..., 0] = np.where((self.kick_time_s <= t) & (t < self.kick_time_s + self.kick_s), self.kick_n, 0.0)
-        return out
+    def schedules(self, times, p):
+        end, start = times.end_s, times.start_s
+        scale = np.where(end >= self.ramp_s, 1.0, 0.5 * (1.0 - np.cos(np.pi * end / self.ramp_s)))
+        kick = np.zeros(start.shape + (self.model.task_dim,))
+        kick[..., 0] = np.where((self.kick_time_s <= start) & (start < self.kick_time_s + self.kick_s), self.kick_n, 0.0)
+        return {"normal_force_target": self.target_forces(p, end) * scale, "command_force": kick}
 
 
 @dataclass(frozen=True)
