@@ -51,7 +51,7 @@ class EpisodeStats:
         if math.isfinite(force):
             self._max_force = max(self._max_force, force)
         if t >= self.step_time_s:
-            self._acc_sq.append(float(np.sum(np.square(info["base_acceleration"]))))
+            self._acc_sq.append(float(sum(a * a for a in info["base_acceleration"])))
             self._lost += int(force <= 0.0)
         if t >= self.step_time_s + FORCE_ERROR_DELAY_S and target > 0:
             self._sq_err.append(((force - target) / target) ** 2)

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-WALL_TIME = re.compile(rb"\nWall time of this run: \d+ s\.\n")  # the only line that differs between runs
+WALL_TIME = re.compile(rb"\nWall time of this run: [^\n]*\n")  # the only line that differs between runs
 
 
 def _kill_when(cmd: list[str], cwd: Path, ready, timeout_s: float = 60) -> None:

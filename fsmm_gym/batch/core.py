@@ -12,6 +12,7 @@ size or on which episodes share a batch.
 from __future__ import annotations
 
 import math
+import operator
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Mapping
@@ -274,6 +275,12 @@ class BatchedCore:
         self._outputs = StepOutputs(np.zeros((B, N_OUT)), np.empty((B, info_width(d))), self.trace_force,
                                     self.trace_accel, self.trace_sat, self.trace_tangential, self.trace_tip)
         self._info_layout = info_layout(d, variable)
+        # slot_infos' plan: the float scalars picked at once, the other scalars converted, the vectors sliced
+        scalars = [(key, col) for key, col, width, kind in self._info_layout if not width and kind is float]
+        self._info_columns = (
+            ([key for key, _ in scalars], operator.itemgetter(*[col for _, col in scalars])),
+            [(key, col, kind) for key, col, width, kind in self._info_layout if not width and kind is not float],
+            [(key, col, width) for key, col, width, kind in self._info_layout if width])
         self._advance: Callable[..., None] = self._first_advance
 
     def _first_advance(self, *args: Any) -> None:
@@ -542,8 +549,15 @@ class BatchedCore:
 
     def slot_infos(self, r: StepResult) -> list[dict[str, Any]]:
         """The per-step info of each slot (``step_info``) as plain Python values (vectors as tuples)."""
-        infos = [{key: tuple(row[col:col + width]) if width else kind(row[col]) for key, col, width, kind in self._info_layout}
-                 for row in r.info.tolist()]
+        floats, converted, vectors = self._info_columns
+        infos = []
+        for row in r.info.tolist():
+            info = dict(zip(floats[0], floats[1](row)))
+            for key, col, kind in converted:
+                info[key] = kind(row[col])
+            for key, col, width in vectors:
+                info[key] = tuple(row[col:col + width])
+            infos.append(info)
         for key, value in r.task_info.items():
             for b, v in enumerate(value.tolist()):
                 infos[b][key] = v

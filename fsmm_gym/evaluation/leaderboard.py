@@ -5,6 +5,7 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+from fsmm_gym.envs.base import env_class
 from fsmm_gym.evaluation import plots
 from fsmm_gym.evaluation.aggregate import stiffness_decades
 from fsmm_gym.evaluation.entries import Entry
@@ -14,6 +15,7 @@ from fsmm_gym.evaluation.report import EntryResult, markdown, ranked, summarize,
 from fsmm_gym.evaluation.runner import evaluate, run_episode
 from fsmm_gym.evaluation.suites import Suite
 from fsmm_gym.evaluation.videos import write_entry_videos
+from fsmm_gym.evaluation.work import RunWork, parallel_compiled_mj_step_s, raw_mj_step_times
 
 
 def _example_episode(results: list[EntryResult], suite: Suite):
@@ -41,7 +43,15 @@ def build_leaderboard(entries: list[Entry], suite: Suite, out: Path, workers: in
     """
     started = time.perf_counter() if started is None else started
     check_run(entries, suite)
-    records = evaluate(entries, suite, out, workers, progress, backend, address)
+    work = RunWork()
+    env = env_class(suite.env_id)(randomize=False)  # its MjModel, for the raw mj_step timings
+    raw_times = raw_mj_step_times(env.unwrapped.model)
+    records = evaluate(entries, suite, out, workers, progress, backend, address, work)
+    raw_times += raw_mj_step_times(env.unwrapped.model)
+    parallel_raw = (parallel_compiled_mj_step_s(env.unwrapped.physics.model_xml(), workers)
+                    if work.computed_episodes and workers > 1 and backend == "process" else None)
+    substeps = env.unwrapped.substeps
+    env.close()
     decades = stiffness_decades(float(r["params"]["wall_stiffness"]) for r in records)
     by_entry = {e.name: [r for r in records if r["entry"] == e.name] for e in entries}
     results = [summarize(e, by_entry[e.name], predicted_unstable_ranges(e, suite.env_id), decades) for e in entries]
@@ -50,9 +60,9 @@ def build_leaderboard(entries: list[Entry], suite: Suite, out: Path, workers: in
     if videos_on:
         for entry in entries:
             write_entry_videos(entry, by_entry[entry.name], suite, out / "videos")
-    elapsed = time.perf_counter() - started
-    write_reports(results, records, suite, out, elapsed)
-    return markdown(results, suite, elapsed)
+    timing = work.summary(substeps, raw_times, workers, time.perf_counter() - started, parallel_raw)
+    write_reports(results, records, suite, out, timing)
+    return markdown(results, suite, timing)
 
 
 def _write_plots(results: list[EntryResult], by_entry: dict[str, list[dict]], suite: Suite, out: Path) -> None:

@@ -45,7 +45,7 @@ def run_member(task: Task) -> list[tuple[dict[str, Any], EpisodeTrace]]:
     for ep, (params, trace) in zip(task.episodes, results):
         record = {"entry": entry.name, "member": task.member, "suite": ep.suite, "env_id": task.env_id,
                   "part": ep.part, "index": ep.index, "seed": ep.seed, "key": ep.key, "params": params,
-                  "metrics": episode_metrics(trace).to_dict()}
+                  "metrics": episode_metrics(trace).to_dict(), "control_ticks": trace.n_samples}
         out.append((record, trace))
     return out
 

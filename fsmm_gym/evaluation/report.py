@@ -129,7 +129,9 @@ def table_rows(results: list[EntryResult]) -> list[dict[str, Any]]:
     return rows
 
 
-def markdown(results: list[EntryResult], suite: Suite, elapsed_s: float | None = None) -> str:
+def markdown(results: list[EntryResult], suite: Suite, timing: str | None = None) -> str:
+    """The leaderboard as Markdown; ``timing`` (``RunWork.summary``: the run's wall time against its
+    ideal) closes it."""
     decades = results[0].summary.decades
     lines = [f"# Leaderboard — suite `{suite.name}` ({len(suite.episodes)} episodes per member, {suite.env_id})", "",
              f"Ranking: {RANKING_RULE}. Intervals are 95% (Wilson for the stability rate; stratified bootstrap "
@@ -156,8 +158,8 @@ def markdown(results: list[EntryResult], suite: Suite, elapsed_s: float | None =
         bad = [f"{k:.3g}" for k, ok in r.sweep if not ok]
         lines.append(f"| {r.entry.name} | {', '.join(bad) or 'none'} | {_ranges(r.predicted_unstable)} | "
                      f"{_ranges(r.predicted_unstable_1d)} |")
-    if elapsed_s is not None:
-        lines += ["", f"Wall time of this run: {elapsed_s:.0f} s."]
+    if timing is not None:
+        lines += ["", timing]
     return "\n".join(lines) + "\n"
 
 
@@ -203,7 +205,7 @@ def provenance() -> dict[str, Any]:
 
 
 def write_reports(results: list[EntryResult], records: list[dict[str, Any]], suite: Suite, out_dir: str | Path,
-                  elapsed_s: float | None = None) -> dict[str, Path]:
+                  timing: str | None = None) -> dict[str, Path]:
     """Write leaderboard.md/.csv/.json and episodes.csv atomically; return their paths."""
     out = Path(out_dir)
     rows = table_rows(results)
@@ -215,7 +217,7 @@ def write_reports(results: list[EntryResult], records: list[dict[str, Any]], sui
            "config_hash": stable_hash([suite.to_dict()["hash"], configs]), **provenance()}
     paths = {"md": out / "leaderboard.md", "csv": out / "leaderboard.csv", "json": out / "leaderboard.json",
              "episodes": out / "episodes.csv"}
-    atomic_write_text(paths["md"], markdown(results, suite, elapsed_s))
+    atomic_write_text(paths["md"], markdown(results, suite, timing))
     atomic_write_text(paths["csv"], csv_text(rows))
     atomic_write_json(paths["json"], doc)
     atomic_write_text(paths["episodes"], csv_text(episode_rows(records)))

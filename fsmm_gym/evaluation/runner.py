@@ -37,6 +37,7 @@ from fsmm_gym.evaluation.entries import Entry
 from fsmm_gym.evaluation.members import Task, init_worker, run_member
 from fsmm_gym.evaluation.suites import EpisodeSpec, Suite
 from fsmm_gym.evaluation.trace import EpisodeTrace
+from fsmm_gym.evaluation.work import RunWork
 
 
 def run_episode(entry: Entry, member: str, env_id: str, episode: EpisodeSpec) -> tuple[dict[str, Any], EpisodeTrace]:
@@ -91,8 +92,10 @@ BACKENDS = ("process", "ray")  # how evaluate runs the members: local worker pro
 
 
 def evaluate(entries: list[Entry], suite: Suite, out_dir: str | Path, workers: int = 1,
-             progress: bool = True, backend: str = "process", address: str | None = None) -> list[dict[str, Any]]:
-    """All episode records of ``entries`` on ``suite``, computing only the missing ones.
+             progress: bool = True, backend: str = "process", address: str | None = None,
+             work: RunWork | None = None) -> list[dict[str, Any]]:
+    """All episode records of ``entries`` on ``suite``, computing only the missing ones (counted into
+    ``work``, with the evaluation's wall time, where given).
 
     ``backend="ray"`` runs the members as Ray tasks (``fsmm_gym.evaluation.ray_backend``) on
     the cluster at ``address``, or on a local Ray with ``workers`` CPUs; the records and
@@ -100,6 +103,8 @@ def evaluate(entries: list[Entry], suite: Suite, out_dir: str | Path, workers: i
     """
     if backend not in BACKENDS:
         raise UnknownParameterError(backend, BACKENDS, where="backend")
+    started = time.perf_counter()
+    work = RunWork() if work is None else work
     out = Path(out_dir) / "episodes" / suite.name / suite.env_id
     tasks: list[tuple[Task, Path]] = []
     fingerprints = {entry.name: entry_fingerprint(entry) for entry in entries}
@@ -130,22 +135,28 @@ def evaluate(entries: list[Entry], suite: Suite, out_dir: str | Path, workers: i
         for paths, stored in run_jobs(jobs, workers, address):
             for path, record in zip(paths, stored):
                 records[Path(path)] = record
+            work.add(stored)
             bar.update(len(paths))
     elif workers <= 1 or len(jobs) <= 1:
         init_worker()
         for job in jobs:
-            for path, record in zip(job[1], _run_and_store(*job)):
+            stored = _run_and_store(*job)
+            for path, record in zip(job[1], stored):
                 records[Path(path)] = record
+            work.add(stored)
             bar.update(len(job[1]))
     else:
         compile_kernels()  # once here, so that the workers load the compiled code from the cache
         with worker_pool(workers) as pool:
             futures = {pool.submit(_run_and_store, *job): job for job in jobs}
             for fut in as_completed(futures):
-                for path, record in zip(futures[fut][1], fut.result()):
+                stored = fut.result()
+                for path, record in zip(futures[fut][1], stored):
                     records[Path(path)] = record
+                work.add(stored)
                 bar.update(len(futures[fut][1]))
     bar.close()
+    work.episodes_wall_s += time.perf_counter() - started
     return [records[path] for _, path in tasks]
 
 

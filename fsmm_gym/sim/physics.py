@@ -201,6 +201,14 @@ def advance(mj_step, kind, ptr, wall, state, torques, n_substeps):
     return state[S_DIVERGED] != 0.0
 
 
+@njit(cache=True)
+def raw_steps(mj_step, model_address, data_address, n):
+    """``n`` bare ``mj_step`` calls from compiled code (no wall, no readouts): the fastest the
+    physics can go, for timing the overhead of everything else."""
+    for _ in range(n):
+        call_at(mj_step, model_address, data_address)
+
+
 @dataclass(frozen=True)
 class PhysicsParameters:
     """What the physics needs for one episode (SI units)."""
@@ -282,6 +290,10 @@ class ContactPhysics(ABC):
         self.__dict__.update(state)
         self.pointers = self.pointers.copy()  # a fresh MjData lives elsewhere
         slot_pointers(self.model, self.data, self.pointers)
+
+    def model_xml(self) -> str:
+        """The MJCF this slot's model is compiled from (``fsmm_gym/assets/<asset>``)."""
+        return resources.files("fsmm_gym").joinpath("assets", self.asset).read_text()
 
     # -- parameters ---------------------------------------------------------------
     def set_parameters(self, p: PhysicsParameters) -> None:
