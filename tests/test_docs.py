@@ -58,11 +58,15 @@ def test_the_readme_links_every_docs_page_and_each_link_exists():
     assert {f"docs/{page}" for page in nav - {"index.md"}} <= set(links)
 
 
-def test_the_typed_env_signature_matches_what_make_core_and_the_env_base_take():
+def test_the_typed_env_signature_is_every_option_field_and_the_face_s_own_kwargs():
+    from dataclasses import fields
+
     typed = inspect.signature(TypedContactEnv.__init__).parameters
-    expected = {**inspect.signature(base.make_core).parameters, **inspect.signature(base.FSMMContactEnv.__init__).parameters}
-    explicit = {n: p for n, p in expected.items() if p.kind is inspect.Parameter.KEYWORD_ONLY}
-    assert {n: p.default for n, p in typed.items() if p.kind is inspect.Parameter.KEYWORD_ONLY} == \
-           {n: p.default for n, p in explicit.items()}
+    options = {f.name: f.default for group in base.OPTION_GROUPS for f in fields(group)}
+    face = {n: p.default for n, p in inspect.signature(base.FSMMContactEnv.__init__).parameters.items()
+            if p.kind is inspect.Parameter.KEYWORD_ONLY}
+    assert {n: p.default for n, p in typed.items() if p.kind is inspect.Parameter.KEYWORD_ONLY} == {**options, **face}
+    assert set(base.env_kwarg_names()) == set(options)  # each kwarg is a field of exactly one group
+    assert len(base.env_kwarg_names()) == len(set(base.env_kwarg_names()))
     for cls in (FSMMContactRigEnv, FSMMContact1DEnv):
         assert "residual_scale" in inspect.signature(cls).parameters

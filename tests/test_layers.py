@@ -29,7 +29,7 @@ ROOT = Path(__file__).resolve().parents[1]
 # the longest entry that fits a module places it. Keep docs/layout.md saying the same.
 LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("foundation", ("fsmm_gym.errors", "fsmm_gym.config", "fsmm_gym.configs.*", "fsmm_gym.io", "fsmm_gym.platform_info",
-                    "fsmm_gym.identity", "fsmm_gym.preflight", "fsmm_gym.moved")),
+                    "fsmm_gym.identity", "fsmm_gym.preflight", "fsmm_gym.moved", "fsmm_gym.checks")),
     ("sim", ("fsmm_gym.sim.*",)),
     ("analysis", ("fsmm_gym.analysis.*",)),
     ("control", ("fsmm_gym.control.*",)),

@@ -20,6 +20,7 @@ from typing import Any, Mapping
 import numba
 import numpy as np
 
+from fsmm_gym.checks import flag, real_number, require
 from fsmm_gym.errors import BatchMismatchError, InvalidActionError, InvalidParameterError, require_positive_number
 from fsmm_gym.control.impedance import ACTION_MODES, IMPEDANCE_ACTION_SIZE, ImpedanceBounds, impedance_observation
 from fsmm_gym.batch.kernel import (I_BASE_ACCELERATION, I_CLIPPED, I_CONTACT, I_DIVERGED, I_IN_CONTACT, I_MEASURED,
@@ -58,7 +59,15 @@ SCHEDULE_TICKS = 320
 
 @dataclass(frozen=True)
 class Timing:
-    """Rates of the three nested loops, validated: agent step ⊇ control ticks ⊇ physics steps."""
+    """Rates of the three nested loops, validated: agent step ⊇ control ticks ⊇ physics steps.
+
+    Attributes:
+        agent_frequency_hz: Agent steps per second (the action is held over a step).
+        control_frequency_hz: Control ticks per second (the inner law and sensors, zero-order hold);
+            an integer multiple of the agent rate.
+        physics_timestep_s: MuJoCo's timestep, s (<= 0.0005 s, the timestep-convergence test's bound);
+            it divides the control period.
+    """
 
     agent_frequency_hz: float = 100.0
     control_frequency_hz: float = 1000.0
@@ -150,15 +159,15 @@ def info_layout(task_dim: int, variable_impedance: bool) -> tuple[tuple[str, int
     return layout
 
 
-class BatchedCore:
-    """B slots of one model and task, with an optional inner law (see the module docstring).
+@dataclass(frozen=True)
+class CoreOptions:
+    """The options of what the core runs, as every env face takes them as kwargs (the one place they
+    are stated; the combinations are checked by ``BatchedCore``).
 
-    Args:
-        model: The contact model.
-        task: The task (parameters, target profile, reward).
-        num_slots: Batch size B.
-        timing: Agent, control and physics rates.
-        law: The inner law (None: the action is the whole command).
+    Attributes:
+        task: A ``fsmm_gym.tasks.base.Task`` class or factory (None: ``ContactTask``, the force step).
+        controller: The inner controller: an object stating an ``ImpedanceLaw``, or a baseline's name
+            (None: the action is the whole command).
         sensor_noise: Appendix A sensor noise and quantization (False: exact readings).
         privileged_observation: Append the privileged block to observations.
         residual_scale: Action scale with an inner law, N.
@@ -177,12 +186,61 @@ class BatchedCore:
             (``fsmm_gym.control.passivity``; its level is observed); None: no tank.
     """
 
+    task: Callable[..., Any] | None = None
+    controller: Any = None
+    sensor_noise: bool = True
+    privileged_observation: bool = False
+    residual_scale: float = 20.0
+    max_command_force: float = 100.0
+    residual_lowpass_hz: float | None = None
+    force_error_integral_observation: bool = False
+    action_mode: str = "residual"
+    impedance_bounds: Mapping[str, Any] | None = None
+    residual_entry: str = "after_law"
+    residual_energy_tank_j: float | None = None
+
+    def __post_init__(self) -> None:
+        put = object.__setattr__
+        require("task", self.task, self.task is None or callable(self.task),
+                "must be a Task class (fsmm_gym.tasks) or factory, or None")
+        for name in ("sensor_noise", "privileged_observation", "force_error_integral_observation"):
+            put(self, name, flag(name, getattr(self, name)))
+        for name in ("residual_scale", "max_command_force"):
+            put(self, name, real_number(name, getattr(self, name), positive=True))
+        for name in ("residual_lowpass_hz", "residual_energy_tank_j"):
+            if getattr(self, name) is not None:
+                put(self, name, real_number(name, getattr(self, name), positive=True))
+        require("action_mode", self.action_mode, isinstance(self.action_mode, str) and self.action_mode in ACTION_MODES,
+                f"must be one of {ACTION_MODES}")
+        require("impedance_bounds", self.impedance_bounds,
+                self.impedance_bounds is None or self.action_mode == "variable_impedance",
+                "applies to action_mode='variable_impedance' only")
+        if self.action_mode == "variable_impedance":
+            ImpedanceBounds.from_mapping(self.impedance_bounds)  # its own checks, named
+
+
+class BatchedCore:
+    """B slots of one model and task, with an optional inner law (see the module docstring).
+
+    Args:
+        model: The contact model.
+        task: The task (parameters, target profile, reward).
+        num_slots: Batch size B.
+        timing: Agent, control and physics rates.
+        law: The inner law (None: the action is the whole command; ``options.controller`` is
+            resolved into it by ``fsmm_gym.envs.base.make_core``).
+        options: The rest (``CoreOptions``).
+    """
+
     def __init__(self, model: ContactModel, task: Task, num_slots: int, timing: Timing,
-                 law: ImpedanceLaw | None = None, sensor_noise: bool = True, privileged_observation: bool = False,
-                 residual_scale: float = 20.0, max_command_force: float = 100.0,
-                 residual_lowpass_hz: float | None = None, force_error_integral_observation: bool = False,
-                 action_mode: str = "residual", impedance_bounds: ImpedanceBounds | None = None,
-                 residual_entry: str = "after_law", residual_energy_tank_j: float | None = None) -> None:
+                 law: ImpedanceLaw | None = None, options: CoreOptions = CoreOptions()) -> None:
+        o = options
+        sensor_noise, privileged_observation = o.sensor_noise, o.privileged_observation
+        residual_scale, max_command_force, residual_lowpass_hz = o.residual_scale, o.max_command_force, o.residual_lowpass_hz
+        force_error_integral_observation, action_mode = o.force_error_integral_observation, o.action_mode
+        residual_entry, residual_energy_tank_j = o.residual_entry, o.residual_energy_tank_j
+        impedance_bounds = ImpedanceBounds.from_mapping(o.impedance_bounds) if action_mode == "variable_impedance" else None
+        self.options = options
         self._check_num_slots(num_slots, timing)
         B, d = int(num_slots), model.task_dim
         self.model, self.task, self.timing, self.law, self.num_slots, self.task_dim = model, task, timing, law, B, d
@@ -484,7 +542,7 @@ class BatchedCore:
             BatchMismatchError: For actions of another shape than (B, action_size).
             InvalidActionError: For a non-finite action of an active slot.
         """
-        B, d, T = self.num_slots, self.task_dim, self.timing.ticks_per_step
+        B = self.num_slots
         a = np.asarray(actions, dtype=np.float64)
         if not (a.flags.c_contiguous and a.flags.writeable):
             a = a.copy()

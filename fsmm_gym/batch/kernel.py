@@ -35,7 +35,7 @@ from fsmm_gym.control.passivity import tank_step
 from fsmm_gym.sim.physics import (MODEL_1D, S_FORCE, S_PENETRATION, S_TANGENTIAL, S_TIP_X, S_TIP_Y, W_BASE_FX,
                                   W_DAMPING, W_STIFFNESS, W_TIP_FX, W_X, W_X_NOMINAL, advance, schedule_wall)
 from fsmm_gym.sim.sensors import measure
-from fsmm_gym.tasks.base import (CH_BASE_FORCE, CH_COMMAND, CH_FORCE_BIAS, CH_FORCE_DELAY, CH_SETPOINT, CH_TIP_FORCE,
+from fsmm_gym.tasks.base import (CH_BASE_FORCE, CH_FORCE_BIAS, CH_FORCE_DELAY, CH_SETPOINT, CH_TIP_FORCE,
                                  CH_WALL_DAMPING, CH_WALL_POSITION, CH_WALL_STIFFNESS, COL_BASE_FORCE, COL_COMMAND,
                                  COL_FORCE_BIAS, COL_FORCE_DELAY, COL_SETPOINT, COL_TARGET, COL_TIP_FORCE,
                                  COL_WALL_DAMPING, COL_WALL_POSITION, COL_WALL_STIFFNESS)

@@ -9,9 +9,8 @@ face (single env, vector env, SB3 ``VecEnv``) and builds the ``fsmm_gym.batch.co
 
 from __future__ import annotations
 
-import inspect
-import math
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
+from dataclasses import fields
 from typing import Any
 
 import gymnasium as gym
@@ -19,60 +18,20 @@ import mujoco
 import numpy as np
 from gymnasium import spaces
 
-from fsmm_gym.batch.core import BatchedCore, Timing
-from fsmm_gym.errors import InvalidActionError, InvalidParameterError, UnknownParameterError
-from fsmm_gym.control.impedance import ACTION_MODES, ImpedanceBounds
+from fsmm_gym.batch.core import BatchedCore, CoreOptions, Timing
+from fsmm_gym.checks import flag, require
 from fsmm_gym.control.law import law_of
-from fsmm_gym.tasks.models import ContactModel
+from fsmm_gym.errors import InvalidActionError, UnknownParameterError
 from fsmm_gym.sim.physics import ContactPhysics
 from fsmm_gym.sim.rendering import DEFAULT_SIZE, RENDER_MODES, SlotRenderer, available_render_modes
-from fsmm_gym.tasks.base import Task
-from fsmm_gym.tasks.contact_terms import COST_ACCEL_LIMIT_M_S2, COST_FORCE_LIMIT_N, REWARD_TERMS, RewardWeights
+from fsmm_gym.tasks.base import MAX_REWARD_WEIGHT, Task, TaskOptions
+from fsmm_gym.tasks.contact_terms import REWARD_TERMS
 from fsmm_gym.tasks.force_step import ContactTask
+from fsmm_gym.tasks.models import ContactModel
 
-__all__ = ["FSMMContactEnv", "MAX_REWARD_WEIGHT", "REWARD_TERMS", "SlotAttributes", "SlotRendering", "as_action",
+__all__ = ["FSMMContactEnv", "MAX_REWARD_WEIGHT", "OPTION_GROUPS", "REWARD_TERMS", "SlotAttributes", "SlotRendering", "as_action",
            "env_class", "env_kwarg_names", "env_metadata", "make_core", "require", "require_options", "require_seed",
            "reset_info"]
-
-
-def require(name: str, value: Any, ok: bool, reason: str) -> None:
-    """Raise InvalidParameterError(name, value, reason) unless ``ok``."""
-    if not ok:
-        raise InvalidParameterError(name, value, reason)
-
-
-def _number(name: str, value: Any, low: float = 0.0, *, positive: bool = False) -> float:
-    ok = isinstance(value, (int, float, np.floating, np.integer)) and not isinstance(value, (bool, np.bool_))
-    require(name, value, ok, "must be a real number")
-    try:
-        x = float(value)
-    except OverflowError:
-        raise InvalidParameterError(name, value, "is too large for a float") from None
-    require(name, value, math.isfinite(x) and (x > low if positive else x >= low),
-            f"must be finite and {'>' if positive else '>='} {low}")
-    return x
-
-
-# Each reward term lies in [-1, 0] times its weight (fsmm_gym.tasks.force_step), so |reward| <= the weights' sum:
-# at this bound 4e6 per step, 1.2e9 per 300-step episode, far inside float32 (3.4e38), which SB3
-# stores rewards in (1e39 would be -inf there).
-MAX_REWARD_WEIGHT = 1e6
-# the farthest start from the wall (free space): the arm reaches it on the contact configuration's side
-MAX_INITIAL_GAP_M = 0.05
-
-
-def _weight(name: str, value: Any) -> float:
-    """A reward weight: a real number in [0, MAX_REWARD_WEIGHT]."""
-    w = _number(name, value)
-    require(name, value, w <= MAX_REWARD_WEIGHT,
-            f"must be <= {MAX_REWARD_WEIGHT:g}: a step's reward is up to the sum of the weights in size, and SB3 "
-            "keeps it in float32")
-    return w
-
-
-def _flag(name: str, value: Any) -> bool:
-    require(name, value, isinstance(value, (bool, np.bool_)), "must be True or False")
-    return bool(value)
 
 
 def env_class(env_id: str) -> type["FSMMContactEnv"]:
@@ -80,68 +39,48 @@ def env_class(env_id: str) -> type["FSMMContactEnv"]:
     return gym.envs.registration.load_env_creator(gym.spec(env_id).entry_point)
 
 
-def make_core(model: ContactModel, num_slots: int, *, agent_frequency_hz: float = 100.0,
-              control_frequency_hz: float = 1000.0, physics_timestep_s: float = 0.0005,
-              force_step_time_s: float = 1.0, randomize: bool = True,
-              randomization: Mapping[str, Mapping[str, Any]] | None = None, sensor_noise: bool = True,
-              privileged_observation: bool = False, controller: Any = None, residual_scale: float = 20.0,
-              max_command_force: float = 100.0, force_weight: float = 1.0, vibration_weight: float = 1.0,
-              effort_weight: float = 0.01, contact_loss_weight: float = 1.0, contact_grace_s: float = 0.5,
-              initial_gap_m: float = 1e-3, cost_force_limit_n: float = COST_FORCE_LIMIT_N,
-              cost_accel_limit_m_s2: float = COST_ACCEL_LIMIT_M_S2, residual_lowpass_hz: float | None = None,
-              force_error_integral_observation: bool = False, action_mode: str = "residual",
-              impedance_bounds: Mapping[str, Any] | None = None, residual_entry: str = "after_law",
-              residual_energy_tank_j: float | None = None,
-              task: Callable[..., Task] | None = None, **unknown: Any) -> BatchedCore:
-    """Validate the env kwargs (see the env docstrings) and build a core of ``num_slots`` slots.
+OPTION_GROUPS = (Timing, TaskOptions, CoreOptions)  # every env kwarg is a field of exactly one
+
+
+def env_kwarg_names() -> tuple[str, ...]:
+    """The kwargs every face takes (the fields of ``OPTION_GROUPS``, less the render and trace kwargs)."""
+    return tuple(f.name for group in OPTION_GROUPS for f in fields(group))
+
+
+def split_options(kwargs: Mapping[str, Any]) -> tuple[Timing, TaskOptions, CoreOptions]:
+    """The env kwargs as the three option groups, each validated by its own constructor.
+
+    Raises:
+        UnknownParameterError: For a kwarg that is a field of no group.
+        InvalidParameterError: For a kwarg of the wrong type or out of its domain.
+    """
+    group_of = {f.name: group for group in OPTION_GROUPS for f in fields(group)}
+    for name in kwargs:
+        if name not in group_of:
+            raise UnknownParameterError(name, env_kwarg_names(), where="env kwarg")
+    timing, task_options, core_options = (group(**{k: v for k, v in kwargs.items() if group_of[k] is group})
+                                          for group in OPTION_GROUPS)
+    return timing, task_options, core_options
+
+
+def make_core(model: ContactModel, num_slots: int, **kwargs: Any) -> BatchedCore:
+    """Validate the env kwargs (``split_options``; the env docstrings list them) and build a core of
+    ``num_slots`` slots: the task from ``task`` (a ``Task`` class or factory, called with the model
+    and the ``TaskOptions``) and the inner law from ``controller``.
 
     Raises:
         UnknownParameterError: For a kwarg that is not one of these.
         InvalidParameterError: For a kwarg of the wrong type or out of its domain.
         ControllerMismatchError: For a controller that cannot run in the batched core.
     """
-    if unknown:
-        raise UnknownParameterError(next(iter(unknown)), env_kwarg_names(), where="env kwarg")
-    timing = Timing(agent_frequency_hz, control_frequency_hz, physics_timestep_s)
-    weights = RewardWeights(*(_weight(n, v) for n, v in (
-        ("force_weight", force_weight), ("vibration_weight", vibration_weight), ("effort_weight", effort_weight),
-        ("contact_loss_weight", contact_loss_weight))))
-    gap = _number("initial_gap_m", initial_gap_m)
-    require("initial_gap_m", initial_gap_m, gap <= MAX_INITIAL_GAP_M, f"must lie in [0, {MAX_INITIAL_GAP_M}] m")
-    require("randomization", randomization, randomization is None or isinstance(randomization, Mapping),
-            "must be a mapping {parameter: {low: ..., high: ...}} or None")
-    require("task", task, task is None or callable(task), "must be a Task class (fsmm_gym.tasks) or factory, or None")
-    task = (task or ContactTask)(model, randomize=_flag("randomize", randomize), randomization=randomization,
-                       force_step_time_s=_number("force_step_time_s", force_step_time_s), weights=weights,
-                       contact_grace_s=_number("contact_grace_s", contact_grace_s), initial_gap_m=gap,
-                       cost_force_limit_n=_number("cost_force_limit_n", cost_force_limit_n, positive=True),
-                       cost_accel_limit_m_s2=_number("cost_accel_limit_m_s2", cost_accel_limit_m_s2, positive=True))
-    require("task", task, isinstance(task, Task), "must build a fsmm_gym.tasks.base.Task")
-    max_force = _number("max_command_force", max_command_force, positive=True)
+    timing, task_options, options = split_options(kwargs)
+    task = (options.task or ContactTask)(model, task_options)
+    require("task", options.task, isinstance(task, Task), "must build a fsmm_gym.tasks.base.Task")
     law = None
-    if controller is not None:
-        law = law_of(controller, model.rig_spec(task.space, timing.control_dt, timing.agent_dt, max_force))
-    require("action_mode", action_mode, isinstance(action_mode, str) and action_mode in ACTION_MODES,
-            f"must be one of {ACTION_MODES}")
-    bounds = ImpedanceBounds.from_mapping(impedance_bounds) if action_mode == "variable_impedance" else None
-    require("impedance_bounds", impedance_bounds, impedance_bounds is None or bounds is not None,
-            "applies to action_mode='variable_impedance' only")
-    return BatchedCore(model, task, num_slots, timing, law, sensor_noise=_flag("sensor_noise", sensor_noise),
-                       privileged_observation=_flag("privileged_observation", privileged_observation),
-                       residual_scale=_number("residual_scale", residual_scale, positive=True),
-                       max_command_force=max_force,
-                       residual_lowpass_hz=None if residual_lowpass_hz is None else _number(
-                           "residual_lowpass_hz", residual_lowpass_hz, positive=True),
-                       force_error_integral_observation=_flag("force_error_integral_observation",
-                                                              force_error_integral_observation),
-                       action_mode=action_mode, impedance_bounds=bounds,
-                       residual_entry=residual_entry, residual_energy_tank_j=None if residual_energy_tank_j is None
-                       else _number("residual_energy_tank_j", residual_energy_tank_j, positive=True))
-
-
-def env_kwarg_names() -> tuple[str, ...]:
-    """The kwargs ``make_core`` takes (those of every face, less the render and trace kwargs)."""
-    return tuple(n for n in inspect.signature(make_core).parameters if n not in ("model", "num_slots", "unknown"))
+    if options.controller is not None:
+        law = law_of(options.controller,
+                     model.rig_spec(task.space, timing.control_dt, timing.agent_dt, options.max_command_force))
+    return BatchedCore(model, task, num_slots, timing, law, options)
 
 
 def as_action(action: Any, shape: tuple[int, ...]) -> np.ndarray:
@@ -293,7 +232,7 @@ class FSMMContactEnv(SlotAttributes, gym.Env):
 
     def __init__(self, *, record_trace: bool = False, render_mode: str | None = None, width: int = DEFAULT_SIZE,
                  height: int = DEFAULT_SIZE, camera_name: str | None = None, **kwargs: Any) -> None:
-        self.record_trace = _flag("record_trace", record_trace)
+        self.record_trace = flag("record_trace", record_trace)
         self.render_mode = render_mode
         self.controller = kwargs.get("controller")
         self.core = make_core(self.contact_model, 1, **kwargs)

@@ -65,7 +65,7 @@ COMMON_SECTIONS = """
     acceleration, target force, actuator saturation.
 
     ## Arguments
-    Keyword-only, typed in the signature (``fsmm_gym.envs.typed.TypedContactEnv``):
+    Keyword-only, the fields of ``Timing``, ``TaskOptions`` and ``CoreOptions`` (``fsmm_gym.envs.typed``):
     ``agent_frequency_hz`` (100), ``control_frequency_hz`` (1000, zero-order hold),
     ``physics_timestep_s`` (0.0005, chosen from the timestep-convergence test),
     ``force_step_time_s`` (1.0), ``randomize`` (True; False gives the nominal rig),

@@ -36,10 +36,9 @@ PREFLIGHT_BATCH = 2  # observations in the preflight's predict: a batch, as the 
 
 def env_kwarg_names() -> set[str]:
     """The constructor kwargs every fsmm_gym env accepts (``make_core``'s and the single env's own)."""
-    from fsmm_gym.envs.base import FSMMContactEnv, make_core
+    from fsmm_gym.envs.base import FSMMContactEnv, env_kwarg_names as option_names
 
-    names = set(inspect.signature(make_core).parameters) - {"model", "num_slots"}
-    return names | (set(inspect.signature(FSMMContactEnv.__init__).parameters) - {"self", "kwargs"})
+    return set(option_names()) | (set(inspect.signature(FSMMContactEnv.__init__).parameters) - {"self", "kwargs"})
 
 
 def _key(entry: Entry, episode: EpisodeSpec) -> str:

@@ -27,10 +27,12 @@ its end.
 from __future__ import annotations
 
 from collections.abc import Mapping
+from dataclasses import dataclass
 from typing import Any, NamedTuple
 
 import numpy as np
 
+from fsmm_gym.checks import flag, real_number, require
 from fsmm_gym.control.observation import privileged_features
 from fsmm_gym.errors import InvalidParameterError
 from fsmm_gym.sim.physics import PhysicsParameters
@@ -38,6 +40,71 @@ from fsmm_gym.tasks.contact_terms import COST_ACCEL_LIMIT_M_S2, COST_FORCE_LIMIT
 from fsmm_gym.tasks.models import ContactModel
 from fsmm_gym.tasks.parameters import DERIVED_FROM, ParameterInfo, resolve_derived, validate_options
 from fsmm_gym.tasks.randomization import ParameterRange, ParameterSpace
+
+
+# Each reward term lies in [-1, 0] times its weight (fsmm_gym.tasks.contact_terms), so |reward| <= the
+# weights' sum: at this bound 4e6 per step, 1.2e9 per 300-step episode, far inside float32 (3.4e38),
+# which SB3 stores rewards in (1e39 would be -inf there).
+MAX_REWARD_WEIGHT = 1e6
+# the farthest start from the wall (free space): the arm reaches it on the contact configuration's side
+MAX_INITIAL_GAP_M = 0.05
+
+
+@dataclass(frozen=True)
+class TaskOptions:
+    """The task options every env face takes as kwargs (validated here, the one place they are stated).
+
+    Attributes:
+        randomize: Draw parameters at reset (else the nominal values).
+        randomization: Overrides of the randomization entries (shared and the task's own):
+            ``{parameter: {low: ..., high: ...}}``.
+        force_step_time_s: When the task's target profile changes (the force step), s.
+        force_weight: Weight of the force-tracking reward term.
+        vibration_weight: Weight of the base-vibration reward term.
+        effort_weight: Weight of the residual-effort reward term.
+        contact_loss_weight: Weight of the contact-loss reward term.
+        contact_grace_s: Time after reset before losing contact costs, s.
+        initial_gap_m: Gap between the tip and the nominal wall at reset, m (up to 5 cm).
+        cost_force_limit_n: Contact force above which a tick violates the force constraint, N.
+        cost_accel_limit_m_s2: Base acceleration (norm) above which a tick violates the vibration
+            constraint, m/s².
+    """
+
+    randomize: bool = True
+    randomization: Mapping[str, Mapping[str, Any]] | None = None
+    force_step_time_s: float = 1.0
+    force_weight: float = 1.0
+    vibration_weight: float = 1.0
+    effort_weight: float = 0.01
+    contact_loss_weight: float = 1.0
+    contact_grace_s: float = 0.5
+    initial_gap_m: float = 1e-3
+    cost_force_limit_n: float = COST_FORCE_LIMIT_N
+    cost_accel_limit_m_s2: float = COST_ACCEL_LIMIT_M_S2
+
+    def __post_init__(self) -> None:
+        put = object.__setattr__
+        put(self, "randomize", flag("randomize", self.randomize))
+        require("randomization", self.randomization, self.randomization is None or isinstance(self.randomization, Mapping),
+                "must be a mapping {parameter: {low: ..., high: ...}} or None")
+        for name in ("force_weight", "vibration_weight", "effort_weight", "contact_loss_weight"):
+            w = real_number(name, getattr(self, name))
+            require(name, getattr(self, name), w <= MAX_REWARD_WEIGHT,
+                    f"must be <= {MAX_REWARD_WEIGHT:g}: a step's reward is up to the sum of the weights in size, "
+                    "and SB3 keeps it in float32")
+            put(self, name, w)
+        for name in ("force_step_time_s", "contact_grace_s"):
+            put(self, name, real_number(name, getattr(self, name)))
+        gap = real_number("initial_gap_m", self.initial_gap_m)
+        require("initial_gap_m", self.initial_gap_m, gap <= MAX_INITIAL_GAP_M, f"must lie in [0, {MAX_INITIAL_GAP_M}] m")
+        put(self, "initial_gap_m", gap)
+        for name in ("cost_force_limit_n", "cost_accel_limit_m_s2"):
+            put(self, name, real_number(name, getattr(self, name), positive=True))
+
+    @property
+    def weights(self) -> RewardWeights:
+        """The compiled contact reward's weights."""
+        return RewardWeights(self.force_weight, self.vibration_weight, self.effort_weight, self.contact_loss_weight)
 
 
 class ChannelSpec(NamedTuple):
@@ -114,20 +181,12 @@ class StepTrace(NamedTuple):
 
 class Task:
     """Base class of the tasks (module docstring). Subclasses set the class attributes below and
-    override ``schedules`` (and any hook); the constructor's kwargs are the shared task options
-    (a subclass may add its own, with defaults).
+    override ``schedules`` (and any hook). A subclass may add constructor kwargs of its own
+    (keyword-only, with defaults; pass them with ``functools.partial``).
 
     Args:
         model: The contact model (its parameter file and the masses of derived parameters).
-        randomize: Draw parameters at reset (else the nominal values).
-        randomization: Overrides of the randomization entries (shared and the task's own).
-        force_step_time_s: When the task's target profile changes (the force step), s.
-        weights: Weights of the compiled contact reward's terms.
-        contact_grace_s: Time after reset before losing contact costs, s.
-        initial_gap_m: Gap between the tip and the nominal wall at reset, m (up to 5 cm).
-        cost_force_limit_n: Contact force above which a tick violates the force constraint, N.
-        cost_accel_limit_m_s2: Base acceleration (norm) above which a tick violates the vibration
-            constraint, m/s².
+        options: The shared task options (``TaskOptions``: the env kwargs of that name).
 
     Class attributes:
         channels: The schedule channels the task sets (``CHANNELS``); ``normal_force_target`` always.
@@ -144,25 +203,19 @@ class Task:
     observation_names: tuple[str, ...] = ()
     info_keys: tuple[str, ...] = ()
 
-    def __init__(self, model: ContactModel, *, randomize: bool = True,
-                 randomization: Mapping[str, Mapping[str, Any]] | None = None, force_step_time_s: float = 1.0,
-                 weights: RewardWeights = RewardWeights(), contact_grace_s: float = 0.5,
-                 initial_gap_m: float = 1e-3, cost_force_limit_n: float = COST_FORCE_LIMIT_N,
-                 cost_accel_limit_m_s2: float = COST_ACCEL_LIMIT_M_S2) -> None:
+    def __init__(self, model: ContactModel, options: TaskOptions = TaskOptions()) -> None:
         self.check_declaration()
-        self.model = model
+        require("options", options, isinstance(options, TaskOptions), "must be a fsmm_gym.tasks.base.TaskOptions")
+        self.model, self.options = model, options
         extra = {name: ParameterRange(name, nominal, distribution, low, high, info=info)
                  for name, (info, nominal, distribution, low, high) in self.parameter_ranges.items()}
-        overrides = dict(randomization or {})
+        overrides = dict(options.randomization or {})
         shared = ParameterSpace.shipped(model.randomization_file,
                                         {k: v for k, v in overrides.items() if k not in extra})
         self.space = shared.with_ranges(extra, {k: v for k, v in overrides.items() if k in extra})
-        self.randomize = bool(randomize)
-        self.force_step_time_s = float(force_step_time_s)
-        self.weights = weights
-        self.contact_grace_s = float(contact_grace_s)
-        self.initial_gap_m = float(initial_gap_m)
-        self.cost_force_limit_n, self.cost_accel_limit_m_s2 = float(cost_force_limit_n), float(cost_accel_limit_m_s2)
+        self.randomize, self.force_step_time_s, self.weights = options.randomize, options.force_step_time_s, options.weights
+        self.contact_grace_s, self.initial_gap_m = options.contact_grace_s, options.initial_gap_m
+        self.cost_force_limit_n, self.cost_accel_limit_m_s2 = options.cost_force_limit_n, options.cost_accel_limit_m_s2
         self.allowed_options = set(self.space.ranges) | set(DERIVED_FROM)
         self.control_dt_s = 0.0
 

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field as dataclass_field
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -26,7 +26,7 @@ class ParameterRange:
     distribution: str
     low: float
     high: float
-    info: ParameterInfo | None = field(default=None, compare=False)  # None: PARAMETERS[name]
+    info: ParameterInfo | None = dataclass_field(default=None, compare=False)  # None: PARAMETERS[name]
 
     def __post_init__(self) -> None:
         info = self.info or PARAMETERS[self.name]

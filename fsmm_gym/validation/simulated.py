@@ -15,6 +15,7 @@ from functools import partial
 
 import numpy as np
 
+from fsmm_gym.tasks.base import TaskOptions
 from fsmm_gym.tasks.force_step import ContactTask
 
 
@@ -31,9 +32,9 @@ class RampedKickTask(ContactTask):
     ``gym.make(env_id, task=functools.partial(RampedKickTask, ramp_s=..., ...), ...)``.
     """
 
-    def __init__(self, model, *, ramp_s: float = 0.8, kick_time_s: float = 1.0, kick_n: float = 0.5,
-                 kick_s: float = 0.005, **kwargs) -> None:
-        super().__init__(model, **kwargs)
+    def __init__(self, model, options: TaskOptions = TaskOptions(), *, ramp_s: float = 0.8, kick_time_s: float = 1.0,
+                 kick_n: float = 0.5, kick_s: float = 0.005) -> None:
+        super().__init__(model, options)
         self.ramp_s, self.kick_time_s = float(ramp_s), float(kick_time_s)
         self.kick_n, self.kick_s = float(kick_n), float(kick_s)
 
