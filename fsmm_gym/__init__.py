@@ -44,7 +44,7 @@ import mujoco  # noqa: E402  (after MUJOCO_GL)
 import numba  # noqa: E402
 from gymnasium.envs.registration import register
 
-from fsmm_gym.identity import ENV_IDS, EPISODE_STEPS, __version__  # noqa: E402  (re-exported)
+from fsmm_gym.identity import BASE_SHAKER_STEPS, CONTACT_ACQUISITION_STEPS, ENV_IDS, EPISODE_STEPS, FORCE_TRACKING_STEPS, TASK_ENV_IDS, __version__  # noqa: E402  (re-exported)
 from fsmm_gym.moved import install as _install_moved_paths  # noqa: E402
 
 _install_moved_paths()  # the pre-0.2 import paths (fsmm_gym.physics, ...) as deprecated aliases
@@ -116,6 +116,17 @@ register(id="FSMMContact-v0", entry_point="fsmm_gym.envs.contact_v0:FSMMContactR
 register(id="FSMMContact1D-v0", entry_point="fsmm_gym.envs.contact_1d_v0:FSMMContact1DEnv",
          vector_entry_point="fsmm_gym.envs.contact_1d_v0:FSMMContact1DVectorEnv", max_episode_steps=EPISODE_STEPS,
          disable_env_checker=True)
+
+# the suite's tasks (fsmm_gym/tasks): the rig's envs with another default task
+register(id="FSMMForceTracking-v0", entry_point="fsmm_gym.envs.force_tracking_v0:FSMMForceTrackingEnv",
+         vector_entry_point="fsmm_gym.envs.force_tracking_v0:FSMMForceTrackingVectorEnv",
+         max_episode_steps=FORCE_TRACKING_STEPS, disable_env_checker=True)
+register(id="FSMMContactAcquisition-v0", entry_point="fsmm_gym.envs.contact_acquisition_v0:FSMMContactAcquisitionEnv",
+         vector_entry_point="fsmm_gym.envs.contact_acquisition_v0:FSMMContactAcquisitionVectorEnv",
+         max_episode_steps=CONTACT_ACQUISITION_STEPS, disable_env_checker=True)
+register(id="FSMMBaseShaker-v0", entry_point="fsmm_gym.envs.base_shaker_v0:FSMMBaseShakerEnv",
+         vector_entry_point="fsmm_gym.envs.base_shaker_v0:FSMMBaseShakerVectorEnv",
+         max_episode_steps=BASE_SHAKER_STEPS, disable_env_checker=True)
 
 # FSMMContact-v0 with an inner controller named by a plain-string kwarg (``baseline``), for tools
 # whose env kwargs hold data only (rl-zoo3); its entry point lives with the training envs.

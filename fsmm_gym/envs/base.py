@@ -22,6 +22,7 @@ from fsmm_gym.batch.core import BatchedCore, CoreOptions, Timing
 from fsmm_gym.checks import flag, require
 from fsmm_gym.control.law import law_of
 from fsmm_gym.errors import InvalidActionError, UnknownParameterError
+from fsmm_gym.identity import EPISODE_STEPS
 from fsmm_gym.sim.physics import ContactPhysics
 from fsmm_gym.sim.rendering import DEFAULT_SIZE, RENDER_MODES, SlotRenderer, available_render_modes
 from fsmm_gym.tasks.base import MAX_REWARD_WEIGHT, Task, TaskOptions
@@ -30,7 +31,7 @@ from fsmm_gym.tasks.force_step import ContactTask
 from fsmm_gym.tasks.models import ContactModel
 
 __all__ = ["FSMMContactEnv", "MAX_REWARD_WEIGHT", "OPTION_GROUPS", "REWARD_TERMS", "SlotAttributes", "SlotRendering", "as_action",
-           "env_class", "env_kwarg_names", "env_metadata", "make_core", "require", "require_options", "require_seed",
+           "env_class", "env_kwarg_names", "env_metadata", "make_core", "make_env_core", "require", "require_options", "require_seed",
            "reset_info"]
 
 
@@ -81,6 +82,13 @@ def make_core(model: ContactModel, num_slots: int, **kwargs: Any) -> BatchedCore
         law = law_of(options.controller,
                      model.rig_spec(task.space, timing.control_dt, timing.agent_dt, options.max_command_force))
     return BatchedCore(model, task, num_slots, timing, law, options)
+
+
+def make_env_core(env_cls: type["FSMMContactEnv"], num_slots: int, kwargs: Mapping[str, Any]) -> BatchedCore:
+    """``make_core`` for the env class of an id: its model, and its task unless ``task=`` is given."""
+    if env_cls.default_task is not None and "task" not in kwargs:
+        kwargs = {**kwargs, "task": env_cls.default_task}
+    return make_core(env_cls.contact_model, num_slots, **kwargs)
 
 
 def as_action(action: Any, shape: tuple[int, ...]) -> np.ndarray:
@@ -229,13 +237,15 @@ class FSMMContactEnv(SlotAttributes, gym.Env):
     # "human" is declared only where a display exists; render_fps is the agent rate (set per instance from dt)
     metadata = {"render_modes": list(available_render_modes()), "render_fps": 100}
     contact_model: ContactModel
+    default_task: type[Task] | None = None  # the task of this env id (None: ContactTask, the force step)
+    episode_steps: int = EPISODE_STEPS  # the registered time limit (the vector faces' default)
 
     def __init__(self, *, record_trace: bool = False, render_mode: str | None = None, width: int = DEFAULT_SIZE,
                  height: int = DEFAULT_SIZE, camera_name: str | None = None, **kwargs: Any) -> None:
         self.record_trace = flag("record_trace", record_trace)
         self.render_mode = render_mode
         self.controller = kwargs.get("controller")
-        self.core = make_core(self.contact_model, 1, **kwargs)
+        self.core = make_env_core(type(self), 1, kwargs)
         self.metadata = env_metadata(self.dt)
         self._rendering = SlotRendering(self.core, render_mode, width, height, camera_name)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(self.core.action_size,), dtype=np.float32)

@@ -31,12 +31,11 @@ import gymnasium as gym
 import numpy as np
 from gymnasium.error import ResetNeeded
 from gymnasium.utils import seeding
-from gymnasium.wrappers import OrderEnforcing, TimeLimit
 from stable_baselines3.common.vec_env import VecEnv
 
-from fsmm_gym.identity import ENV_IDS, EPISODE_STEPS
+from fsmm_gym.identity import ENV_IDS, EPISODE_STEPS, TASK_ENV_IDS
 from fsmm_gym.envs.base import (SlotAttributes, SlotRendering, as_action, env_class, env_kwarg_names, env_metadata,
-                                make_core, require, require_options, require_seed, reset_info)
+                                make_env_core, require, require_options, require_seed, reset_info)
 from fsmm_gym.envs.vector import VECTOR_RENDER_MODES
 from fsmm_gym.errors import SubEnvAttributeError
 from fsmm_gym.sim.rendering import DEFAULT_SIZE
@@ -51,8 +50,13 @@ REFUSED = {
     "close": "the sub-envs close together: call the VecEnv's close()",
     "record_trace": "FSMMVecEnv records no traces (use a single env with record_trace=True)",
 }
-# gym.make wraps a single env in these (FSMMVecEnv applies both: time limit and ResetNeeded).
-SINGLE_ENV_WRAPPERS = (TimeLimit, OrderEnforcing)
+
+
+def single_env_wrappers() -> tuple[type[gym.Wrapper], ...]:
+    """The wrappers ``gym.make`` puts on a single env now (FSMMVecEnv applies both: time limit and
+    ResetNeeded), read at each call: rl-zoo3 replaces ``gymnasium.wrappers.TimeLimit`` when imported."""
+    return (gym.wrappers.TimeLimit, gym.wrappers.OrderEnforcing)
+
 METHODS = ("render", "get_wrapper_attr", "has_wrapper_attr", "set_wrapper_attr")  # what env_method runs
 RENDER_DEFAULTS = {"render_mode": None, "width": DEFAULT_SIZE, "height": DEFAULT_SIZE, "camera_name": None}
 
@@ -157,7 +161,7 @@ class FSMMVecEnv(VecEnv):
     Args:
         env_id: A registered id (``FSMMContact-v0`` or ``FSMMContact1D-v0``).
         num_envs: Number of sub-envs.
-        max_episode_steps: Steps after which an episode is truncated.
+        max_episode_steps: Steps after which an episode is truncated (None: the env id's registered limit).
         **kwargs: The env's constructor kwargs (shared by all sub-envs), render kwargs included:
             ``render_mode`` (None, ``"rgb_array"`` or ``"depth_array"``), ``width``, ``height``,
             ``camera_name`` as on the single env. ``record_trace`` is not offered.
@@ -171,13 +175,16 @@ class FSMMVecEnv(VecEnv):
         UnknownParameterError: For a kwarg that is not one of the env's.
     """
 
-    def __init__(self, env_id: str, num_envs: int = 1, max_episode_steps: int = EPISODE_STEPS, **kwargs: Any) -> None:
-        require("env_id", env_id, env_id in ENV_IDS, f"must be one of {ENV_IDS}")
+    def __init__(self, env_id: str, num_envs: int = 1, max_episode_steps: int | None = None, **kwargs: Any) -> None:
+        ids = (*ENV_IDS, *TASK_ENV_IDS)
+        require("env_id", env_id, env_id in ids, f"must be one of {ids}")
+        if max_episode_steps is None:  # the env id's registered time limit
+            max_episode_steps = gym.spec(env_id).max_episode_steps or EPISODE_STEPS
         require("max_episode_steps", max_episode_steps, isinstance(max_episode_steps, int) and max_episode_steps >= 1,
                 "must be an integer >= 1")
         self.env_kwargs = dict(kwargs)
         render = {k: kwargs.pop(k, default) for k, default in RENDER_DEFAULTS.items()}
-        self.core = make_core(env_class(env_id).contact_model, num_envs, **kwargs)
+        self.core = make_env_core(env_class(env_id), num_envs, kwargs)
         self.env_id, self.max_episode_steps = env_id, max_episode_steps
         self._spec = dataclasses.replace(gym.spec(env_id), kwargs=dict(self.env_kwargs),
                                          max_episode_steps=max_episode_steps)
@@ -298,5 +305,5 @@ class FSMMVecEnv(VecEnv):
         """Per sub-env, whether ``gym.make`` would have wrapped a single env in ``wrapper_class``
         (``TimeLimit``, ``OrderEnforcing``; FSMMVecEnv applies both); False for any other wrapper."""
         require("wrapper_class", wrapper_class, isinstance(wrapper_class, type), "must be a wrapper class")
-        wrapped = any(issubclass(w, wrapper_class) for w in SINGLE_ENV_WRAPPERS)
+        wrapped = any(issubclass(w, wrapper_class) for w in single_env_wrappers())
         return [wrapped for _ in self._targets(indices)]

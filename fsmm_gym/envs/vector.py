@@ -31,7 +31,6 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from fsmm_gym.identity import EPISODE_STEPS
 from fsmm_gym.envs.base import SlotRendering, as_action, require, require_options, require_seed
 from fsmm_gym.tasks.models import ContactModel
 from fsmm_gym.sim.rendering import DEFAULT_SIZE
@@ -43,7 +42,7 @@ class FSMMContactVectorEnv(VectorEnv):
 
     Args:
         num_envs: Number of sub-envs N.
-        max_episode_steps: Steps after which an episode is truncated.
+        max_episode_steps: Steps after which an episode is truncated (None: the env id's limit).
         render_mode: None, ``"rgb_array"`` or ``"depth_array"`` (``render()`` returns N frames).
         width: Frame width, px.
         height: Frame height, px.
@@ -57,16 +56,18 @@ class FSMMContactVectorEnv(VectorEnv):
     metadata = {"render_modes": list(VECTOR_RENDER_MODES), "autoreset_mode": AutoresetMode.NEXT_STEP}
     env_class: type
 
-    def __init__(self, num_envs: int = 1, max_episode_steps: int = EPISODE_STEPS, *, render_mode: str | None = None,
+    def __init__(self, num_envs: int = 1, max_episode_steps: int | None = None, *, render_mode: str | None = None,
                  width: int = DEFAULT_SIZE, height: int = DEFAULT_SIZE, camera_name: str | None = None,
                  **kwargs: Any) -> None:
-        from fsmm_gym.envs.base import env_metadata, make_core
+        from fsmm_gym.envs.base import env_metadata, make_env_core
+
+        max_episode_steps = self.env_class.episode_steps if max_episode_steps is None else max_episode_steps
 
         require("max_episode_steps", max_episode_steps,
                 isinstance(max_episode_steps, int) and not isinstance(max_episode_steps, bool) and max_episode_steps >= 1,
                 "must be an integer >= 1")
         model: ContactModel = self.env_class.contact_model
-        self.core = make_core(model, num_envs, **kwargs)
+        self.core = make_env_core(self.env_class, num_envs, kwargs)
         self.render_mode = render_mode
         self._rendering = SlotRendering(self.core, render_mode, width, height, camera_name, VECTOR_RENDER_MODES)
         self.metadata = {**self.metadata, "render_fps": env_metadata(self.core.timing.agent_dt)["render_fps"]}

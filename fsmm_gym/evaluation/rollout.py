@@ -23,7 +23,7 @@ import numpy as np
 from gymnasium.utils import seeding
 
 from fsmm_gym.batch.core import BatchedCore
-from fsmm_gym.envs.base import as_action, env_class, make_core
+from fsmm_gym.envs.base import as_action, env_class, make_env_core
 from fsmm_gym.errors import InvalidActionError
 from fsmm_gym.evaluation.suites import EpisodeSpec, stable_hash
 from fsmm_gym.evaluation.trace import EpisodeTrace
@@ -66,7 +66,7 @@ def lockstep_rollouts(env_id: str, env_kwargs: dict[str, Any], episodes: Sequenc
         kwargs = {**env_kwargs, **episodes[indices[0]].env_kwargs}
         for start in range(0, len(indices), MAX_BATCH):
             chunk = indices[start:start + MAX_BATCH]
-            core = make_core(env_class(env_id).contact_model, len(chunk), **kwargs)
+            core = make_env_core(env_class(env_id), len(chunk), kwargs)
             for i, result in zip(chunk, _run(core, [episodes[i] for i in chunk], policy, max_steps)):
                 results[i] = result
     return results  # type: ignore[return-value]
@@ -105,5 +105,5 @@ def _run(core: BatchedCore, episodes: Sequence[EpisodeSpec], policy: Any,
             time_s=np.arange(1, n + 1) * dt, contact_force=force[rows, b].reshape(-1)[:n],
             target_force=target[rows, b].reshape(-1)[:n], base_acceleration=accel[rows, b].reshape(-1, d)[:n],
             actuator_saturated=sat[rows, b].reshape(-1)[:n], diverged=bool(diverged[b]),
-            control_dt_s=dt, step_time_s=step_time)))
+            control_dt_s=dt, step_time_s=step_time, episode_duration_s=max_steps * T * dt)))
     return out
