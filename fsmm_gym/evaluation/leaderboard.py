@@ -15,7 +15,7 @@ from fsmm_gym.evaluation.report import EntryResult, markdown, ranked, summarize,
 from fsmm_gym.evaluation.runner import evaluate, run_episode
 from fsmm_gym.evaluation.suites import Suite
 from fsmm_gym.evaluation.videos import write_entry_videos
-from fsmm_gym.evaluation.work import RunWork, parallel_compiled_mj_step_s, raw_mj_step_times
+from fsmm_gym.evaluation.work import PARALLEL_TIMING_MIN_STEPS, RunWork, parallel_compiled_mj_step_s, raw_mj_step_times
 
 
 def _example_episode(results: list[EntryResult], suite: Suite):
@@ -48,9 +48,11 @@ def build_leaderboard(entries: list[Entry], suite: Suite, out: Path, workers: in
     raw_times = raw_mj_step_times(env.unwrapped.model)
     records = evaluate(entries, suite, out, workers, progress, backend, address, work)
     raw_times += raw_mj_step_times(env.unwrapped.model)
-    parallel_raw = (parallel_compiled_mj_step_s(env.unwrapped.physics.model_xml(), workers)
-                    if work.computed_episodes and workers > 1 and backend == "process" else None)
     substeps = env.unwrapped.substeps
+    # the second ideal costs a pool of `workers` processes (a few seconds): for runs of real length only
+    parallel_raw = (parallel_compiled_mj_step_s(env.unwrapped.physics.model_xml(), workers)
+                    if work.control_ticks * substeps >= PARALLEL_TIMING_MIN_STEPS and workers > 1
+                    and backend == "process" else None)
     env.close()
     decades = stiffness_decades(float(r["params"]["wall_stiffness"]) for r in records)
     by_entry = {e.name: [r for r in records if r["entry"] == e.name] for e in entries}

@@ -23,6 +23,7 @@ from typing import Any
 import mujoco
 
 RAW_STEPS_TIMED = 20_000  # raw mj_step calls per timing (about 60 ms)
+PARALLEL_TIMING_MIN_STEPS = 10_000_000  # physics steps (~30 s of work) from which a run times the second ideal
 
 
 def raw_mj_step_times(model: mujoco.MjModel) -> list[float]:
