@@ -182,5 +182,14 @@ def test_a_task_class_must_state_the_target():
     class NoTarget(Task):
         channels = ("base_force",)
 
+        def schedules(self, times, p):
+            return {"base_force": np.zeros(times.start_s.shape + (2,))}
+
     with pytest.raises(InvalidParameterError, match="normal_force_target"):
         gym.make("FSMMContact-v0", task=NoTarget)
+
+    class NoSchedules(Task):
+        pass
+
+    with pytest.raises(InvalidParameterError, match="must define schedules"):
+        gym.make("FSMMContact-v0", task=NoSchedules)

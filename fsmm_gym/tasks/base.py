@@ -252,6 +252,8 @@ class Task:
     @classmethod
     def check_declaration(cls) -> None:
         """Refuse a task class whose declarations the core cannot run (InvalidParameterError naming ``task``)."""
+        if cls.schedules is Task.schedules:
+            raise InvalidParameterError("task", cls.__name__, "must define schedules() (every task sets normal_force_target)")
         unknown = [c for c in cls.channels if c not in CHANNELS]
         if unknown or "normal_force_target" not in cls.channels or len(set(cls.channels)) != len(cls.channels):
             raise InvalidParameterError("task", cls.__name__, f"channels {cls.channels} must be distinct names of "
@@ -266,8 +268,9 @@ class Task:
 
     # -- the hooks ------------------------------------------------------------------------------
     def schedules(self, times: TickTimes, p: Mapping[str, np.ndarray]) -> Mapping[str, np.ndarray]:
-        """Each of ``channels``: (B, T) for a scalar channel, (B, T, d) for a vector one."""
-        raise NotImplementedError(f"{type(self).__name__} must define schedules()")
+        """Each of ``channels``: (B, T) for a scalar channel, (B, T, d) for a vector one (every subclass
+        defines it; ``check_declaration`` refuses one that does not)."""
+        raise InvalidParameterError("task", type(self).__name__, "must define schedules()")
 
     def observation(self, time_s: np.ndarray, p: Mapping[str, np.ndarray]) -> np.ndarray:
         """(B, len(observation_names)) extra observation entries at ``time_s`` (B, 1), s."""
