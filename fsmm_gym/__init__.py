@@ -44,7 +44,9 @@ import mujoco  # noqa: E402  (after MUJOCO_GL)
 import numba  # noqa: E402
 from gymnasium.envs.registration import register
 
-from fsmm_gym.identity import BASE_SHAKER_STEPS, CONTACT_ACQUISITION_STEPS, ENV_IDS, EPISODE_STEPS, FORCE_TRACKING_STEPS, TASK_ENV_IDS, __version__  # noqa: E402  (re-exported)
+from fsmm_gym.identity import (BASE_SHAKER_STEPS, CONTACT_ACQUISITION_STEPS, ENV_IDS, EPISODE_STEPS,  # noqa: E402
+                               FORCE_TRACKING_STEPS, LAYERED_WALL_STEPS, SURFACE_FOLLOW_STEPS, TASK_ENV_IDS,
+                               __version__)  # noqa: E402  (re-exported)
 from fsmm_gym.moved import install as _install_moved_paths  # noqa: E402
 
 _install_moved_paths()  # the pre-0.2 import paths (fsmm_gym.physics, ...) as deprecated aliases
@@ -127,6 +129,17 @@ register(id="FSMMContactAcquisition-v0", entry_point="fsmm_gym.envs.contact_acqu
 register(id="FSMMBaseShaker-v0", entry_point="fsmm_gym.envs.base_shaker_v0:FSMMBaseShakerEnv",
          vector_entry_point="fsmm_gym.envs.base_shaker_v0:FSMMBaseShakerVectorEnv",
          max_episode_steps=BASE_SHAKER_STEPS, disable_env_checker=True)
+register(id="FSMMLayeredWall-v0", entry_point="fsmm_gym.envs.layered_wall_v0:FSMMLayeredWallEnv",
+         vector_entry_point="fsmm_gym.envs.layered_wall_v0:FSMMLayeredWallVectorEnv",
+         max_episode_steps=LAYERED_WALL_STEPS, disable_env_checker=True)
+register(id="FSMMSurfaceFollow-v0", entry_point="fsmm_gym.envs.surface_follow_v0:FSMMSurfaceFollowEnv",
+         vector_entry_point="fsmm_gym.envs.surface_follow_v0:FSMMSurfaceFollowVectorEnv",
+         max_episode_steps=SURFACE_FOLLOW_STEPS, disable_env_checker=True)
+# FSMMContact-v0's force step with a degraded F/T sensor (its own id, not FSMMContact-v1: Gymnasium would
+# call every FSMMContact-v0 out of date, and v0 is not replaced)
+register(id="FSMMDegradedSensing-v0", entry_point="fsmm_gym.envs.degraded_sensing_v0:FSMMDegradedSensingEnv",
+         vector_entry_point="fsmm_gym.envs.degraded_sensing_v0:FSMMDegradedSensingVectorEnv",
+         max_episode_steps=EPISODE_STEPS, disable_env_checker=True)
 
 # FSMMContact-v0 with an inner controller named by a plain-string kwarg (``baseline``), for tools
 # whose env kwargs hold data only (rl-zoo3); its entry point lives with the training envs.

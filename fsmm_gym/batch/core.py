@@ -25,7 +25,8 @@ from fsmm_gym.errors import BatchMismatchError, InvalidActionError, InvalidParam
 from fsmm_gym.control.impedance import ACTION_MODES, IMPEDANCE_ACTION_SIZE, ImpedanceBounds, impedance_observation
 from fsmm_gym.batch.kernel import (I_BASE_ACCELERATION, I_CLIPPED, I_CONTACT, I_DIVERGED, I_IN_CONTACT, I_MEASURED,
                              I_PENETRATION, I_SATURATION, I_TARGET, I_TERMS, I_TIME, N_OUT, O_DIVERGED, O_REWARD,
-                             O_TICKS, SlotTables, StepConstants, StepInputs, StepOutputs, advance_batch, info_width)
+                             O_TICKS, SlotTables, StepConstants, StepInputs, StepOutputs, advance_batch, info_width,
+                             sensor_effects)
 from fsmm_gym.control.law import (FORCE_BASED, L_PRE_LAG, L_VARIABLE, N_LAW, N_LAW_STATE, N_TASK, S_BD, S_KD, ImpedanceLaw, law_parameters,
                           reset_task_model)
 from fsmm_gym.tasks.models import ContactModel
@@ -33,7 +34,8 @@ from fsmm_gym.sim.native import MJ_STEP, N_POINTERS
 from fsmm_gym.control.observation import PRIVILEGED_SIZE, encode_row
 from fsmm_gym.sim.physics import N_STATE, N_WALL, W_HAS_EXTERNAL
 from fsmm_gym.sim.sensors import MAX_FORCE_DELAY_TICKS, SensorSuite, measure
-from fsmm_gym.tasks.base import (CH_BASE_FORCE, CH_FORCE_DELAY, CH_TIP_FORCE, CHANNELS, COL_FORCE_BIAS, COL_FORCE_DELAY, COL_SETPOINT, COL_TARGET,
+from fsmm_gym.tasks.base import (CH_BASE_FORCE, CH_FORCE_DELAY, CH_FORCE_LOWPASS, CH_TIP_FORCE, CHANNELS,
+                                 COL_FORCE_DELAY, COL_FORCE_LOWPASS, COL_SETPOINT, COL_TARGET,
                                  N_SCHEDULE_COLUMNS, StepTrace, Task, TickTimes, require_schedule)
 from fsmm_gym.tasks.contact_terms import COST_TERMS, REWARD_TERMS
 from fsmm_gym.tasks.force_step import ContactTask
@@ -431,8 +433,8 @@ class BatchedCore:
         s = self._slot_schedule(b, 0)
         d = self.task_dim
         force = np.array(ph.contact_force_vector())
-        effects = np.concatenate([s[COL_FORCE_BIAS:COL_FORCE_BIAS + d],
-                                  [np.rint(s[COL_FORCE_DELAY] / self.timing.control_dt) if self.scheduled[CH_FORCE_DELAY] else 0.0]])
+        effects = np.zeros(d + 2)
+        sensor_effects(d, s, self.scheduled, self.timing.control_dt, effects)
         measure(d, self.sensors.constants, self.stds[b], ph.data.qpos[d:], force, ph.data.qacc, s[COL_TARGET],
                 noise, effects, self.meas[b])
         self.meas[b, self.sensors.row.setpoint_column] = s[COL_SETPOINT]
@@ -471,6 +473,9 @@ class BatchedCore:
                 raise InvalidParameterError(f"{type(self.task).__name__}.schedules()['force_sensor_delay_s']",
                                             float(out[:, :, COL_FORCE_DELAY].max()),
                                             f"must round to 0..{MAX_FORCE_DELAY_TICKS - 1} control ticks")
+        if self.scheduled[CH_FORCE_LOWPASS] and (out[:, :, COL_FORCE_LOWPASS] < 0).any():
+            raise InvalidParameterError(f"{type(self.task).__name__}.schedules()['force_sensor_lowpass_hz']",
+                                        float(out[:, :, COL_FORCE_LOWPASS].min()), "must be >= 0 Hz (0: no filter)")
         return values
 
     def _observe_task(self, slots: np.ndarray) -> None:

@@ -35,10 +35,10 @@ from fsmm_gym.control.passivity import tank_step
 from fsmm_gym.sim.physics import (MODEL_1D, S_FORCE, S_PENETRATION, S_TANGENTIAL, S_TIP_X, S_TIP_Y, W_BASE_FX,
                                   W_DAMPING, W_STIFFNESS, W_TIP_FX, W_X, W_X_NOMINAL, advance, schedule_wall)
 from fsmm_gym.sim.sensors import measure
-from fsmm_gym.tasks.base import (CH_BASE_FORCE, CH_FORCE_BIAS, CH_FORCE_DELAY, CH_SETPOINT, CH_TIP_FORCE,
-                                 CH_WALL_DAMPING, CH_WALL_POSITION, CH_WALL_STIFFNESS, COL_BASE_FORCE, COL_COMMAND,
-                                 COL_FORCE_BIAS, COL_FORCE_DELAY, COL_SETPOINT, COL_TARGET, COL_TIP_FORCE,
-                                 COL_WALL_DAMPING, COL_WALL_POSITION, COL_WALL_STIFFNESS)
+from fsmm_gym.tasks.base import (CH_BASE_FORCE, CH_FORCE_BIAS, CH_FORCE_DELAY, CH_FORCE_LOWPASS, CH_SETPOINT,
+                                 CH_TIP_FORCE, CH_WALL_DAMPING, CH_WALL_POSITION, CH_WALL_STIFFNESS, COL_BASE_FORCE,
+                                 COL_COMMAND, COL_FORCE_BIAS, COL_FORCE_DELAY, COL_FORCE_LOWPASS, COL_SETPOINT,
+                                 COL_TARGET, COL_TIP_FORCE, COL_WALL_DAMPING, COL_WALL_POSITION, COL_WALL_STIFFNESS)
 from fsmm_gym.tasks.contact_terms import COST_TERMS, N_ACCUMULATORS, REWARD_TERMS, step_reward, tick_costs
 
 # columns of a slot's step-output row: the task's per-tick sums first (fsmm_gym.tasks.force_step.A_*), then
@@ -151,6 +151,17 @@ def torque_map(kind, force, q, consts, out):
 
 
 @njit(cache=True)
+def sensor_effects(n, s, sc, control_dt, effects):
+    """The F/T effects of a tick's schedule row ``s`` (``sc``: the scheduled channels) into
+    ``effects`` (``fsmm_gym.sim.sensors.measure``): bias per axis, delay in ticks, low-pass gain."""
+    for i in range(n):
+        effects[i] = s[COL_FORCE_BIAS + i] if sc[CH_FORCE_BIAS] else 0.0
+    effects[n] = np.rint(s[COL_FORCE_DELAY] / control_dt) if sc[CH_FORCE_DELAY] else 0.0
+    corner = s[COL_FORCE_LOWPASS] if sc[CH_FORCE_LOWPASS] else 0.0
+    effects[n + 1] = 1.0 - np.exp(-2.0 * np.pi * corner * control_dt) if corner > 0.0 else 0.0
+
+
+@njit(cache=True)
 def _start_step(actions, scale, push, out):
     """Clip the agent's action, count what was clipped, its mean square, and the held value (action x scale)."""
     n = actions.shape[0]
@@ -212,12 +223,12 @@ def advance_batch(mj_step, c, t, x, y):
     """
     n, n_ticks, alpha, lp = c.n, y.trace_force.shape[1], c.residual_alpha, c.law_params
     cmd, tq, rr, vel = np.empty(n), np.empty(n), np.zeros(n), np.empty(n)
-    ft, effects = np.zeros(n), np.zeros(n + 1)
+    ft, effects = np.zeros(n), np.zeros(n + 2)
     pre_lag = lp[L_PRE_LAG] != 0.0
     sc = c.scheduled
     wall_moves = sc[CH_WALL_STIFFNESS] or sc[CH_WALL_DAMPING] or sc[CH_WALL_POSITION]
     external = sc[CH_BASE_FORCE] or sc[CH_TIP_FORCE]
-    sensed = sc[CH_FORCE_BIAS] or sc[CH_FORCE_DELAY]
+    sensed = sc[CH_FORCE_BIAS] or sc[CH_FORCE_DELAY] or sc[CH_FORCE_LOWPASS]
     last_offset = x.schedule.shape[1] - n_ticks
     for b in range(t.pointers.shape[0]):
         x.offsets[b] = t.ticks[b] - x.schedule_start[b]  # the core refreshed the rows of every active slot
@@ -288,9 +299,7 @@ def advance_batch(mj_step, c, t, x, y):
             if n == 2:
                 ft[1] = st[S_TANGENTIAL]
             if sensed:
-                for i in range(n):
-                    effects[i] = s[COL_FORCE_BIAS + i] if sc[CH_FORCE_BIAS] else 0.0
-                effects[n] = np.rint(s[COL_FORCE_DELAY] / c.control_dt) if sc[CH_FORCE_DELAY] else 0.0
+                sensor_effects(n, s, sc, c.control_dt, effects)
             measure(n, c.sensor_consts, t.stds[b], qpos[n:], ft, qacc, s[COL_TARGET], x.noise[b, k], effects, m)
             if sc[CH_SETPOINT]:
                 m[c.setpoint_at] = s[COL_SETPOINT]

@@ -6,6 +6,15 @@ NOTES.md). With penetration ``d = x_tip - x_wall`` (the wall's surface normal is
 the normal force is ``F = max(0, k_w d + b_w (d' ))`` for ``d > 0`` and zero otherwise
 (``d' = v_tip - v_wall``: a wall may move), and it acts on the tip along -X.
 
+A wall may be layered (``normal_force``): below a depth ``h`` its layer of stiffness ``k_l`` takes
+over, either behind a surface that stays (``k h + k_l (d - h)``: a soft layer on a stiff backing,
+or a stiff skin on a soft core) or behind one that breaks there (a punctured skin: from then on
+only ``k_l (d - h)``). On the rig the surface may be tilted about the vertical and wavy along Y,
+``x_s(y) = x_w + tan(θ) (y - y0) + A sin(2π (y - y0) / λ)`` with ``y0`` the contact point at reset;
+``d = x_tip - x_s(y_tip)`` and ``d'`` includes the slope times the sliding speed. The force still
+acts along -X (tilts of a few degrees: the normal's Y part, ``sin θ`` of the force, 3.5% at 2°, is
+neglected, as the wave's slope ``2π A / λ``).
+
 On the rig the wall also has Coulomb friction along its surface (Y): ``F_t = -μ F sgn(v_t)``,
 regularised as a viscous law below the breakaway speed: ``F_t = -clip(c v_t, -μ F, μ F)`` with
 ``c = min(μ F / v_ε, m_t / h)`` (``v_ε`` = ``friction_breakaway_speed_m_s``, 1 mm/s by default; the
@@ -65,11 +74,16 @@ FRICTION_BREAKAWAY_SPEED_M_S = 1e-3  # v_eps of the regularised Coulomb friction
  W_BASE_FX, W_BASE_FY, W_TIP_FX, W_TIP_FY) = range(19)
 W_PATCH_MU = 19
 W_PATCH_K = W_PATCH_MU + N_PATCHES
-N_WALL = W_PATCH_K + N_PATCHES
+# then the layer under the surface (its depth, m, inf: none; its stiffness, N/m; whether the surface
+# breaks there) and the surface's shape along Y (slope dx/dy, waviness amplitude m and wavenumber rad/m)
+(W_LAYER_DEPTH, W_LAYER_STIFFNESS, W_LAYER_BREAKS, W_TILT_SLOPE, W_WAVE_AMPLITUDE,
+ W_WAVE_NUMBER) = range(W_PATCH_K + N_PATCHES, W_PATCH_K + N_PATCHES + 6)
+N_WALL = W_WAVE_NUMBER + 1
 # columns of a slot's state row: normal force (N, >= 0), penetration (m), diverged, tangential
-# force of the wall on the tip (N, along +Y), the tip position in world X, Y (m)
-S_FORCE, S_PENETRATION, S_DIVERGED, S_TANGENTIAL, S_TIP_X, S_TIP_Y = range(6)
-N_STATE = 6
+# force of the wall on the tip (N, along +Y), the tip position in world X, Y (m), whether the
+# surface broke through to its layer this episode
+S_FORCE, S_PENETRATION, S_DIVERGED, S_TANGENTIAL, S_TIP_X, S_TIP_Y, S_BROKEN = range(7)
+N_STATE = 7
 _L1, _L2 = LAB_ARM.link_lengths_m
 _X_1D = 0.05  # tip X of the 1-DOF model at ee_x = 0, m
 
@@ -89,8 +103,10 @@ def _runaway(kind, qpos, qvel):
 
 @njit(cache=True)
 def wall_stability_index(wall):
-    """``(w h)^2 + 2 (b/m) h`` of the wall's stiffest patch now, with the mass it saw at reset."""
+    """``(w h)^2 + 2 (b/m) h`` of the wall's stiffest patch (or its layer) now, with the mass it saw at reset."""
     k = wall[W_STIFFNESS]
+    if wall[W_LAYER_DEPTH] < np.inf:
+        k = max(k, wall[W_LAYER_STIFFNESS])
     scale = 0.0
     for i in range(N_PATCHES):
         scale = max(scale, wall[W_PATCH_K + i])
@@ -109,6 +125,43 @@ def schedule_wall(wall, stiffness, damping, position_offset, dt):
     if stiffness != wall[W_STIFFNESS] or damping != wall[W_DAMPING]:
         wall[W_STIFFNESS], wall[W_DAMPING] = stiffness, damping
         wall[W_INTEGRABLE] = 1.0 if wall_stability_index(wall) < EXPLICIT_STABILITY_LIMIT else 0.0
+
+
+@njit(cache=True)
+def normal_force(wall, state, d, rate, stiffness):
+    """The wall's normal force (N, >= 0) at penetration ``d`` (m, from the outer surface) and its
+    rate ``rate`` (m/s), the surface's stiffness ``stiffness`` (N/m): ``k d + b d'`` down to the layer
+    depth ``h``; beyond it the layer adds ``k_l (d - h)`` to the surface's ``k h`` (a soft layer on a
+    stiff backing, or the reverse), or, where the surface breaks (``W_LAYER_BREAKS``), the surface
+    gives way for the rest of the episode (``S_BROKEN``) and only ``k_l (d - h)`` remains: a
+    punctured skin. Zero out of contact and never pulling."""
+    h = wall[W_LAYER_DEPTH]
+    broken = state[S_BROKEN] != 0.0
+    if d > h and not broken and wall[W_LAYER_BREAKS] != 0.0:
+        state[S_BROKEN] = 1.0
+        broken = True
+    if broken:
+        if d <= h:
+            return 0.0
+        elastic = wall[W_LAYER_STIFFNESS] * (d - h)
+    elif d <= 0.0:
+        return 0.0
+    elif d <= h:
+        elastic = stiffness * d
+    else:
+        elastic = stiffness * h + wall[W_LAYER_STIFFNESS] * (d - h)
+    return max(0.0, elastic + wall[W_DAMPING] * rate)
+
+
+@njit(cache=True)
+def surface_x(wall, y):
+    """X of the wall surface at world Y (m): tilted by ``W_TILT_SLOPE`` and waved by
+    ``W_WAVE_AMPLITUDE`` sin(``W_WAVE_NUMBER`` (y - y0)) about the contact point at reset, and its slope dx/dy."""
+    u = y - wall[W_PATCH_Y0]
+    a, kw = wall[W_WAVE_AMPLITUDE], wall[W_WAVE_NUMBER]
+    if a == 0.0:
+        return wall[W_X] + wall[W_TILT_SLOPE] * u, wall[W_TILT_SLOPE]
+    return wall[W_X] + wall[W_TILT_SLOPE] * u + a * np.sin(kw * u), wall[W_TILT_SLOPE] + a * kw * np.cos(kw * u)
 
 
 @njit(cache=True)
@@ -137,11 +190,7 @@ def contact_update(kind, ptr, wall, state):
         x = qpos[0] + qpos[1] + _X_1D
         d = x - wall[W_X]
         state[S_PENETRATION], state[S_TIP_X] = d, x
-        f = 0.0
-        if d > 0.0:
-            f = wall[W_STIFFNESS] * d + wall[W_DAMPING] * (v - wall[W_VX])
-            if f < 0.0:
-                f = 0.0
+        f = normal_force(wall, state, d, v - wall[W_VX], wall[W_STIFFNESS])
         state[S_FORCE] = f
         if f != 0.0 and not integrable:
             return False
@@ -157,19 +206,16 @@ def contact_update(kind, ptr, wall, state):
             and -RUNAWAY_VELOCITY < w1 < RUNAWAY_VELOCITY):
         return False
     x, y = tip_position(xb, yb, _L1, _L2, q1, q2)
-    d = x - wall[W_X]
+    vt = qvel[1] + j10 * w1 + j11 * w2
+    xs, slope = surface_x(wall, y)
+    d = x - xs
     state[S_PENETRATION], state[S_TIP_X], state[S_TIP_Y] = d, x, y
     patch = _patch(wall, y)
-    f = 0.0
-    if d > 0.0:
-        if not integrable:
-            return False
-        f = wall[W_STIFFNESS] * wall[W_PATCH_K + patch] * d + wall[W_DAMPING] * (v - wall[W_VX])
-        if f < 0.0:
-            f = 0.0
+    if d > 0.0 and not integrable:
+        return False
+    f = normal_force(wall, state, d, v - wall[W_VX] - slope * vt, wall[W_STIFFNESS] * wall[W_PATCH_K + patch])
     ft = 0.0
     if f > 0.0 and wall[W_HAS_FRICTION] != 0.0:  # regularised Coulomb friction (module docstring)
-        vt = qvel[1] + j10 * w1 + j11 * w2
         limit = wall[W_PATCH_MU + patch] * f
         ft = -min(limit / wall[W_FRICTION_VEPS], wall[W_FRICTION_SLOPE_CAP]) * vt
         ft = max(-limit, min(limit, ft))
@@ -225,6 +271,12 @@ class PhysicsParameters:
     patch_stiffness_scale: tuple[float, ...] | None = None  # wall stiffness factor per patch (N_PATCHES values)
     patch_width_m: float = float("inf")  # width of a patch along Y, m
     friction_breakaway_speed_m_s: float = FRICTION_BREAKAWAY_SPEED_M_S  # v_eps, m/s
+    layer_depth_m: float = float("inf")  # depth under the surface where its layer starts (inf: none), m
+    layer_stiffness: float = 0.0  # the layer's stiffness beyond that depth, N/m
+    layer_breaks: bool = False  # the surface breaks at the layer (a punctured skin), else it stays (a backing)
+    wall_tilt_rad: float = 0.0  # the surface turned about the vertical: dx/dy = tan(tilt) (rig only)
+    wave_amplitude_m: float = 0.0  # waviness of the surface along Y, m (rig only)
+    wave_length_m: float = float("inf")  # its wavelength along Y, m
 
 
 @lru_cache(maxsize=8)
@@ -319,13 +371,20 @@ class ContactPhysics(ABC):
         self.wall[W_FRICTION_VEPS] = p.friction_breakaway_speed_m_s
         self.wall[W_HAS_EXTERNAL] = 0.0
         self.wall[W_BASE_FX:W_TIP_FY + 1] = 0.0
+        if not (p.layer_depth_m > 0.0 and p.layer_stiffness >= 0.0 and p.wave_length_m > 0.0):
+            raise ValueError("layer_depth_m and wave_length_m must be > 0, layer_stiffness >= 0")
+        self.wall[W_LAYER_DEPTH], self.wall[W_LAYER_STIFFNESS] = p.layer_depth_m, p.layer_stiffness
+        self.wall[W_LAYER_BREAKS] = float(p.layer_breaks)
+        self.wall[W_TILT_SLOPE] = np.tan(p.wall_tilt_rad)
+        self.wall[W_WAVE_AMPLITUDE] = p.wave_amplitude_m
+        self.wall[W_WAVE_NUMBER] = 2.0 * np.pi / p.wave_length_m
 
     def reset(self, arm_positions: tuple[float, ...]) -> None:
         """Base at rest at its spring's origin, arm at ``arm_positions``, all at rest."""
         mujoco.mj_resetData(self.model, self.data)
         for dof, q in zip(self._arm_dofs, arm_positions):
             self.data.qpos[self.model.jnt_qposadr[self.model.dof_jntid[dof]]] = q
-        self.state[S_DIVERGED] = 0.0
+        self.state[S_DIVERGED] = self.state[S_BROKEN] = 0.0
         contact_update(self.kind, self.pointers, self.wall, self.state)
         mujoco.mj_forward(self.model, self.data)
         self.wall[W_MASS] = self.wall_effective_mass()

@@ -11,9 +11,11 @@
 With ``enabled=False`` every reading is exact (for comparisons with theory).
 
 Sensor effects a task may schedule per tick (``measure``'s ``effects``): a bias added to the F/T
-reading (N per axis, e.g. a thermal drift), and a delay of the F/T reading by a whole number of
-control ticks (at most ``MAX_FORCE_DELAY_TICKS``; the row keeps a ring of past readings, filled
-with the first reading of the episode).
+reading (N per axis, e.g. a thermal drift), a first-order low-pass of the F/T signal before it is
+quantized (``y += α (x - y)`` per control tick, ``α = 1 - exp(-2π f_c dt)``, started at the first
+filtered sample; a sensor's anti-aliasing or a slow digital filter), and a delay of the F/T reading
+by a whole number of control ticks (at most ``MAX_FORCE_DELAY_TICKS``; the row keeps a ring of past
+readings, filled with the first reading of the episode).
 
 A sample lives in a *measurement row* (``MeasurementRow``: encoder positions and rates, F/T
 force, acceleration, target force, and the previous encoder reading); ``measure`` fills one
@@ -62,7 +64,8 @@ class MeasurementRow:
     accelerometer, ``4n`` target normal force, then the previous encoder reading and whether
     there is one, the set-point's tangential offset (m, ``setpoint_column``: a command, written by
     the batched core), the F/T delay ring's position and the ring (``MAX_FORCE_DELAY_TICKS`` past
-    F/T readings) (the compiled ``measure``, ``law_command`` and ``encode_row`` use these offsets)."""
+    F/T readings), then the F/T low-pass state (``n`` values and whether it started) (the compiled
+    ``measure``, ``law_command`` and ``encode_row`` use these offsets)."""
 
     n: int
 
@@ -72,7 +75,12 @@ class MeasurementRow:
 
     @property
     def size(self) -> int:
-        return 5 * self.n + 4 + MAX_FORCE_DELAY_TICKS * self.n
+        return lowpass_column(self.n) + self.n + 1
+
+
+def lowpass_column(n: int) -> int:
+    """First column of the F/T low-pass state in a measurement row for ``n`` joints."""
+    return 5 * n + 4 + MAX_FORCE_DELAY_TICKS * n
 
     def measurement(self, row: np.ndarray) -> Measurement:
         """The row as a ``Measurement`` (plain floats)."""
@@ -92,22 +100,30 @@ def measure(n, consts, stds, joints, force, accel, target, noise, effects, row):
 
     ``noise`` holds ``2 n`` standard-normal draws (force axes, then accelerometer axes);
     ``stds`` is ``(force_std, accel_std)`` of the episode; ``effects`` is the F/T bias (N, ``n``
-    axes) then its delay (control ticks, a whole number in [0, MAX_FORCE_DELAY_TICKS)).
+    axes), its delay (control ticks, a whole number in [0, MAX_FORCE_DELAY_TICKS)) and its
+    low-pass gain ``α`` per tick (0: none).
     """
     prev, has_prev = 4 * n + 1, 5 * n + 1
     at, ring = 5 * n + 3, 5 * n + 4
+    lp, alpha = ring + MAX_FORCE_DELAY_TICKS * n, effects[n + 1]
+    enabled = consts[C_ENABLED] != 0.0
     for i in range(n):
-        f_true = force[i] + effects[i]
-        if consts[C_ENABLED] != 0.0:
+        f = force[i] + effects[i] + (stds[0] * noise[i] if enabled else 0.0)
+        if alpha > 0.0:  # the low-pass (sensor module docstring), started at its first sample
+            f = f if row[lp + n] == 0.0 else row[lp + i] + alpha * (f - row[lp + i])
+            row[lp + i] = f
+        if enabled:
             r = consts[C_ENCODER + i]
             row[i] = np.rint(joints[i] / r) * r
             res = consts[C_FORCE_RES]
-            row[2 * n + i] = _clip(np.rint((f_true + stds[0] * noise[i]) / res) * res, consts[C_FORCE_LIM])
+            row[2 * n + i] = _clip(np.rint(f / res) * res, consts[C_FORCE_LIM])
             row[3 * n + i] = _clip(accel[i] + stds[1] * noise[n + i], consts[C_ACCEL_LIM])
         else:
             row[i] = joints[i]
-            row[2 * n + i] = f_true
+            row[2 * n + i] = f
             row[3 * n + i] = accel[i]
+    if alpha > 0.0:
+        row[lp + n] = 1.0
     delay = int(effects[n])
     if delay > 0 or row[at] != 0.0:  # the ring runs once a delay was asked for
         if row[at] == 0.0:  # the ring starts: filled with this reading

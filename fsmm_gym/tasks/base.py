@@ -129,6 +129,7 @@ _CHANNEL_TABLE = (
     ("setpoint_tangential_offset", False, "m", "shift of the inner law's set-point along the wall (Y), rig only"),
     ("force_sensor_bias", True, "N", "bias added to the F/T reading, base axes (a drift)"),
     ("force_sensor_delay_s", False, "s", "delay of the F/T reading, rounded to control ticks (< 64 ticks)"),
+    ("force_sensor_lowpass_hz", False, "Hz", "corner of a first-order low-pass of the F/T signal (0: none)"),
 )
 
 
@@ -145,11 +146,11 @@ CHANNEL_NAMES = tuple(CHANNELS)
 N_SCHEDULE_COLUMNS = sum(2 if c.vector else 1 for c in CHANNELS.values())
 # the kernel's column of each channel (fsmm_gym.batch.kernel reads these)
 (COL_TARGET, COL_TANGENTIAL_TARGET, COL_BASE_FORCE, COL_TIP_FORCE, COL_COMMAND, COL_WALL_STIFFNESS,
- COL_WALL_DAMPING, COL_WALL_POSITION, COL_SETPOINT, COL_FORCE_BIAS, COL_FORCE_DELAY) = (
+ COL_WALL_DAMPING, COL_WALL_POSITION, COL_SETPOINT, COL_FORCE_BIAS, COL_FORCE_DELAY, COL_FORCE_LOWPASS) = (
     c.column for c in CHANNELS.values())
 # the index of each channel in the kernel's mask of scheduled channels
 (CH_TARGET, CH_TANGENTIAL_TARGET, CH_BASE_FORCE, CH_TIP_FORCE, CH_COMMAND, CH_WALL_STIFFNESS, CH_WALL_DAMPING,
- CH_WALL_POSITION, CH_SETPOINT, CH_FORCE_BIAS, CH_FORCE_DELAY) = range(len(CHANNELS))
+ CH_WALL_POSITION, CH_SETPOINT, CH_FORCE_BIAS, CH_FORCE_DELAY, CH_FORCE_LOWPASS) = range(len(CHANNELS))
 
 
 class TickTimes(NamedTuple):
