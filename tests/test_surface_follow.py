@@ -97,3 +97,22 @@ def test_the_set_point_slides_as_a_triangle_and_the_tangential_error_is_reported
         commanded = CONTACT_Y_M + task.setpoint_offsets({"slide_speed_m_s": np.array([[SPEED]])},
                                                         np.array([[info["time_s"]]]))[0, 0]
         assert info["tangential_error_m"] == pytest.approx(tip_y - commanded, abs=1e-12)
+
+
+def test_the_episode_trace_carries_the_tangential_error_in_both_faces():
+    from fsmm_gym.evaluation.policies import ZeroPolicy
+    from fsmm_gym.evaluation.rollout import lockstep_rollouts
+    from fsmm_gym.evaluation.suites import EpisodeSpec
+    from fsmm_gym.evaluation.trace import EpisodeTrace
+
+    env = gym.make("FSMMSurfaceFollow-v0", controller="robust_force_fig4_7", record_trace=True)
+    env.reset(seed=9)
+    infos = [env.step(np.zeros(2, np.float32))[4] for _ in range(env.spec.max_episode_steps)]
+    single = EpisodeTrace.from_step_infos(infos, env.unwrapped.control_dt, env.unwrapped.force_step_time_s)
+    # the task's own info (from the nominal contact point) agrees with the trace's (from the tip at reset)
+    assert single.tangential_error_m[9::10] == pytest.approx([i["tangential_error_m"] for i in infos], abs=1e-9)
+    assert np.abs(single.tangential_error_m).max() > 1e-3  # it slid, and lagged
+    (_, lock), = lockstep_rollouts("FSMMSurfaceFollow-v0", {"controller": "robust_force_fig4_7"},
+                                   [EpisodeSpec("s", "p", 0, 9)], ZeroPolicy(env.action_space))
+    assert np.array_equal(lock.tangential_error_m, single.tangential_error_m)
+    assert np.array_equal(lock.contact_force, single.contact_force)

@@ -32,10 +32,11 @@ from fsmm_gym.control.law import (FORCE_BASED, L_PRE_LAG, L_VARIABLE, N_LAW, N_L
 from fsmm_gym.tasks.models import ContactModel
 from fsmm_gym.sim.native import MJ_STEP, N_POINTERS
 from fsmm_gym.control.observation import PRIVILEGED_SIZE, encode_row
-from fsmm_gym.sim.physics import N_STATE, N_WALL, W_HAS_EXTERNAL
+from fsmm_gym.sim.physics import N_STATE, N_WALL, W_HAS_EXTERNAL, W_PATCH_Y0
 from fsmm_gym.sim.sensors import MAX_FORCE_DELAY_TICKS, SensorSuite, measure
 from fsmm_gym.tasks.base import (CH_BASE_FORCE, CH_FORCE_DELAY, CH_FORCE_LOWPASS, CH_TIP_FORCE, CHANNELS,
-                                 COL_FORCE_DELAY, COL_FORCE_LOWPASS, COL_SETPOINT, COL_TARGET,
+                                 COL_BASE_FORCE, COL_FORCE_DELAY, COL_FORCE_LOWPASS, COL_SETPOINT, COL_TARGET,
+                                 COL_TIP_FORCE,
                                  N_SCHEDULE_COLUMNS, StepTrace, Task, TickTimes, require_schedule)
 from fsmm_gym.tasks.contact_terms import COST_TERMS, REWARD_TERMS
 from fsmm_gym.tasks.force_step import ContactTask
@@ -498,6 +499,20 @@ class BatchedCore:
     def targets(self) -> np.ndarray:
         """(B, T) target normal force of the last step's ticks, N."""
         return self.schedule[self._slot_index, self._offsets[:, None] + self._step_ticks, COL_TARGET]
+
+    @property
+    def tangential_errors(self) -> np.ndarray:
+        """(B, T) the tip's move along the wall (world Y) since reset minus the set-point's commanded
+        offset (``setpoint_tangential_offset``, 0 where not scheduled), at the last step's ticks, m."""
+        offset = self.schedule[self._slot_index, self._offsets[:, None] + self._step_ticks, COL_SETPOINT]
+        return self.trace_tip[:, :, 1] - self.walls[:, W_PATCH_Y0, None] - offset
+
+    @property
+    def disturbances(self) -> np.ndarray:
+        """(B, T) the external force along the wall normal (X) on the base plus on the tip, N (the
+        ``base_force`` and ``tip_force`` channels, 0 where not scheduled), at the last step's ticks."""
+        rows = self.schedule[self._slot_index, self._offsets[:, None] + self._step_ticks]
+        return rows[:, :, COL_BASE_FORCE] + rows[:, :, COL_TIP_FORCE]
 
     def _step_schedule(self) -> dict[str, np.ndarray]:
         """The task's channels of the last step's ticks, (B, T) or (B, T, d), as its hooks see them."""

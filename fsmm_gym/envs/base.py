@@ -286,4 +286,6 @@ class FSMMContactEnv(SlotAttributes, gym.Env):
         return {"contact_force": core.trace_force[0, :n].tolist(),
                 "base_acceleration": [tuple(row) for row in core.trace_accel[0, :n].tolist()],
                 "target_force": core.targets[0, :n].tolist(),
-                "actuator_saturated": core.trace_sat[0, :n].tolist()}
+                "actuator_saturated": core.trace_sat[0, :n].tolist(),
+                "tangential_error": core.tangential_errors[0, :n].tolist(),
+                "disturbance": core.disturbances[0, :n].tolist()}

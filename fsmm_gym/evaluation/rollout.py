@@ -79,6 +79,7 @@ def _run(core: BatchedCore, episodes: Sequence[EpisodeSpec], policy: Any,
     params = [dict(core.reset_slot(b, rngs[b], ep.options)) for b, ep in enumerate(episodes)]
     # one block of T ticks per agent step; a slot's last block is cut at its divergence
     force, target = np.zeros((max_steps, B, T)), np.zeros((max_steps, B, T))
+    tangential, disturbance = np.zeros((max_steps, B, T)), np.zeros((max_steps, B, T))
     accel, sat = np.zeros((max_steps, B, T, d)), np.zeros((max_steps, B, T), np.bool_)
     steps, last_valid, diverged = np.zeros(B, np.int64), np.full(B, T, np.int64), np.zeros(B, np.bool_)
     active, state = np.ones(B, np.bool_), None
@@ -89,6 +90,7 @@ def _run(core: BatchedCore, episodes: Sequence[EpisodeSpec], policy: Any,
         episode_start = np.zeros(B, np.bool_)
         r = core.step(actions, rngs, active)
         force[step], target[step], accel[step], sat[step] = core.trace_force, core.targets, core.trace_accel, core.trace_sat
+        tangential[step], disturbance[step] = core.tangential_errors, core.disturbances
         steps[active] += 1
         ended = r.terminated & active
         last_valid[ended] = r.valid_ticks[ended]
@@ -105,5 +107,6 @@ def _run(core: BatchedCore, episodes: Sequence[EpisodeSpec], policy: Any,
             time_s=np.arange(1, n + 1) * dt, contact_force=force[rows, b].reshape(-1)[:n],
             target_force=target[rows, b].reshape(-1)[:n], base_acceleration=accel[rows, b].reshape(-1, d)[:n],
             actuator_saturated=sat[rows, b].reshape(-1)[:n], diverged=bool(diverged[b]),
-            control_dt_s=dt, step_time_s=step_time, episode_duration_s=max_steps * T * dt)))
+            control_dt_s=dt, step_time_s=step_time, episode_duration_s=max_steps * T * dt,
+            tangential_error_m=tangential[rows, b].reshape(-1)[:n], disturbance_force_n=disturbance[rows, b].reshape(-1)[:n])))
     return out

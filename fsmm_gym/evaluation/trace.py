@@ -24,7 +24,8 @@ import numpy as np
 from fsmm_gym.errors import TraceError
 
 TRACE_KEYS = ("contact_force", "base_acceleration", "target_force", "actuator_saturated")
-DEFAULT_EPISODE_DURATION_S = 3.0  # s, nominal episode length of the benchmark suites
+OPTIONAL_TRACE_KEYS = ("tangential_error", "disturbance")  # zeros where a trace lacks them
+DEFAULT_EPISODE_DURATION_S = 3.0  # s, FSMMContact-v0's episode length (the rollouts give each id's own)
 
 
 @dataclass(frozen=True)
@@ -35,14 +36,19 @@ class EpisodeTrace:
         time_s: Sample times, shape ``(n,)``, s after reset, strictly increasing.
         contact_force: True normal contact force, shape ``(n,)``, N (>= 0; 0 = no contact).
         target_force: Target normal force, shape ``(n,)``, N (preload before
-            ``step_time_s``, the step target after).
+            ``step_time_s``, then the task's target: the step's, a profile, a hold).
         base_acceleration: True base acceleration, shape ``(n, axes)``, m/s² (1 or 2 axes).
         actuator_saturated: Whether any actuator saturated at that tick, shape ``(n,)``.
         diverged: Whether the physics diverged (the episode was cut short).
         control_dt_s: Control period, s (0.001 at 1 kHz).
-        step_time_s: Time at which the target steps from the preload, s.
-        episode_duration_s: Nominal episode length, s (only used for the worst-case
-            settling time of a diverged episode).
+        step_time_s: Time at which the target leaves the preload (the task's
+            ``force_step_time_s``), s.
+        episode_duration_s: Nominal episode length, s (the env id's; only used for the
+            worst-case settling time and cost of a diverged episode).
+        tangential_error_m: The tip's move along the wall (world Y) since reset minus the
+            set-point's commanded offset, shape ``(n,)``, m (zeros: a task that slides nothing).
+        disturbance_force_n: The scheduled external force along the wall normal on the base plus
+            on the tip, shape ``(n,)``, N (zeros: an undisturbed task).
     """
 
     time_s: np.ndarray
@@ -54,6 +60,8 @@ class EpisodeTrace:
     control_dt_s: float
     step_time_s: float
     episode_duration_s: float = DEFAULT_EPISODE_DURATION_S
+    tangential_error_m: np.ndarray | None = None
+    disturbance_force_n: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         for name in ("control_dt_s", "step_time_s", "episode_duration_s"):
@@ -73,7 +81,11 @@ class EpisodeTrace:
         set_("base_acceleration", acc)
         set_("diverged", bool(self.diverged))
         n = self.time_s.shape[0] if self.time_s.ndim == 1 else -1
-        for name in ("time_s", "contact_force", "target_force", "actuator_saturated"):
+        for name in ("tangential_error_m", "disturbance_force_n"):
+            value = getattr(self, name)
+            set_(name, np.zeros(max(n, 0)) if value is None else np.asarray(value, dtype=np.float64))
+        for name in ("time_s", "contact_force", "target_force", "actuator_saturated", "tangential_error_m",
+                     "disturbance_force_n"):
             if getattr(self, name).shape != (n,):
                 raise TraceError(f"{name} has shape {getattr(self, name).shape}, expected ({max(n, 0)},)")
         if acc.ndim != 2 or acc.shape[0] != n or acc.shape[1] < 1:
@@ -105,7 +117,7 @@ class EpisodeTrace:
             TraceError: A step info has no trace (make the env with ``record_trace=True``)
                 or its lists have inconsistent lengths or axes.
         """
-        columns: dict[str, list[Any]] = {key: [] for key in TRACE_KEYS}
+        columns: dict[str, list[Any]] = {key: [] for key in TRACE_KEYS + OPTIONAL_TRACE_KEYS}
         diverged = False
         for i, info in enumerate(infos):
             trace = info.get("trace")
@@ -116,6 +128,8 @@ class EpisodeTrace:
                 raise TraceError(f"step info {i}: trace needs equally long lists {TRACE_KEYS}, got {lengths}")
             for key in TRACE_KEYS:
                 columns[key].extend(trace[key])
+            for key in OPTIONAL_TRACE_KEYS:
+                columns[key].extend(trace.get(key, [0.0] * lengths["contact_force"]))
             diverged = diverged or bool(info.get("diverged", False))
         n = len(columns["contact_force"])
         try:
@@ -132,6 +146,8 @@ class EpisodeTrace:
             control_dt_s=float(control_dt_s),
             step_time_s=float(step_time_s),
             episode_duration_s=float(episode_duration_s),
+            tangential_error_m=columns["tangential_error"],
+            disturbance_force_n=columns["disturbance"],
         )
 
     @property
@@ -161,7 +177,8 @@ class EpisodeTrace:
         k = int(np.argmin(ok))
         return replace(self, time_s=self.time_s[:k], contact_force=self.contact_force[:k],
                        target_force=self.target_force[:k], base_acceleration=self.base_acceleration[:k],
-                       actuator_saturated=self.actuator_saturated[:k], diverged=True)
+                       actuator_saturated=self.actuator_saturated[:k], diverged=True,
+                       tangential_error_m=self.tangential_error_m[:k], disturbance_force_n=self.disturbance_force_n[:k])
 
 
 def runs(mask: np.ndarray) -> np.ndarray:
