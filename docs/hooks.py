@@ -1,7 +1,7 @@
 """MkDocs hook: add the optional pages to the navigation where they exist.
 
-Pages written beside this site (vector envs, entries, rl-zoo3, safe RL) join the navigation
-before the API reference once their file is in ``docs/``; until then the strict build passes
+Pages written beside this site (vector envs, entries, rl-zoo3, safe RL, the suite leaderboard) join
+the navigation before the API reference once their file is in ``docs/``; until then the strict build passes
 without them.
 """
 
@@ -15,6 +15,7 @@ OPTIONAL_PAGES = {
     "entries.md": "Leaderboard entries",
     "rl_zoo3.md": "rl-zoo3",
     "safe_rl.md": "Safe RL",
+    "suite.md": "The suite leaderboard",
 }
 
 

@@ -41,14 +41,14 @@ def require_extra(extra: str, feature: str, modules: tuple[str, ...]) -> None:
         raise MissingExtraError(extra, feature, missing)
 
 
-def check_env_id(env_id: str) -> str:
-    """Return ``env_id`` if it is one of fsmm_gym's registered envs.
+def check_env_id(env_id: str, known: tuple[str, ...] = ENV_IDS) -> str:
+    """Return ``env_id`` if it is one of ``known`` (default: ``fsmm_gym.ENV_IDS``, the benchmark's envs).
 
     Raises:
-        UnknownParameterError: ``env_id`` is not in ``fsmm_gym.ENV_IDS``; the message lists them.
+        UnknownParameterError: ``env_id`` is not in ``known``; the message lists them.
     """
-    if env_id not in ENV_IDS:
-        raise UnknownParameterError(env_id, ENV_IDS, where="env id")
+    if env_id not in known:
+        raise UnknownParameterError(env_id, known, where="env id")
     return env_id
 
 

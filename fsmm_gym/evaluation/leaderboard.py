@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from fsmm_gym.envs.base import env_class
 from fsmm_gym.evaluation import plots
@@ -28,10 +30,26 @@ def _example_episode(results: list[EntryResult], suite: Suite):
     return suite.episodes[0]
 
 
+@dataclass(frozen=True)
+class Leaderboard:
+    """What a leaderboard run wrote: its Markdown table, each entry's result and every episode record."""
+
+    text: str
+    results: list[EntryResult]
+    records: list[dict[str, Any]]
+
+
 def build_leaderboard(entries: list[Entry], suite: Suite, out: Path, workers: int, progress: bool = True,
                       plots_on: bool = True, started: float | None = None, videos_on: bool = False,
                       backend: str = "process", address: str | None = None) -> str:
-    """Check every input (``fsmm_gym.evaluation.preflight``), run and write everything; return the Markdown table.
+    """``run_leaderboard``'s Markdown table."""
+    return run_leaderboard(entries, suite, out, workers, progress, plots_on, started, videos_on, backend, address).text
+
+
+def run_leaderboard(entries: list[Entry], suite: Suite, out: Path, workers: int, progress: bool = True,
+                    plots_on: bool = True, started: float | None = None, videos_on: bool = False,
+                    backend: str = "process", address: str | None = None) -> Leaderboard:
+    """Check every input (``fsmm_gym.evaluation.preflight``), run and write everything; return what it wrote.
 
     The wall-stiffness decades of the tables span every wall of the suite's episodes (of all
     entries), so every entry has the same columns. With ``videos_on``, also write each entry's
@@ -64,7 +82,7 @@ def build_leaderboard(entries: list[Entry], suite: Suite, out: Path, workers: in
             write_entry_videos(entry, by_entry[entry.name], suite, out / "videos")
     timing = work.summary(substeps, raw_times, workers, time.perf_counter() - started, parallel_raw)
     write_reports(results, records, suite, out, timing)
-    return markdown(results, suite, timing)
+    return Leaderboard(markdown(results, suite, timing), results, records)
 
 
 def _write_plots(results: list[EntryResult], by_entry: dict[str, list[dict]], suite: Suite, out: Path) -> None:

@@ -2,20 +2,20 @@
 
 Every metric is defined once, with its unit and time window, in the ``EpisodeMetrics``
 docstring; every threshold is a named constant below. The step time ``t_s`` is
-``trace.step_time_s`` (1.0 s by default) and ``t_end`` the last sample (3.0 s in the
-benchmark suites). Because the trace holds true (noise-free) signals, the metrics do not
-depend on ``sensor_noise``.
+``trace.step_time_s``, the task's ``force_step_time_s`` (1.0 s by default: the force step of
+``FSMMContact-v0``, the start of a profile or of the hold on the other tasks), and ``t_end`` the
+last sample (the episode's length: 3 s on ``FSMMContact-v0``, 4-6 s on the other tasks).
+Every metric compares the force with the target sample by sample, so a time-varying target
+(``FSMMForceTracking-v0``) needs no other definition; only rule 2 below treats it apart.
+Because the trace holds true (noise-free) signals, the metrics do not depend on ``sensor_noise``.
 
 Stability (``EpisodeMetrics.stable``). The *final window* is the last
-``FINAL_WINDOW_S`` (1 s, i.e. [2, 3] s) of the episode, split into two halves A and B
+``FINAL_WINDOW_S`` (1 s, i.e. [t_end - 1, t_end] s) of the episode, split into two halves A and B
 (0.5 s each). An episode is stable if and only if none of these holds:
 
 1. ``diverged``: the physics diverged or a recorded signal is non-finite.
 2. ``force_oscillation``: with ``r_A``, ``r_B`` the RMS over A and B of the contact
-   force minus its least-squares cubic over the final window (so a slow settle or drift,
-   monotonic or S-shaped, is not an oscillation; oscillations of 2 Hz and faster keep over
-   84% of their RMS, at 1.5 Hz over 43% — the base modes are 5-10 Hz and contact modes
-   faster), and ``F*`` the mean target over the window:
+   force's residual (``oscillation_residual``) and ``F*`` the mean target over the window:
    ``r_B > OSC_LARGE_REL * F*`` (a large oscillation 1.5 s after the step, decaying or
    not), or ``r_B > max(OSC_RMS_REL * F*, OSC_RMS_MIN_N)`` and
    ``r_B >= OSC_DECAY_RATIO * r_A`` (sustained: not decaying), or
@@ -23,6 +23,18 @@ Stability (``EpisodeMetrics.stable``). The *final window* is the last
    ``r_B > OSC_GROWTH_FACTOR * r_A`` (growing). The growth floor sits above the force
    ripple that F/T noise (1/32 N counts) and a policy acting on it leave in a stable
    contact, which varies by more than 1.5x between two halves of a window.
+   The residual is the force minus its least-squares fit over the final window on
+
+   * a cubic in time, where the target is constant over the window (so a slow settle or
+     drift, monotonic or S-shaped, is not an oscillation; oscillations of 2 Hz and faster
+     keep over 84% of their RMS, at 1.5 Hz over 43% — the base modes are 5-10 Hz and contact
+     modes faster);
+   * a cubic in time, the target and its time derivative, where the target varies over the
+     window (``np.ptp > 0``): what a stable linear time-invariant response to the target
+     explains besides the drift. A sinusoid of the target's frequency, of any amplitude and
+     phase, is a combination of the target and its derivative, so a loop that follows a sine
+     with a gain or phase error leaves no residual, while an oscillation at another frequency
+     keeps nearly all of its RMS.
 3. ``base_vibration_growth``: the RMS over B of the base-acceleration norm (each axis
    minus its mean over the window) exceeds ``BASE_GROWTH_MIN_M_S2`` and
    ``BASE_GROWTH_FACTOR`` times the RMS over A.
@@ -39,7 +51,9 @@ only for steps above about 60 N (the suites step by at most 35 N). Sustained sin
 of 1.5 Hz and faster whose RMS exceeds the sustained threshold are caught at any phase;
 at 1 Hz (one period in the window) only amplitudes above about a third of the target
 are caught at every phase, by the large-oscillation clause. A very lightly damped
-ringing (envelope time constant above about 1.4 s) counts as sustained.
+ringing (envelope time constant above about 1.4 s) counts as sustained. These hold for the
+constant-target residual; the time-varying one removes two more directions, so it leaves at most
+as much of a settle.
 """
 
 from __future__ import annotations
@@ -55,7 +69,7 @@ from fsmm_gym.errors import TraceError
 from fsmm_gym.evaluation.trace import EpisodeTrace, runs
 from fsmm_gym.tasks.force_step import ContactTask, violating_ticks
 
-METRICS_VERSION = 3  # bump when a definition changes: cached episode results are then recomputed
+METRICS_VERSION = 4  # bump when a definition changes: cached episode results are then recomputed
 FINAL_WINDOW_S = 1.0  # s, length of the final window used by `stable`
 FORCE_ERROR_DELAY_S = 0.5  # s after the step at which the force-error window starts
 SETTLE_BAND_REL = 0.05  # -, settling band half-width relative to the target ...
@@ -171,14 +185,35 @@ def contact_loss_starts(trace: EpisodeTrace) -> np.ndarray:
     return gaps[keep, 0]
 
 
+def oscillation_residual(time_s: np.ndarray, force: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """The residual of rule 2 (module docstring): ``force`` minus its least-squares fit on a cubic in
+    time, and, where ``target`` varies (``np.ptp(target) > 0``), on ``target`` and its time derivative.
+
+    Args:
+        time_s: Sample times of the window, s, shape ``(n,)``.
+        force: Contact force, N, shape ``(n,)``.
+        target: Target force, N, shape ``(n,)``.
+
+    Returns:
+        The residual, N, shape ``(n,)``.
+    """
+    x = np.linspace(-1.0, 1.0, force.size)
+    if np.ptp(target) == 0:
+        fit = np.polynomial.polynomial.polyfit(x, force, OSC_DETREND_ORDER)
+        return force - np.polynomial.polynomial.polyval(x, fit)
+    basis = np.column_stack([x ** k for k in range(OSC_DETREND_ORDER + 1)] + [target, np.gradient(target, time_s)])
+    basis = basis / np.linalg.norm(basis, axis=0)  # unit columns: the rank cut-off of lstsq reads them alike
+    coef, *_ = np.linalg.lstsq(basis, force, rcond=None)
+    return force - basis @ coef
+
+
 def _stability(trace: EpisodeTrace, losses: np.ndarray) -> tuple[tuple[str, ...], float, float, float]:
     """Rules 2-5 of the module docstring on a finite, long enough trace."""
     win = trace.last(FINAL_WINDOW_S)
     force = trace.contact_force[win]
     half = force.size // 2
     target = float(np.mean(trace.target_force[win]))
-    x = np.linspace(-1.0, 1.0, force.size)
-    resid = force - np.polynomial.polynomial.polyval(x, np.polynomial.polynomial.polyfit(x, force, OSC_DETREND_ORDER))
+    resid = oscillation_residual(trace.time_s[win], force, trace.target_force[win])
     r_a, r_b = _rms(resid[:half]), _rms(resid[half:])
     osc_ratio = (r_b + _TINY) / (r_a + _TINY)
     acc = trace.base_acceleration[win]

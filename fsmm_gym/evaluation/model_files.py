@@ -116,29 +116,50 @@ def _space_bounds(text: Any, size: int) -> np.ndarray | None:
     return values if values.size == size else None
 
 
-def _check_space(path: Path, which: str, saved: Any, expected: Any) -> None:
-    """Compare the JSON's description of a saved Box space with the env's space."""
+def _space_mismatch(path: Path, which: str, saved: Any, expected: Any) -> str | None:
+    """How the JSON's description of a saved Box space differs from the env's space, or None.
+
+    Raises:
+        ModelMismatchError: The description is not a readable Box space.
+    """
     if not isinstance(saved, dict) or "Box" not in str(saved.get(":type:")) or not isinstance(saved.get("_shape"), list):
         raise ModelMismatchError(f"{path}: the model's {which} is not a readable Box space ({str(saved)[:200]})")
     shape = tuple(saved["_shape"])
     if shape != expected.shape:
-        raise ModelMismatchError(f"{path}: model {which} of shape {shape} does not match the env's {expected}")
+        return f"model {which} of shape {shape} does not match the env's {expected}"
     for bound in ("low", "high"):
         values = _space_bounds(saved.get(bound), int(np.prod(shape)))
         if values is not None and not np.allclose(values, np.ravel(getattr(expected, bound)), rtol=1e-5):
-            raise ModelMismatchError(f"{path}: model {which} {bound} {saved.get(bound)} does not match the env's {expected}")
+            return f"model {which} {bound} {saved.get(bound)} does not match the env's {expected}"
+    return None
 
 
-def safe_custom_objects(sb3_class: type, path: Path, data_json: str, env: Any) -> dict[str, Any]:
-    """A ``custom_objects`` value for every ``:serialized:`` key of a model's ``data`` (module docstring)."""
+def _data(path: Path, data_json: str) -> dict[str, Any]:
+    """A model's ``data`` member as a dict."""
     try:
         data = json.loads(data_json)
     except json.JSONDecodeError as exc:
         raise ModelMismatchError(f"{path}: its 'data' member is not JSON ({exc})") from None
     if not isinstance(data, dict):
         raise ModelMismatchError(f"{path}: its 'data' member is not a JSON object")
+    return data
+
+
+def _spaces_mismatch(path: Path, data: dict[str, Any], env: Any) -> str | None:
+    """How the saved spaces of a model's ``data`` differ from ``env``'s (the first that differs), or None."""
     for which in ("observation_space", "action_space"):
-        _check_space(path, which, data.get(which), getattr(env, which))
+        mismatch = _space_mismatch(path, which, data.get(which), getattr(env, which))
+        if mismatch is not None:
+            return mismatch
+    return None
+
+
+def safe_custom_objects(sb3_class: type, path: Path, data_json: str, env: Any) -> dict[str, Any]:
+    """A ``custom_objects`` value for every ``:serialized:`` key of a model's ``data`` (module docstring)."""
+    data = _data(path, data_json)
+    mismatch = _spaces_mismatch(path, data, env)
+    if mismatch is not None:
+        raise ModelMismatchError(f"{path}: {mismatch}")
     custom: dict[str, Any] = {which: copy.deepcopy(getattr(env, which)) for which in ("observation_space", "action_space")}
     callables, references = _harmless_callables(), _reference_classes(sb3_class)
     for key, item in data.items():
@@ -159,6 +180,27 @@ def safe_custom_objects(sb3_class: type, path: Path, data_json: str, env: Any) -
     return custom
 
 
+def _data_json(path: Path, raw: bytes) -> str:
+    """The text of the ``data`` member of the model file ``raw`` (read from ``path``)."""
+    with zipfile.ZipFile(io.BytesIO(raw)) as archive:
+        if "data" not in archive.namelist():
+            raise ModelMismatchError(f"{path}: no 'data' member, not a stable-baselines3 model file")
+        try:
+            return archive.read("data").decode()
+        except Exception as exc:  # a bad CRC, deflate stream, compression method or encoding
+            raise ModelMismatchError(f"{path}: its 'data' member cannot be read ({exc})") from None
+
+
+def saved_spaces_mismatch(path: Path, env: Any) -> str | None:
+    """How the spaces a model file describes (in plain JSON) differ from ``env``'s, or None where they
+    fit; nothing else is loaded (no torch, no SB3: which envs a model fits, before any is built).
+
+    Raises:
+        ModelMismatchError: Naming ``path``: the file or its description of the spaces cannot be read.
+    """
+    return _spaces_mismatch(path, _data(path, _data_json(path, read_model_zip(path))), env)
+
+
 def load_sb3_zip(sb3_class: type, path: Path, env: Any, *, attach_env: bool = False, device: str = "cpu",
                  **load_kwargs: Any) -> Any:
     """Load an SB3 model file for ``env``'s spaces without unpickling code (module docstring).
@@ -176,14 +218,7 @@ def load_sb3_zip(sb3_class: type, path: Path, env: Any, *, attach_env: bool = Fa
             of ``sb3_class``, holds values that cannot be read safely, or does not fit ``env``.
     """
     raw = read_model_zip(path)
-    with zipfile.ZipFile(io.BytesIO(raw)) as archive:
-        if "data" not in archive.namelist():
-            raise ModelMismatchError(f"{path}: no 'data' member, not a stable-baselines3 model file")
-        try:
-            data_json = archive.read("data").decode()
-        except Exception as exc:  # a bad CRC, deflate stream, compression method or encoding
-            raise ModelMismatchError(f"{path}: its 'data' member cannot be read ({exc})") from None
-    custom = safe_custom_objects(sb3_class, path, data_json, env)
+    custom = safe_custom_objects(sb3_class, path, _data_json(path, raw), env)
     try:
         return sb3_class.load(io.BytesIO(raw), env=env if attach_env else None, device=device,
                               custom_objects=custom, **load_kwargs)

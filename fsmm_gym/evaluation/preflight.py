@@ -123,14 +123,15 @@ def check_run(entries: list[Entry], suite: Suite) -> int:
         suite: The suite they run on.
 
     Raises:
-        UnknownParameterError: The suite's env id is not an fsmm_gym env.
+        UnknownParameterError: The suite's env id is neither an env of the benchmark nor a task of the suite.
         RunInputError: An env kwarg of an entry or suite part, or an episode's option, is
             invalid; the message names the suite, part, episode and entry, and the cause.
         ConfigFileError: A policy fails its preflight (``build_policy``, ``check_predict``).
     """
+    from fsmm_gym import identity
     from fsmm_gym.preflight import check_env_id
 
-    check_env_id(suite.env_id)
+    check_env_id(suite.env_id, (*identity.ENV_IDS, *identity.TASK_ENV_IDS))  # the benchmark's envs and the suite's tasks
     known = env_kwarg_names()
     groups: dict[str, tuple[Entry, list[EpisodeSpec]]] = {}
     batches: dict[str, list[tuple[np.ndarray, int]]] = {entry.name: [] for entry in entries}

@@ -1,4 +1,10 @@
-"""Named evaluation suites with fixed seeds (``configs/suites/*.yaml``).
+"""Named evaluation suites with fixed seeds (``configs/suites/*.yaml``), one set per task.
+
+``FSMMContact-v0``'s suites are ``configs/suites/<suite>.yaml``; every other task of the suite
+(``task_ids``: ``fsmm_gym.identity.TASK_ENV_IDS``) has its own in ``configs/suites/<slug>/``,
+``slug`` the snake case of its id without ``FSMM`` and version (``task_slug``:
+``force_tracking``, ``contact_acquisition``, ...). ``load_suite("standard", task="force_tracking")``
+and ``load_suite("force_tracking/standard")`` read the same file.
 
 A suite is a list of parts; each part expands to episodes, each with its own reset seed
 and pinned options, so that every episode is reproducible on its own (and the results do
@@ -27,12 +33,14 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from fsmm_gym import identity
 from fsmm_gym.config import check_keys, check_name, config_path, is_config_name, load_yaml, resolve_config
 from fsmm_gym.errors import ConfigFileError, UnknownParameterError
 
@@ -40,6 +48,7 @@ _SUITE_KEYS = {"name", "env_id", "description", "parts"}
 _PART_KEYS = {"episodes", "seed", "env_kwargs", "options", "sweep"}
 _SWEEP_KEYS = {"start", "stop", "num"}
 MAX_SUITE_EPISODES = 100_000
+BASE_TASK = "FSMMContact-v0"  # the first task; its suites are the top-level configs/suites/*.yaml
 
 
 def stable_hash(obj: Any) -> str:
@@ -143,18 +152,77 @@ def _expand_part(suite: str, part: str, spec: dict[str, Any], path: str, already
     return [EpisodeSpec(suite, part, i, seed + i, options, env_kwargs) for i in range(n)]
 
 
-def load_suite(name_or_path: str | Path) -> Suite:
-    """A shipped suite by name (``quick``, ``standard``, ``test``) or a YAML file path (``resolve_config``)."""
-    path = resolve_config(name_or_path, "suites")
+def task_ids() -> tuple[str, ...]:
+    """The env ids of the suite's tasks: ``FSMMContact-v0`` and ``fsmm_gym.identity.TASK_ENV_IDS``."""
+    return (BASE_TASK, *(t for t in identity.TASK_ENV_IDS if t != BASE_TASK))
+
+
+def task_slug(env_id: str) -> str:
+    """The task's folder name: the snake case of its id without ``FSMM`` and version (``FSMMForceTracking-v0`` ->
+    ``force_tracking``)."""
+    stem = re.sub(r"-v\d+$", "", env_id).removeprefix("FSMM")
+    return re.sub(r"(?<!^)(?=[A-Z])", "_", stem).lower()
+
+
+def resolve_task(task: str) -> str:
+    """The env id of a task named by its slug or its env id.
+
+    Raises:
+        UnknownParameterError: Neither, listing the slugs.
+    """
+    by_slug = {task_slug(env_id): env_id for env_id in task_ids()}
+    if task in by_slug.values():
+        return task
+    if task not in by_slug:
+        raise UnknownParameterError(task, sorted(by_slug), where="task")
+    return by_slug[task]
+
+
+def _suite_folder(env_id: str) -> Path:
+    return config_path("suites") if env_id == BASE_TASK else config_path("suites", task_slug(env_id))
+
+
+def _task_suite_name(name_or_path: str | Path) -> tuple[str, str] | None:
+    """``(task, suite)`` of a name ``<task slug>/<suite>`` (no suffix, not an existing file), else None."""
+    path = Path(name_or_path)
+    if path.suffix or len(path.parts) != 2 or path.exists():
+        return None
+    return path.parts[0], path.parts[1]
+
+
+def load_suite(name_or_path: str | Path, task: str | None = None) -> Suite:
+    """A shipped suite by name (``quick``, ``standard``, ``test``, ``validation``, ``stress``) or a YAML file
+    path (``resolve_config``).
+
+    Args:
+        name_or_path: The suite's name, ``<task slug>/<name>``, or a file path.
+        task: The task (slug or env id) whose shipped suite a bare name means; default ``FSMMContact-v0``.
+            With a file path, the file's ``env_id`` must be the task's.
+
+    Raises:
+        UnknownParameterError: An unknown task, or a name that is no shipped suite of the task.
+        ConfigFileError: A malformed file, or one for another env than ``task``.
+    """
+    split = _task_suite_name(name_or_path) if task is None else None
+    if split is not None:
+        task, name_or_path = split
+    env_id = resolve_task(task) if task is not None else None
     if is_config_name(name_or_path):
+        folder = _suite_folder(env_id or BASE_TASK)
+        path = folder / f"{name_or_path}.yaml"
         if not path.exists():
-            known = sorted(p.stem for p in config_path("suites").glob("*.yaml"))
-            raise UnknownParameterError(str(name_or_path), known, where="suite")
+            where = "suite" if env_id is None else f"suite of task {task_slug(env_id)}"
+            raise UnknownParameterError(str(name_or_path), sorted(p.stem for p in folder.glob("*.yaml")), where=where)
+    else:
+        path = resolve_config(name_or_path, "suites")
     data = load_yaml(path)
     check_keys(data, _SUITE_KEYS, str(path))
     for key in ("name", "env_id", "parts"):
         if key not in data:
             raise ConfigFileError(str(path), key, "required")
+    if env_id is not None and data["env_id"] != env_id:
+        raise ConfigFileError(str(path), "env_id", f"{data['env_id']!r} is not the env of task {task_slug(env_id)} "
+                                                   f"({env_id})")
     name = check_name(data["name"], str(path), "name")
     if not isinstance(data["parts"], dict) or not data["parts"]:
         raise ConfigFileError(str(path), "parts", "expected a non-empty mapping of parts")
@@ -163,9 +231,11 @@ def load_suite(name_or_path: str | Path) -> Suite:
         if not isinstance(spec, dict):
             raise ConfigFileError(str(path), f"parts.{part}", "expected a mapping")
         episodes += _expand_part(name, part, spec, str(path), len(episodes))
-    source = f"configs/suites/{path.name}" if path.parent == config_path("suites") else str(path)
+    shipped = config_path("suites")
+    source = f"configs/suites/{path.relative_to(shipped).as_posix()}" if path.is_relative_to(shipped) else str(path)
     return Suite(name, data["env_id"], str(data.get("description", "")), tuple(episodes), source)
 
 
-def shipped_suites() -> list[str]:
-    return sorted(p.stem for p in config_path("suites").glob("*.yaml"))
+def shipped_suites(task: str | None = None) -> list[str]:
+    """The names of a task's shipped suites (default ``FSMMContact-v0``'s)."""
+    return sorted(p.stem for p in _suite_folder(resolve_task(task) if task else BASE_TASK).glob("*.yaml"))

@@ -1,0 +1,16 @@
+name: standard
+env_id: FSMMBaseShaker-v0
+description: >-
+  The leaderboard of FSMMBaseShaker-v0 (hold 20-30 N while a shaker drives the base near its
+  mode; 6 s): 40 episodes with every parameter randomized and a 13-point log-spaced
+  wall-stiffness sweep 1e3-1e6 N/m at the nominal rig (randomize=False; sensor noise on). 40
+  randomized episodes rather than the 200 of FSMMContact-v0, so that the standard run of every
+  shipped entry on every task stays within 10 minutes on 2 cores (docs/suite.md). Seeds
+  30,000,000+ (task index 3 in docs/suite.md: 30,000,000 + the seed of the same part of
+  FSMMContact-v0's suite), disjoint from every other suite of every task.
+parts:
+  randomized: {episodes: 40, seed: 30010000}
+  stiffness_sweep:
+    seed: 30020000
+    env_kwargs: {randomize: false}
+    sweep: {wall_stiffness: {start: 1.0e+3, stop: 1.0e+6, num: 13}}
