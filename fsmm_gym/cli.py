@@ -22,6 +22,7 @@ SUBCOMMANDS = (
     "fsmm_gym.demo",
     "fsmm_gym.analysis.cli",
     "fsmm_gym.evaluation.cli",
+    "fsmm_gym.evaluation.gap_cli",
     "fsmm_gym.agents.cli",
     "fsmm_gym.agents.sweep_cli",
 )
