@@ -58,3 +58,25 @@ def test_the_gap_is_drawn_in_its_range_and_every_face_runs_the_task():
     sb3.seed(6)
     sb3.reset()
     assert [sb3.step(np.zeros((1, 2), np.float32))[3][0]["contact_force"] for _ in range(80)] == single
+
+
+def test_the_metrics_score_the_impact_the_step_being_at_reset():
+    """The target is on from reset (force_step_time_s 0), so the metrics see the impact: the overshoot is
+    the impact's peak over the target, which comes before 1 s (the default step time of the other tasks)."""
+    from fsmm_gym.evaluation.metrics import episode_metrics
+    from fsmm_gym.evaluation.policies import ZeroPolicy
+    from fsmm_gym.evaluation.rollout import lockstep_rollouts
+    from fsmm_gym.evaluation.suites import EpisodeSpec
+
+    env = gym.make(ID, controller=BASELINE, sensor_noise=False, force_step_time_s=2.0)
+    assert env.unwrapped.force_step_time_s == 0.0  # the option is ignored: there is no step to place
+    episode = EpisodeSpec("t", "p", 0, 1, {"approach_gap_m": 0.05, "wall_stiffness": 1e5})
+    (_, trace), = lockstep_rollouts(ID, {"controller": BASELINE, "sensor_noise": False}, [episode],
+                                    ZeroPolicy(env.action_space))
+    assert trace.step_time_s == 0.0
+    peak = int(np.argmax(trace.contact_force))
+    assert 0.0 < trace.time_s[peak] < 1.0
+    target = trace.target_force[peak]
+    overshoot = 100.0 * (trace.contact_force[peak] - target) / target
+    assert overshoot > 10.0  # a real impact, which the metrics must not miss
+    assert episode_metrics(trace).overshoot_pct == pytest.approx(overshoot, rel=1e-12)

@@ -82,3 +82,27 @@ def test_a_plate_the_explicit_step_cannot_hold_ends_the_episode_as_diverged():
         if terminated:
             break
     assert terminated and info["diverged"]
+
+
+def test_the_target_ramps_from_the_preload_to_the_target_and_the_layer_is_met_inside_the_scored_window():
+    from fsmm_gym.evaluation.metrics import FORCE_ERROR_DELAY_S
+    from fsmm_gym.tasks.layered_wall import RAMP_S
+
+    env = gym.make("FSMMLayeredWall-v0", controller="robust_force_fig4_7", sensor_noise=False, record_trace=True)
+    env.reset(seed=3, options={"wall_stiffness": K_S, "preload_force": F_PRE, "target_force": F_STAR,
+                               "layer_kind": 1.0, "layer_force_fraction": 0.5})
+    t_s = env.unwrapped.force_step_time_s
+    targets, depth = [], []
+    for _ in range(env.spec.max_episode_steps):
+        _, _, terminated, truncated, info = env.step(np.zeros(2, np.float32))
+        targets += list(info["trace"]["target_force"])
+        depth.append(info["penetration"])
+        if terminated or truncated:
+            break
+    dt = env.unwrapped.control_dt
+    targets = np.array(targets)
+    times = np.arange(1, targets.size + 1) * dt  # a tick's target is the one at its end
+    expected = F_PRE + np.clip((times - t_s) / RAMP_S, 0.0, 1.0) * (F_STAR - F_PRE)
+    np.testing.assert_allclose(targets, expected, rtol=1e-12, atol=1e-12)
+    met = np.flatnonzero(np.array(depth) >= (F_PRE + 0.5 * (F_STAR - F_PRE)) / K_S)[0]
+    assert t_s + FORCE_ERROR_DELAY_S < (met + 1) * env.unwrapped.dt < t_s + RAMP_S + 0.5

@@ -1,4 +1,4 @@
-"""Rule 2 of ``stable`` on time-varying targets (fsmm_gym.evaluation.metrics.oscillation_residual)."""
+"""Rule 2 of ``stable`` on time-varying targets and disturbances (fsmm_gym.evaluation.metrics.oscillation_residual)."""
 
 from __future__ import annotations
 
@@ -87,3 +87,44 @@ def test_a_ramp_in_the_window_followed_with_a_lag_is_stable():
     force = np.where(T < 1.0, PRE, 10.0 + 5.0 * np.clip(TAU - 0.05, 0.0, None))
     m = episode_metrics(make(force, target))
     assert m.stable and m.oscillation_rms_n < 1e-6
+
+
+def shaken(force: np.ndarray, disturbance: np.ndarray) -> EpisodeTrace:
+    trace = make(force, np.where(T < 1.0, PRE, 25.0))
+    return EpisodeTrace(**{**trace.__dict__, "disturbance_force_n": disturbance})
+
+
+def forced_response(omega: np.ndarray, phase: np.ndarray, f_n_hz: float = 7.0, zeta: float = 0.05) -> np.ndarray:
+    """The steady response of a base mode (``f_n_hz``, ``zeta``) to a unit sine of instantaneous
+    frequency ``omega`` rad/s and phase ``phase``: |G| sin(phase + arg G), G = w_n^2 / (w_n^2 - w^2 + 2j zeta w_n w)."""
+    w_n = 2 * np.pi * f_n_hz
+    g = w_n ** 2 / (w_n ** 2 - omega ** 2 + 2j * zeta * w_n * omega)
+    return np.abs(g) * np.sin(phase + np.angle(g))
+
+
+def test_a_shakers_forced_ripple_is_not_an_oscillation_but_a_growing_one_at_another_frequency_is():
+    # a sine at 1.2 x a 7 Hz base mode, 10 N on the base, 8 N of ripple in the force
+    omega = np.full(T.size, 2 * np.pi * 8.4)
+    phase = omega * TAU
+    disturbance = np.where(T < 1.5, 0.0, 10.0 * np.sin(phase))
+    ripple = np.where(T < 1.5, 0.0, -8.0 / 3.3 * forced_response(omega, phase))
+    force = np.where(T < 1.0, PRE, 25.0) + ripple
+    assert float(np.std(ripple[-1000:])) > M.OSC_LARGE_REL * 25.0  # the plain cubic detrend would call it unstable
+    m = episode_metrics(shaken(force, disturbance))
+    assert m.stable and m.oscillation_rms_n < 0.05, (m.instability_reasons, m.oscillation_rms_n)
+    grow = np.where(T < 1.0, 0.0, 0.3 * 4.0 ** np.clip(T - 5.0, 0.0, None) * np.sin(2 * np.pi * 6.0 * TAU))
+    m = episode_metrics(shaken(force + grow, disturbance))
+    assert not m.stable and m.instability_reasons == ("force_oscillation",)
+
+
+def test_a_chirp_through_the_base_resonance_leaves_little_residual():
+    # FSMMBaseShaker-v0's chirp: 0.5 -> 1.5 x the base mode from 1.5 s to 6 s; in the final window
+    # (1.28-1.5 x) the gain and phase of the base mode still change along the window
+    f_n, rate = 7.0, (1.5 - 0.5) * 7.0 / 4.5
+    tau = np.clip(T - 1.5, 0.0, None)
+    phase = 2 * np.pi * (0.5 * f_n * tau + 0.5 * rate * tau ** 2)
+    omega = 2 * np.pi * (0.5 * f_n + rate * tau)
+    disturbance = np.where(T < 1.5, 0.0, 10.0 * np.sin(phase))
+    force = np.where(T < 1.0, PRE, 25.0) + np.where(T < 1.5, 0.0, -2.0 * forced_response(omega, phase, f_n))
+    m = episode_metrics(shaken(force, disturbance))
+    assert m.stable and m.oscillation_rms_n < 0.3, (m.instability_reasons, m.oscillation_rms_n)

@@ -34,7 +34,13 @@ Stability (``EpisodeMetrics.stable``). The *final window* is the last
      explains besides the drift. A sinusoid of the target's frequency, of any amplitude and
      phase, is a combination of the target and its derivative, so a loop that follows a sine
      with a gain or phase error leaves no residual, while an oscillation at another frequency
-     keeps nearly all of its RMS.
+     keeps nearly all of its RMS;
+   * plus, where the task's external force on the base or tip (``trace.disturbance_force_n``)
+     varies over the window, that force ``d``, ``dd/dt`` and both times the normalized time:
+     the forced response of a stable loop to a shaker (``FSMMBaseShaker-v0``), whose gain and
+     phase may drift over the window as a chirp moves through the base resonance. A shaker's
+     forced ripple of 10 N leaves under 0.1 N (under 0.3 N for a chirp); an oscillation at
+     another frequency than the shaker's keeps most of its RMS.
 3. ``base_vibration_growth``: the RMS over B of the base-acceleration norm (each axis
    minus its mean over the window) exceeds ``BASE_GROWTH_MIN_M_S2`` and
    ``BASE_GROWTH_FACTOR`` times the RMS over A.
@@ -69,7 +75,7 @@ from fsmm_gym.errors import TraceError
 from fsmm_gym.evaluation.trace import EpisodeTrace, runs
 from fsmm_gym.tasks.force_step import ContactTask, violating_ticks
 
-METRICS_VERSION = 4  # bump when a definition changes: cached episode results are then recomputed
+METRICS_VERSION = 5  # bump when a definition changes: cached episode results are then recomputed
 FINAL_WINDOW_S = 1.0  # s, length of the final window used by `stable`
 FORCE_ERROR_DELAY_S = 0.5  # s after the step at which the force-error window starts
 SETTLE_BAND_REL = 0.05  # -, settling band half-width relative to the target ...
@@ -185,23 +191,34 @@ def contact_loss_starts(trace: EpisodeTrace) -> np.ndarray:
     return gaps[keep, 0]
 
 
-def oscillation_residual(time_s: np.ndarray, force: np.ndarray, target: np.ndarray) -> np.ndarray:
+def oscillation_residual(time_s: np.ndarray, force: np.ndarray, target: np.ndarray,
+                         disturbance: np.ndarray | None = None) -> np.ndarray:
     """The residual of rule 2 (module docstring): ``force`` minus its least-squares fit on a cubic in
-    time, and, where ``target`` varies (``np.ptp(target) > 0``), on ``target`` and its time derivative.
+    time and on the regressors of every *driver* that varies over the window (``np.ptp > 0``): the
+    target ``u`` adds ``u`` and ``du/dt``; the external disturbance ``d`` adds ``d``, ``dd/dt`` and
+    both times the normalized time ``x`` in [-1, 1] (a response whose gain and phase drift linearly
+    over the window, as a chirp's does through the base resonance).
 
     Args:
         time_s: Sample times of the window, s, shape ``(n,)``.
         force: Contact force, N, shape ``(n,)``.
         target: Target force, N, shape ``(n,)``.
+        disturbance: External force on the base / tip along the wall normal, N, shape ``(n,)``; None: none.
 
     Returns:
         The residual, N, shape ``(n,)``.
     """
     x = np.linspace(-1.0, 1.0, force.size)
-    if np.ptp(target) == 0:
+    drivers = []
+    if np.ptp(target) > 0:
+        drivers += [target, np.gradient(target, time_s)]
+    if disturbance is not None and np.ptp(disturbance) > 0:
+        rate = np.gradient(disturbance, time_s)
+        drivers += [disturbance, rate, x * disturbance, x * rate]
+    if not drivers:
         fit = np.polynomial.polynomial.polyfit(x, force, OSC_DETREND_ORDER)
         return force - np.polynomial.polynomial.polyval(x, fit)
-    basis = np.column_stack([x ** k for k in range(OSC_DETREND_ORDER + 1)] + [target, np.gradient(target, time_s)])
+    basis = np.column_stack([x ** k for k in range(OSC_DETREND_ORDER + 1)] + drivers)
     basis = basis / np.linalg.norm(basis, axis=0)  # unit columns: the rank cut-off of lstsq reads them alike
     coef, *_ = np.linalg.lstsq(basis, force, rcond=None)
     return force - basis @ coef
@@ -213,7 +230,7 @@ def _stability(trace: EpisodeTrace, losses: np.ndarray) -> tuple[tuple[str, ...]
     force = trace.contact_force[win]
     half = force.size // 2
     target = float(np.mean(trace.target_force[win]))
-    resid = oscillation_residual(trace.time_s[win], force, trace.target_force[win])
+    resid = oscillation_residual(trace.time_s[win], force, trace.target_force[win], trace.disturbance_force_n[win])
     r_a, r_b = _rms(resid[:half]), _rms(resid[half:])
     osc_ratio = (r_b + _TINY) / (r_a + _TINY)
     acc = trace.base_acceleration[win]

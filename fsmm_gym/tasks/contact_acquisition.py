@@ -7,6 +7,11 @@ the base, which no controller is told. ``info`` adds ``step_contact_start_s``, t
 step's first control tick in contact (-1 if none: the first step whose value is not -1 is the touch). Reward, cost and end are the defaults (``fsmm_gym.tasks.base.Task``;
 losing contact costs after ``contact_grace_s``, so an env of this task is usually made with a
 longer grace); episodes last ``EPISODE_S``.
+
+The target is on from reset, so the task's ``force_step_time_s`` is 0 (the option is ignored): the
+metrics (``fsmm_gym.evaluation.metrics``) score the approach, the impact and the regulation alike —
+the force error from ``FORCE_ERROR_DELAY_S`` (0.5 s) on, so that a slow approach costs; every
+contact loss after the first touch (a bounce), the overshoot of the impact.
 """
 
 from __future__ import annotations
@@ -15,7 +20,8 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from fsmm_gym.tasks.base import MAX_INITIAL_GAP_M, StepTrace, Task, TickTimes
+from fsmm_gym.tasks.base import MAX_INITIAL_GAP_M, StepTrace, Task, TaskOptions, TickTimes
+from fsmm_gym.tasks.models import ContactModel
 from fsmm_gym.tasks.parameters import ParameterInfo
 
 EPISODE_S = 4.0
@@ -30,6 +36,10 @@ class ContactAcquisitionTask(Task):
         ParameterInfo("approach_gap_m", "m", "gap between the tip and the nominal wall at reset", low=0.0,
                       low_inclusive=True, high=MAX_INITIAL_GAP_M), 0.02, "uniform", GAP_LOW_M, GAP_HIGH_M)}
     info_keys = ("step_contact_start_s",)
+
+    def __init__(self, model: ContactModel, options: TaskOptions = TaskOptions()) -> None:
+        super().__init__(model, options)
+        self.force_step_time_s = 0.0  # the target is on from reset (module docstring)
 
     def initial_arm_positions(self, p: Mapping[str, float]) -> tuple[float, ...]:
         return self.model.initial_arm_positions(p["approach_gap_m"])

@@ -1,8 +1,10 @@
 """The task of ``FSMMLayeredWall-v0``: a force step on a wall whose stiffness changes under the
 surface at an unknown depth (issue 18, task 4).
 
-The target steps from ``preload_force`` to ``target_force`` at ``force_step_time_s`` as in
-``FSMMContact-v0``; the wall's surface has the episode's ``wall_stiffness`` ``k_s`` (1e3–1e6 N/m) and
+The target ramps from ``preload_force`` to ``target_force`` over ``RAMP_S`` (1.5 s) from
+``force_step_time_s`` (a press into the material, rather than ``FSMMContact-v0``'s step, so that the
+layer is met inside the scored window: the force error counts from 0.5 s after the ramp starts, and
+a step's rise would be over before it); the wall's surface has the episode's ``wall_stiffness`` ``k_s`` (1e3–1e6 N/m) and
 a layer below it (``fsmm_gym.sim.physics.normal_force``), of the kind ``layer_kind`` (the floor of a
 uniform draw in [0, 2)):
 
@@ -14,8 +16,8 @@ uniform draw in [0, 2)):
 
 ``r`` = ``layer_ratio_decades`` (1–3). The depth puts the layer where the step's force passes
 ``layer_force_fraction`` (0.3–0.8) of the way from the preload to the target on the surface alone:
-``h = (F_pre + φ (F* - F_pre)) / k_s``, so it is met during every episode's step and nobody is told
-where. Metrics of interest: plunge depth (``info["penetration"]``), overshoot, recovery, stability
+``h = (F_pre + φ (F* - F_pre)) / k_s``, so it is met during every episode's ramp (about φ × 1.5 s
+after it starts, later by the loop's lag) and nobody is told where. Metrics of interest: plunge depth (``info["penetration"]``), overshoot, recovery, stability
 after the change. Reward, cost and end are the defaults.
 """
 
@@ -24,6 +26,8 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Mapping
 
+import numpy as np
+
 from fsmm_gym.sim.physics import PhysicsParameters
 from fsmm_gym.tasks.force_step import ContactTask
 from fsmm_gym.tasks.parameters import ParameterInfo
@@ -31,6 +35,7 @@ from fsmm_gym.tasks.parameters import ParameterInfo
 LAYER_KINDS = ("puncture", "backing_plate")
 MAX_LAYER_STIFFNESS = 3.0e6  # N/m, the stiffest plate (the explicit step holds it on the rig)
 MIN_LAYER_STIFFNESS = 10.0  # N/m, the softest core
+RAMP_S = 1.5  # s, duration of the target's ramp from the preload to the target
 
 
 def _info(name: str, unit: str, meaning: str, high: float) -> ParameterInfo:
@@ -38,7 +43,7 @@ def _info(name: str, unit: str, meaning: str, high: float) -> ParameterInfo:
 
 
 class LayeredWallTask(ContactTask):
-    """The force step of ``ContactTask`` on a punctured skin or a soft layer on a plate (module docstring)."""
+    """A force ramp on a punctured skin or a soft layer on a plate (module docstring)."""
 
     parameter_ranges = {
         "layer_kind": (_info("layer_kind", "", "floor of it indexes LAYER_KINDS", 1.999999), 0.0, "uniform",
@@ -48,6 +53,11 @@ class LayeredWallTask(ContactTask):
         "layer_force_fraction": (_info("layer_force_fraction", "", "where in the step the layer is met", 1.0), 0.5,
                                  "uniform", 0.3, 0.8),
     }
+
+    def target_forces(self, p: Mapping[str, np.ndarray], times_s: np.ndarray) -> np.ndarray:
+        """Target normal force (N) at ``times_s`` (B, T): the preload, then the ramp to ``target_force``."""
+        progress = np.clip((times_s - self.force_step_time_s) / RAMP_S, 0.0, 1.0)
+        return p["preload_force"] + progress * (p["target_force"] - p["preload_force"])
 
     def layer(self, p: Mapping[str, float]) -> tuple[float, float, bool]:
         """``(depth m, layer stiffness N/m, whether the surface breaks)`` of an episode."""
