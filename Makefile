@@ -34,8 +34,12 @@ lock: install
 docs: install
 	$(VENV)/bin/mkdocs build --strict --site-dir site
 
+# FSMMContact-v0's leaderboard, the suite's (every task; docs/suite.md) and the adaptation-gap gate
+# (docs/gap.md); each resumes from the episodes it finds in its --out
 leaderboard: install
 	$(VENV)/bin/fsmm leaderboard --suite standard --out results
+	$(VENV)/bin/fsmm leaderboard --task all --suite standard --out results/suite
+	$(VENV)/bin/fsmm gap --out results/gap
 
 leaderboard-test: install
 	$(VENV)/bin/fsmm leaderboard --suite test --out results/test

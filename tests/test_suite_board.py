@@ -138,9 +138,11 @@ def test_task_run_writes_the_board_marks_na_and_resumes(one_seed_sac, tmp_path, 
         assert (out / name).stat().st_size > 0, name
     doc = json.loads((out / "suite.json").read_text())
     rows = {r["entry"]: r for r in doc["rows"]}
-    assert rows[REFERENCE_ENTRY]["score"] == 1.0 and rows[REFERENCE_ENTRY]["tasks"] == ["contact", "force_tracking"]
-    assert rows["sac_one_seed"]["tasks"] == ["contact"]
-    keys = [(-r["min_stability"], -r["mean_stability"], r["score"], r["entry"]) for r in doc["rows"]]
+    assert doc["ranked_on"] == ["force_tracking"]  # the gated one of the two
+    assert rows[REFERENCE_ENTRY]["score"] == 1.0 and rows[REFERENCE_ENTRY]["tasks"] == ["force_tracking"]
+    assert rows["sac_one_seed"]["tasks"] == [] and rows["sac_one_seed"]["score"] is None  # ran on no ranked task
+    assert doc["rows"][-1]["entry"] == "sac_one_seed"
+    keys = [(-r["min_stability"], -r["mean_stability"], r["score"], r["entry"]) for r in doc["rows"][:-1]]
     assert keys == sorted(keys)
     assert "observation_space of shape (9,)" in doc["tasks"][1]["not_applicable"]["sac_one_seed"]
     text = (out / "suite.md").read_text()
@@ -163,3 +165,24 @@ def test_bad_task_exits_2_with_one_line(task, tmp_path, capsys):
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and err.startswith("fsmm leaderboard: error:") and "task" in err
     assert not (tmp_path / "x").exists()
+
+
+def test_the_board_ranks_on_the_gated_tasks_only_and_shows_the_others():
+    gated = _task("a", {REFERENCE_ENTRY: (1, 1.0, 1.0), "better": (1, 0.5, 1.0)}, 0)
+    other = _task("b", {REFERENCE_ENTRY: (1, 1.0, 1.0), "better": (1, 0.5, 0.5)}, 1)  # unstable off the gate
+    board = suite_board("s", [gated, other], n_resamples=200, gated=(gated.env_id,))
+    rows = {r.entry: r for r in board.rows}
+    assert board.ranked_on == ("a",) and rows["better"].tasks == ("a",)
+    assert rows["better"].min_stability == 1.0 and [r.entry for r in board.rows][0] == "better"
+    assert board.cells["better", "b"].stability_rate == 0.5  # shown
+    alone = suite_board("s", [gated], n_resamples=200, gated=(gated.env_id,))
+    assert rows["better"].score == {r.entry: r for r in alone.rows}["better"].score
+    # a run without gated tasks ranks on all of them
+    assert suite_board("s", [gated, other], n_resamples=200, gated=()).ranked_on == ("a", "b")
+
+
+def test_the_gated_tasks_are_those_the_committed_gate_admits():
+    from fsmm_gym.evaluation.suites import GATED_TASKS
+
+    rows = json.loads((Path(__file__).resolve().parents[1] / "results" / "gap" / "gap.json").read_text())["rows"]
+    assert tuple(r["env_id"] for r in rows if r["verdict"] == "admit") == GATED_TASKS

@@ -7,9 +7,12 @@ side by side in a ``SuiteBoard``, which ``plot()`` draws as a heat map:
 * **Normalized score** of an entry on a task: its IQM relative force error divided by that of
   ``REFERENCE_ENTRY`` (robust_force_fig4_7, the report's law as printed) on the same episodes:
   the reference's is 1.0, lower is better. An IQM below ``IQM_FLOOR`` counts as ``IQM_FLOOR``.
-* **Across tasks**, over the tasks the entry ran on: the minimum of its stability rates (higher
-  first), then their mean, then the geometric mean of its normalized scores (lower first), then
-  its name.
+* **Across tasks**, over the *gated* tasks the entry ran on (those the adaptation-gap gate
+  admitted, ``fsmm_gym.evaluation.suites.GATED_TASKS``; over every task of the run if it has none
+  of them): the minimum of its stability rates (higher first), then their mean, then the
+  geometric mean of its normalized scores (lower first), then its name. The other tasks are
+  shown, each entry's cell and rank on them included, and not ranked on: a one-line retune
+  solves them or adapting does not pay there (docs/gap.md).
 * The score's 95% interval is a percentile bootstrap over episodes (``N_RESAMPLES``, fixed
   seed): each replicate redraws every task's episodes with replacement within their
   wall-stiffness decades (the strata of the per-task IQM intervals), the same draw for every
@@ -28,7 +31,7 @@ import numpy as np
 from fsmm_gym.errors import InvalidParameterError
 from fsmm_gym.evaluation.aggregate import BOOTSTRAP_SEED, CONFIDENCE_LEVEL, N_RESAMPLES, iqm, stiffness_decade
 from fsmm_gym.evaluation.report import EntryResult, ranked
-from fsmm_gym.evaluation.suites import Suite
+from fsmm_gym.evaluation.suites import GATED_TASKS, Suite
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -36,7 +39,7 @@ if TYPE_CHECKING:
 REFERENCE_ENTRY = "robust_force_fig4_7"  # the report's law as printed: normalized score 1.0 on every task
 IQM_FLOOR = 1e-9  # -, a smaller IQM (a perfect tracker) counts as this, so that every ratio and log is finite
 _MAX_BATCH_ELEMENTS = 2_000_000  # resampled values held in memory at once
-SUITE_RANKING_RULE = ("over the tasks an entry ran on: its lowest stability rate (higher first), then its mean "
+SUITE_RANKING_RULE = ("over the gated tasks an entry ran on: its lowest stability rate (higher first), then its mean "
                       "stability rate (higher first), then the geometric mean of its normalized scores (lower "
                       "first), then entry name")
 NORMALIZATION = (f"normalized score = IQM relative force error of the entry / that of {REFERENCE_ENTRY} on the "
@@ -68,7 +71,7 @@ class Cell:
 
 @dataclass(frozen=True)
 class SuiteRow:
-    """One entry across the tasks it ran on (``tasks``, slugs)."""
+    """One entry across the ranked tasks it ran on (``tasks``, slugs)."""
 
     entry: str
     tasks: tuple[str, ...]
@@ -86,6 +89,7 @@ class SuiteBoard:
     tasks: tuple[TaskRun, ...]
     rows: tuple[SuiteRow, ...]  # ranked, best first
     cells: dict[tuple[str, str], Cell]  # (entry, task slug)
+    ranked_on: tuple[str, ...]  # slugs of the tasks the rows aggregate (the gated ones of the run)
 
     def cell_text(self, entry: str, slug: str) -> str:
         """``score (stability rate)`` of a cell, or ``n/a``."""
@@ -116,7 +120,8 @@ class SuiteBoard:
                 ax.text(j, i, text, ha="center", va="center", fontsize=6.5)
         ax.set_xticks(range(len(names)), [f"{k + 1}. {n}" for k, n in enumerate(names)], rotation=60, ha="right",
                       fontsize=7)
-        ax.set_yticks(range(len(slugs)), slugs, fontsize=8)
+        ax.set_yticks(range(len(slugs)), [s if s in self.ranked_on else f"{s} † (not ranked on)" for s in slugs],
+                      fontsize=8)
         ax.set_title(f"Suite `{self.suite}`: IQM force error / {REFERENCE_ENTRY}'s (text: score, stability rate)",
                      fontsize=9)
         bar = ax.figure.colorbar(image, ax=ax, label="normalized score, log scale (lower is better)", shrink=0.8)
@@ -127,15 +132,22 @@ class SuiteBoard:
     def to_dict(self) -> dict[str, Any]:
         """JSON-friendly dict of every number (cells as a list, n/a entries with their reasons)."""
         return {"suite": self.suite, "ranking_rule": SUITE_RANKING_RULE, "normalization": NORMALIZATION,
+                "ranked_on": list(self.ranked_on),
                 "reference_entry": REFERENCE_ENTRY, "confidence_level": CONFIDENCE_LEVEL, "n_resamples": N_RESAMPLES,
                 "tasks": [{"slug": t.slug, "env_id": t.env_id, "suite": t.suite.to_dict(), "wall_s": t.wall_s,
                            "not_applicable": t.not_applicable} for t in self.tasks],
-                "rows": [{"rank": k + 1, "entry": r.entry, "tasks": list(r.tasks), "min_stability": r.min_stability,
-                          "mean_stability": r.mean_stability, "score": r.score, "score_ci": list(r.score_ci)}
+                "rows": [{"rank": k + 1, "entry": r.entry, "tasks": list(r.tasks), "min_stability": _number(r.min_stability),
+                          "mean_stability": _number(r.mean_stability), "score": _number(r.score),
+                          "score_ci": [_number(v) for v in r.score_ci]}
                          for k, r in enumerate(self.rows)],
                 "cells": [{"entry": e, "task": s, "rank": c.rank, "stability_rate": c.stability_rate,
                            "iqm_force_error_rel": c.iqm_force_error_rel, "score": c.score}
                           for (e, s), c in self.cells.items()]}
+
+
+def _number(value: float) -> float | None:
+    """A row's aggregate for JSON: None where the entry ran on no ranked task (NaN)."""
+    return None if np.isnan(value) else value
 
 
 def _errors(run: TaskRun, entry: str) -> np.ndarray:
@@ -184,12 +196,13 @@ def _log_ratios(run: TaskRun, names: Sequence[str], n_resamples: int, seed: int)
 
 
 def suite_board(suite: str, runs: Sequence[TaskRun], n_resamples: int = N_RESAMPLES,
-                seed: int = BOOTSTRAP_SEED) -> SuiteBoard:
-    """The suite board of the task runs (module docstring).
+                seed: int = BOOTSTRAP_SEED, gated: Sequence[str] = GATED_TASKS) -> SuiteBoard:
+    """The suite board of the task runs (module docstring); ``gated``: the env ids ranked on.
 
     Raises:
         InvalidParameterError: A task on which ``REFERENCE_ENTRY`` did not run.
     """
+    ranked_on = tuple(r.slug for r in runs if r.env_id in gated) or tuple(r.slug for r in runs)
     cells: dict[tuple[str, str], Cell] = {}
     logs: dict[str, list[tuple[float, np.ndarray]]] = {}
     stability: dict[str, list[float]] = {}
@@ -204,6 +217,8 @@ def suite_board(suite: str, runs: Sequence[TaskRun], n_resamples: int = N_RESAMP
             name, overall = result.entry.name, result.summary.overall
             cells[name, run.slug] = Cell(rank, overall.stability_rate, overall.iqm_force_error_rel,
                                          float(np.exp(ratios[name][0])))
+            if run.slug not in ranked_on:
+                continue
             logs.setdefault(name, []).append(ratios[name])
             stability.setdefault(name, []).append(overall.stability_rate)
             tasks.setdefault(name, []).append(run.slug)
@@ -215,4 +230,7 @@ def suite_board(suite: str, runs: Sequence[TaskRun], n_resamples: int = N_RESAMP
         rows.append(SuiteRow(name, tuple(tasks[name]), min(stability[name]), float(np.mean(stability[name])),
                              float(np.exp(np.mean([p for p, _ in pairs]))), (float(low), float(high))))
     rows.sort(key=lambda r: (-r.min_stability, -r.mean_stability, r.score, r.entry))
-    return SuiteBoard(suite, tuple(runs), tuple(rows), cells)
+    unranked = sorted({name for name, _ in cells} - set(logs))  # ran on no ranked task: listed last, by name
+    rows += [SuiteRow(name, (), float("nan"), float("nan"), float("nan"), (float("nan"), float("nan")))
+             for name in unranked]
+    return SuiteBoard(suite, tuple(runs), tuple(rows), cells, ranked_on)

@@ -102,11 +102,15 @@ def markdown(board: SuiteBoard, wall_s: float) -> str:
              f"task's leaderboard.md in its folder). Score: {NORMALIZATION}; across tasks their geometric mean, with a "
              "95% percentile-bootstrap interval over episodes (paired, stratified by wall-stiffness decade; "
              "docs/suite.md). Task cells: normalized score (stability rate).", "",
-             "| # | entry | tasks | min stable | mean stable | score | 95% CI | " + " | ".join(slugs) + " |",
+             f"Ranked on the tasks the adaptation-gap gate admitted ({', '.join(board.ranked_on)}; docs/gap.md); "
+             "the columns marked † are shown and not ranked on.", "",
+             "| # | entry | tasks | min stable | mean stable | score | 95% CI | "
+             + " | ".join(s if s in board.ranked_on else f"{s} †" for s in slugs) + " |",
              "|---|---|---|---|---|---|---|" + "---|" * len(slugs)]
     for rank, row in enumerate(board.rows, start=1):
-        lines.append(f"| {rank} | {row.entry} | {len(row.tasks)}/{len(slugs)} | {row.min_stability:.3f} | "
-                     f"{row.mean_stability:.3f} | {row.score:.3f} | [{row.score_ci[0]:.3f}, {row.score_ci[1]:.3f}] | "
+        aggregates = (f"{row.min_stability:.3f} | {row.mean_stability:.3f} | {row.score:.3f} | "
+                      f"[{row.score_ci[0]:.3f}, {row.score_ci[1]:.3f}]") if row.tasks else "— | — | — | —"
+        lines.append(f"| {rank} | {row.entry} | {len(row.tasks)}/{len(board.ranked_on)} | {aggregates} | "
                      + " | ".join(board.cell_text(row.entry, s) for s in slugs) + " |")
     for task in board.tasks:
         lines += ["", f"## {task.slug} ({task.env_id}, {len(task.suite.episodes)} episodes per member, "

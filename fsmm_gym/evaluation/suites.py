@@ -49,6 +49,9 @@ _PART_KEYS = {"episodes", "seed", "env_kwargs", "options", "sweep"}
 _SWEEP_KEYS = {"start", "stop", "num"}
 MAX_SUITE_EPISODES = 100_000
 BASE_TASK = "FSMMContact-v0"  # the first task; its suites are the top-level configs/suites/*.yaml
+# The tasks the adaptation-gap gate admitted (results/gap/gap.md, docs/gap.md): the suite board ranks
+# on these; tests/test_suite_board.py checks them against the committed verdicts.
+GATED_TASKS = ("FSMMForceTracking-v0", "FSMMLayeredWall-v0", "FSMMDegradedSensing-v0")
 
 
 def stable_hash(obj: Any) -> str:
