@@ -189,7 +189,7 @@ def train(algo: str, base: str = "robust_force", timesteps: int | None = None, s
     from stable_baselines3.common.callbacks import CallbackList
 
     from fsmm_gym.errors import ConfigFileError
-    from fsmm_gym.evaluation.suites import load_suite
+    from fsmm_gym.evaluation.suites import load_suite, task_ids
 
     from .callbacks import AtomicCheckpointCallback, EpisodeInfoCallback, SuiteEvalCallback, best_record, load_history
     from .envs import make_env, make_vec_env
@@ -211,7 +211,9 @@ def train(algo: str, base: str = "robust_force", timesteps: int | None = None, s
         raise RunStateError(f"{out_dir}: holds a shipped model; pass --force to overwrite it or choose another --out")
     identity = _identity(cfg, label, baseline, seed)
     _check_run_dir(paths, identity, resume)
-    suite = load_suite(cfg.eval_suite) if eval_freq > 0 else None
+    # a shipped suite name means the agent's task's suite of that name (configs/suites/<task>/), on every task
+    task = cfg.env_id if cfg.env_id in task_ids() else None
+    suite = load_suite(cfg.eval_suite, task=task) if eval_freq > 0 else None
     if suite is not None and suite.env_id != cfg.env_id:
         raise ConfigFileError(cfg.path, "eval_suite",
                               f"suite {suite.name!r} runs {suite.env_id}, the agent {cfg.env_id}")

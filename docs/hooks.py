@@ -16,6 +16,8 @@ OPTIONAL_PAGES = {
     "rl_zoo3.md": "rl-zoo3",
     "safe_rl.md": "Safe RL",
     "suite.md": "The suite leaderboard",
+    "gap.md": "The adaptation-gap gate",
+    "rivals.md": "Tuned, adaptive and learned rivals",
 }
 
 

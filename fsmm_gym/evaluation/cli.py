@@ -37,7 +37,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                         "(--out/suite.md/.csv/.json, suite_heatmap.png; docs/suite.md); default: FSMMContact-v0 "
                         "alone, its leaderboard in --out")
     p.add_argument("--entries", nargs="+", metavar="ENTRY",
-                   help="entry names (configs/entries) or YAML paths; default: every shipped entry")
+                   help="entry names (configs/entries) or YAML paths; default: every shipped entry that applies "
+                        "(a learned one whose saved spaces are not the env's is skipped, with a note)")
     p.add_argument("--out", type=output_folder, default=DEFAULT_OUT,
                    help=f"output folder (default {DEFAULT_OUT}/, beside `fsmm train`'s runs; "
                         "`make leaderboard` names results/ explicitly)")
@@ -78,6 +79,14 @@ def run(args: argparse.Namespace) -> int:
             raise ConfigFileError(name, "name", "two entries share this name")
     if suite is None:
         return _run_tasks(args, entries, env_ids or [])
+    entries = [e.for_task(suite.env_id) for e in entries]  # as each runs on the suite's env (per_task overrides)
+    if args.entries is None:  # every shipped entry: one trained for another task's spaces sits this env out
+        from fsmm_gym.evaluation.suite_run import not_applicable
+
+        skipped = {e.name: why for e in entries if (why := not_applicable(e, suite.env_id)) is not None}
+        for name, why in sorted(skipped.items()):
+            print(f"fsmm leaderboard: {name} does not apply to {suite.env_id} ({why}); skipped", file=sys.stderr)
+        entries = [e for e in entries if e.name not in skipped]
     for entry in entries:  # fail before any episode runs if a model does not fit
         if entry.kind == "sb3":
             env = entry.make_env(suite.env_id)

@@ -42,6 +42,7 @@ Example::
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import importlib
 import importlib.util
@@ -63,7 +64,7 @@ from fsmm_gym.evaluation.vecnormalize_files import read_vecnormalize
 
 KINDS = ("baseline", "sb3", "policy")
 SB3_ALGOS = ("sac", "ppo")
-_KEYS = {"name", "kind", "baseline", "algo", "models", "vecnormalize", "policy", "policy_kwargs", "env_kwargs",
+_KEYS = {"name", "kind", "baseline", "algo", "models", "vecnormalize", "policy", "policy_kwargs", "env_kwargs", "per_task",
          "description"}
 STATS_FILE = "vecnormalize.pkl"  # what VecNormalize.save writes in rl-zoo3 and SB3's examples
 
@@ -81,13 +82,25 @@ class Entry:
     env_kwargs: dict[str, Any] = field(default_factory=dict)
     description: str = ""
     source: str = ""
+    per_task: dict[str, dict[str, Any]] = field(default_factory=dict)  # env id -> overrides (``for_task``)
+
+    def for_task(self, env_id: str) -> Entry:
+        """The entry as it runs on ``env_id``: its ``per_task`` overrides of that id applied (``baseline``
+        replaced, ``policy_kwargs`` and ``env_kwargs`` updated), no ``per_task`` left; itself where it has none."""
+        if not self.per_task:
+            return self
+        own = self.per_task.get(env_id, {})
+        return dataclasses.replace(self, baseline=own.get("baseline", self.baseline),
+                                   policy_kwargs={**self.policy_kwargs, **own.get("policy_kwargs", {})},
+                                   env_kwargs={**self.env_kwargs, **own.get("env_kwargs", {})}, per_task={})
 
     def config(self) -> dict[str, Any]:
         """The entry as data (what the config hash covers)."""
         return {"name": self.name, "kind": self.kind, "baseline": self.baseline, "algo": self.algo,
                 "models": list(self.models), "policy": self.policy, "policy_kwargs": self.policy_kwargs,
                 "env_kwargs": self.env_kwargs,
-                **({"vecnormalize": list(self.vecnormalize)} if self.vecnormalize else {})}  # older hashes kept
+                **({"vecnormalize": list(self.vecnormalize)} if self.vecnormalize else {}),  # older hashes kept
+                **({"per_task": self.per_task} if self.per_task else {})}
 
     @property
     def config_hash(self) -> str:
@@ -314,7 +327,46 @@ def load_entry(name_or_path: str | Path) -> Entry:
     return Entry(name=name, kind=kind, baseline=data.get("baseline"), algo=data.get("algo"),
                  models=tuple(data.get("models") or ()), vecnormalize=vecnormalize, policy=policy, policy_kwargs=dict(policy_kwargs),
                  env_kwargs=dict(data.get("env_kwargs") or {}), description=description,
-                 source=source)
+                 source=source, per_task=_per_task(data.get("per_task"), kind, src))
+
+
+_PER_TASK_KEYS = {"baseline", "policy_kwargs", "env_kwargs"}
+
+
+def _per_task(value: Any, kind: str, src: str) -> dict[str, dict[str, Any]]:
+    """An entry's ``per_task`` overrides: env id -> a mapping of ``baseline`` (a name or path),
+    ``policy_kwargs`` (kind: policy only) and ``env_kwargs``.
+
+    Raises:
+        ConfigFileError: Field ``per_task``: not a mapping of fsmm_gym env ids to such mappings.
+    """
+    from fsmm_gym import identity
+
+    if value is None:
+        return {}
+    known = (*identity.ENV_IDS, *identity.TASK_ENV_IDS)
+    if not isinstance(value, dict):
+        raise ConfigFileError(src, "per_task", f"expected a mapping of env ids to overrides, got {value!r:.80}")
+    out = {}
+    for env_id, own in value.items():
+        where = f"per_task.{env_id}"
+        if env_id not in known:
+            raise ConfigFileError(src, "per_task", f"{env_id!r} is not an fsmm_gym env id ({', '.join(known)})")
+        if not isinstance(own, dict) or not set(own) <= _PER_TASK_KEYS:
+            raise ConfigFileError(src, where, f"expected a mapping with keys among {sorted(_PER_TASK_KEYS)}, got "
+                                              f"{own!r:.80}")
+        if "baseline" in own and not isinstance(own["baseline"], str):
+            raise ConfigFileError(src, f"{where}.baseline", f"expected a configs/baselines name or path, got "
+                                                            f"{own['baseline']!r}")
+        if "policy_kwargs" in own and kind != "policy":
+            raise ConfigFileError(src, f"{where}.policy_kwargs", f"only a kind: policy entry takes policy_kwargs, "
+                                                                 f"not kind: {kind}")
+        for key in ("policy_kwargs", "env_kwargs"):
+            if key in own and not (isinstance(own[key], dict) and all(isinstance(k, str) for k in own[key])):
+                raise ConfigFileError(src, f"{where}.{key}", f"expected a mapping with names as keys, got "
+                                                            f"{own[key]!r:.80}")
+        out[env_id] = {k: dict(v) if isinstance(v, dict) else v for k, v in own.items()}
+    return out
 
 
 def shipped_entries() -> list[str]:

@@ -54,7 +54,8 @@ class Job:
         from fsmm_gym.evaluation.metrics import METRICS_VERSION
 
         arm = {"law": dict(self.arm.law)} if self.arm.law is not None else \
-            {"entry": {k: v for k, v in entry_inputs(load_entry(str(self.arm.entry))).items() if k != "simulation"}}
+            {"entry": {k: v for k, v in entry_inputs(load_entry(str(self.arm.entry)).for_task(self.env_id)).items()
+                       if k != "simulation"}}
         return {"version": CACHE_VERSION, "metrics": METRICS_VERSION, "simulation": episode_sources_hash(),
                 "env_id": self.env_id, "arm": arm,
                 "episodes": [[e.seed, e.options, e.env_kwargs] for e in self.episodes]}
@@ -121,7 +122,7 @@ def run_job(job: Job) -> list[dict[str, Any]]:
     else:
         from fsmm_gym.evaluation.entries import load_entry
 
-        entry = load_entry(str(job.arm.entry))
+        entry = load_entry(str(job.arm.entry)).for_task(job.env_id)
         kwargs = entry.env_config()
         env = entry.make_env(job.env_id)
         policy = entry.make_policy(env, "single")

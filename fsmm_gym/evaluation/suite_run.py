@@ -63,8 +63,9 @@ def plan_tasks(entries: list[Entry], suite: str, env_ids: list[str]) -> list[Tas
     """
     plans = []
     for env_id in env_ids:
-        reasons = {e.name: r for e in entries if (r := not_applicable(e, env_id)) is not None}
-        plans.append(TaskPlan(env_id, load_suite(suite, task=env_id), [e for e in entries if e.name not in reasons],
+        own = [e.for_task(env_id) for e in entries]  # each entry as it runs on the task (its per_task overrides)
+        reasons = {e.name: r for e in own if (r := not_applicable(e, env_id)) is not None}
+        plans.append(TaskPlan(env_id, load_suite(suite, task=env_id), [e for e in own if e.name not in reasons],
                               reasons))
     return plans
 

@@ -78,14 +78,15 @@ class MeasurementRow:
         return lowpass_column(self.n) + self.n + 1
 
 
-def lowpass_column(n: int) -> int:
-    """First column of the F/T low-pass state in a measurement row for ``n`` joints."""
-    return 5 * n + 4 + MAX_FORCE_DELAY_TICKS * n
-
     def measurement(self, row: np.ndarray) -> Measurement:
         """The row as a ``Measurement`` (plain floats)."""
         r, n = row.tolist(), self.n
         return Measurement(tuple(r[:n]), tuple(r[n:2 * n]), tuple(r[2 * n:3 * n]), tuple(r[3 * n:4 * n]), r[4 * n])
+
+
+def lowpass_column(n: int) -> int:
+    """First column of the F/T low-pass state in a measurement row for ``n`` joints."""
+    return 5 * n + 4 + MAX_FORCE_DELAY_TICKS * n
 
 
 @njit(cache=True)

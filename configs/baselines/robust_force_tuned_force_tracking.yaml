@@ -1,0 +1,6 @@
+# Written by scripts/write_tuned_entries.py from results/gap/gap.json: the gate's fixed choice on FSMMForceTracking-v0
+# (kd100-bw0.5-q0.5: best of its 20 candidates on the 40 training episodes, stability rate 1.000,
+# IQM relative force error 0.273). Not in the report.
+controller: robust_force_based
+description: robust force-based law tuned for FSMMForceTracking-v0 (kd100-bw0.5-q0.5; scripts/write_tuned_entries.py)
+parameters: {m_d: 200.0, b_d: 879.6, k_d: 100.0, tau1: 0.005, tau2: 0.05, q_enable_time_s: 0.0, task_dim: 2}

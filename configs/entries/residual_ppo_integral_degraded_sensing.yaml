@@ -1,0 +1,13 @@
+# Issue 19's learned row on FSMMDegradedSensing-v0: residual PPO with the integrated force error observed, trained on
+# the task itself (configs/agents/ppo_integral_degraded_sensing.yaml, 300k steps per seed, selected on the task's
+# validation suite) on top of the task's tuned law; elsewhere it runs as transfer where its spaces fit.
+name: residual_ppo_integral_degraded_sensing
+kind: sb3
+algo: ppo
+baseline: robust_force_tuned_degraded_sensing
+models:
+  - models/ppo_integral_degraded_sensing/seed0/model.zip
+  - models/ppo_integral_degraded_sensing/seed1/model.zip
+  - models/ppo_integral_degraded_sensing/seed2/model.zip
+env_kwargs: {residual_scale: 8.0, force_error_integral_observation: true}
+description: Residual PPO (integrated force error observed) trained on FSMMDegradedSensing-v0 over its tuned law (3 seeds, 300k steps each)

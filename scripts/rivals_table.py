@@ -1,0 +1,122 @@
+"""Issue 19's question per gated task: does a learned entry beat the best tuned fixed law and the adaptive rival?
+
+Reads what ``make leaderboard`` and the stress screen wrote — each gated task's ``standard``
+leaderboard (``results/suite/<task>/leaderboard.json``) and its ``stress_screen`` leaderboard
+(``results/rivals/stress/<task>/leaderboard.json``) — the gate's oracle (``results/gap/gap.json``,
+other episodes: the gate's 60 held-out ones) and the training records of the learned entries
+(``agents/models/<run>/seed*/meta.json``); writes ``results/rivals/rivals.md`` and ``.json``
+(atomically) and prints the table. Per task: ``robust_force_tuned`` (the best tuned fixed law),
+``adaptive_robust_force``, and every learned entry trained on the task (ranked there by
+stability, then IQM), with IQM relative force error and stability rate (95% CIs), their failures
+on the stress screen (member-episodes) and the learned entry's training CPU-minutes (wall time of
+its seeds, one core each). A learned entry *wins* a task where its IQM is at least 25% below both
+rivals' with CIs that do not overlap, and it has no *extra* failure on the stress screen: no
+member-episode where it fails and the tuned law is stable (0 in n bounds the extra rate below
+about 3/n).
+Usage: ``python scripts/rivals_table.py``.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+from fsmm_gym.evaluation.entries import load_entry
+from fsmm_gym.evaluation.suites import GATED_TASKS, task_slug
+from fsmm_gym.io import atomic_write_json, atomic_write_text
+
+RESULTS = Path("results")
+TUNED, ADAPTIVE = "robust_force_tuned", "adaptive_robust_force"
+WIN_MARGIN = 0.25  # -, the learned IQM at most (1 - this) x each rival's
+
+
+def rows_of(path: Path) -> dict[str, dict]:
+    return {r["entry"]: r for r in json.loads(path.read_text())["rows"]}
+
+
+def failures(row: dict | None) -> int | None:
+    """Unstable member-episodes of a stress row (episodes x members x (1 - stability rate))."""
+    if row is None:
+        return None
+    return round(row["episodes"] * row["members"] * (1.0 - row["stability_rate"]))
+
+
+def extra_failures(folder: Path, entry: str) -> int | None:
+    """Member-episodes of the stress screen where ``entry`` fails and the tuned law (``TUNED``) is stable."""
+    path = folder / "episodes.csv"
+    if not path.exists():
+        return None
+    with path.open(newline="") as f:
+        records = list(csv.DictReader(f))
+    tuned_ok = {r["seed"] for r in records if r["entry"] == TUNED and r["stable"] == "True"}
+    return sum(1 for r in records if r["entry"] == entry and r["stable"] != "True" and r["seed"] in tuned_ok)
+
+
+def cpu_minutes(entry_name: str) -> float:
+    entry = load_entry(entry_name)
+    total = 0.0
+    for model in entry.models:
+        meta = Path("agents") / Path(model).parent / "meta.json"
+        total += json.loads(meta.read_text())["wall_time_s"]
+    return total / 60.0
+
+
+def main() -> None:
+    out = {}
+    lines = ["| task | row | stable [95% CI] | IQM rel. error [95% CI] | stress-screen failures (member-episodes) | "
+             "training CPU-min |",
+             "|---|---|---|---|---|---|"]
+    for env_id in GATED_TASKS:
+        slug = task_slug(env_id)
+        standard = rows_of(RESULTS / "suite" / slug / "leaderboard.json")
+        stress_path = RESULTS / "rivals" / "stress" / slug / "leaderboard.json"
+        stress = rows_of(stress_path) if stress_path.exists() else {}
+        learned = sorted((r for name, r in standard.items() if r["kind"] == "sb3" and slug in name),
+                         key=lambda r: (-r["stability_rate"], r["iqm_force_error_rel"], r["entry"]))
+        gap = next(r for r in json.loads((RESULTS / "gap" / "gap.json").read_text())["rows"] if r["env_id"] == env_id)
+        task = {"rows": {}, "oracle": {"stability_rate": gap["oracle"]["stability_rate"],
+                                       "iqm_force_error_rel": gap["oracle"]["iqm_force_error_rel"]}}
+        for label, row in (("tuned fixed", standard[TUNED]), ("adaptive", standard[ADAPTIVE]),
+                           *((f"learned: {r['entry']}", r) for r in learned)):
+            cell = {k: row[k] for k in ("entry", "stability_rate", "stability_ci_low", "stability_ci_high",
+                                        "iqm_force_error_rel", "iqm_ci_low", "iqm_ci_high")}
+            cell["stress_failures"] = failures(stress.get(row["entry"]))
+            cell["stress_member_episodes"] = (stress[row["entry"]]["episodes"] * stress[row["entry"]]["members"]
+                                              if row["entry"] in stress else None)
+            cell["cpu_minutes"] = cpu_minutes(row["entry"]) if label.startswith("learned") else None
+            cell["stress_extra_failures"] = extra_failures(stress_path.parent, row["entry"]) if row["entry"] != TUNED \
+                else None
+            task["rows"][label] = cell
+            fails = "—" if cell["stress_failures"] is None else f"{cell['stress_failures']} / {cell['stress_member_episodes']}"
+            if cell["stress_extra_failures"] is not None:
+                fails += f" ({cell['stress_extra_failures']} where the tuned law holds)"
+            cpu = "" if cell["cpu_minutes"] is None else f"{cell['cpu_minutes']:.1f}"
+            lines.append(f"| {slug} | {label} | {cell['stability_rate']:.3f} [{cell['stability_ci_low']:.2f}, "
+                         f"{cell['stability_ci_high']:.2f}] | {cell['iqm_force_error_rel']:.3f} "
+                         f"[{cell['iqm_ci_low']:.3f}, {cell['iqm_ci_high']:.3f}] | {fails} | {cpu} |")
+        rivals = [task["rows"]["tuned fixed"], task["rows"]["adaptive"]]
+        verdicts = {}
+        for r in learned:
+            mine = task["rows"][f"learned: {r['entry']}"]
+            beats = all(mine["iqm_force_error_rel"] <= (1 - WIN_MARGIN) * x["iqm_force_error_rel"]
+                        and mine["iqm_ci_high"] < x["iqm_ci_low"] for x in rivals)
+            stress_ok = mine["stress_extra_failures"] == 0  # issue 19: 0 extra instability on the stress screen
+            verdicts[r["entry"]] = "wins" if beats and stress_ok else "better on error, not on stress" if beats \
+                else "does not win"
+        task["learned"] = verdicts
+        task["learned_wins"] = any(v == "wins" for v in verdicts.values())
+        task["verdict"] = "; ".join(f"{name}: {v}" for name, v in verdicts.items())
+        lines.append(f"| {slug} | oracle (privileged; the gate's episodes) | {task['oracle']['stability_rate']:.3f} | "
+                     f"{task['oracle']['iqm_force_error_rel']:.3f} | | |")
+        lines.append(f"| {slug} | **verdict** | {task['verdict']} | | | |")
+        out[env_id] = task
+    text = "\n".join(lines) + "\n"
+    (RESULTS / "rivals").mkdir(parents=True, exist_ok=True)
+    atomic_write_text(RESULTS / "rivals" / "rivals.md", "# Rivals per gated task (scripts/rivals_table.py)\n\n" + text)
+    atomic_write_json(RESULTS / "rivals" / "rivals.json", out)
+    print(text)
+
+
+if __name__ == "__main__":
+    main()

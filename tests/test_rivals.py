@@ -1,0 +1,80 @@
+"""Issue 19's analytical rivals: the adaptive law's stiffness estimate against the quasi-static
+series stiffness of wall and base, its schedule against its formula, and entries tuned per task."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import fsmm_gym  # noqa: F401
+from fsmm_gym.baselines.adaptive import AdaptiveImpedance, make
+from fsmm_gym.errors import ConfigFileError, InvalidParameterError
+from fsmm_gym.evaluation.entries import load_entry
+
+VI = dict(controller="robust_force_fig4_7", action_mode="variable_impedance",
+          impedance_bounds={"max_damping_rate": 1000.0})
+
+
+@pytest.mark.parametrize("wall", [1e3, 1e4, 1e5])
+def test_the_estimate_converges_to_the_series_stiffness_of_wall_and_base(wall):
+    """The encoders measure the tip relative to the base, which yields by F / k_b: quasi-statically
+    dF/dx = k_w k_b / (k_w + k_b). After the step has settled the estimate is within 5% of it."""
+    env = gym.make("FSMMContact-v0", sensor_noise=False, **VI)
+    policy = AdaptiveImpedance(env)
+    obs, info = env.reset(seed=0, options={"wall_stiffness": wall})
+    k_b = info["params"]["base_stiffness"]
+    start = True
+    for _ in range(250):
+        action, _ = policy.predict(obs, episode_start=np.array([start]))
+        start = False
+        obs, *_ = env.step(action)
+    assert policy.estimate[0] == pytest.approx(wall * k_b / (wall + k_b), rel=0.05)
+
+
+def test_the_schedule_follows_its_formula_within_the_box():
+    env = gym.make("FSMMContact-v0", **VI)
+    policy = make(env, damping_ratio=0.7, bandwidth_hz=2.0, stiffness_n_per_m=100.0)
+    estimate = np.array([0.0, 1e3, 1e4, 1e6])
+    b_d, k_d = policy.impedance(estimate)
+    k = estimate + 100.0
+    expected = np.clip(np.minimum(2 * 0.7 * np.sqrt(50.0 * k), k / (2 * np.pi * 2.0)), 100.0, 1000.0)
+    expected[0] = 439.8  # no estimate yet: the law's own
+    np.testing.assert_allclose(b_d, expected)
+    np.testing.assert_array_equal(k_d, 100.0)
+    action, _ = policy.predict(np.zeros((4, env.observation_space.shape[0]), np.float32))
+    assert action.shape == (4, 2) and np.all(np.abs(action) <= 1.0)
+    with pytest.raises(InvalidParameterError, match="bandwidth_hz"):
+        make(env, bandwidth_hz=float("nan"))
+    with pytest.raises(InvalidParameterError, match="variable_impedance"):
+        make(gym.make("FSMMContact-v0", controller="robust_force_fig4_7"))
+
+
+def test_an_entry_runs_with_its_per_task_overrides():
+    tuned = load_entry("robust_force_tuned")
+    assert tuned.for_task("FSMMLayeredWall-v0").baseline == "robust_force_tuned_layered_wall"
+    assert tuned.for_task("FSMMContact-v0").baseline == "robust_force_tuned_contact"
+    assert tuned.for_task("FSMMLayeredWall-v0").per_task == {}
+    assert tuned.config_hash != tuned.for_task("FSMMLayeredWall-v0").config_hash
+    adaptive = load_entry("adaptive_robust_force")
+    own = adaptive.for_task("FSMMForceTracking-v0").policy_kwargs
+    assert own["damping_ratio"] == 0.7 and "stiffness_n_per_m" in own
+    assert load_entry("robust_force_fig4_7").for_task("FSMMLayeredWall-v0") == load_entry("robust_force_fig4_7")
+
+
+@pytest.mark.parametrize("per_task, field", [
+    ("x", "per_task"),
+    ({"FSMMNoSuch-v0": {}}, "per_task"),
+    ({"FSMMLayeredWall-v0": {"models": []}}, "per_task.FSMMLayeredWall-v0"),
+    ({"FSMMLayeredWall-v0": {"baseline": 3}}, "per_task.FSMMLayeredWall-v0.baseline"),
+    ({"FSMMLayeredWall-v0": {"policy_kwargs": {"a": 1}}}, "per_task.FSMMLayeredWall-v0.policy_kwargs"),
+])
+def test_bad_per_task_overrides_are_refused_by_field(tmp_path, per_task, field):
+    import yaml
+
+    path = tmp_path / "e.yaml"
+    path.write_text(yaml.safe_dump({"name": "e", "kind": "baseline", "baseline": "robust_force_fig4_7",
+                                    "per_task": per_task}))
+    with pytest.raises(ConfigFileError) as err:
+        load_entry(path)
+    assert err.value.field == field
