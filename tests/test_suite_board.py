@@ -186,3 +186,14 @@ def test_the_gated_tasks_are_those_the_committed_gate_admits():
 
     rows = json.loads((Path(__file__).resolve().parents[1] / "results" / "gap" / "gap.json").read_text())["rows"]
     assert tuple(r["env_id"] for r in rows if r["verdict"] == "admit") == GATED_TASKS
+
+
+def test_a_model_whose_spaces_fit_but_whose_extra_observations_mean_other_things_is_na():
+    # trained on FSMMForceTracking-v0 (10th entry: the target preview); FSMMSurfaceFollow-v0's 10th is the
+    # set-point offset: the spaces fit, the entry does not apply
+    entry = load_entry("residual_ppo_integral_force_tracking")
+    why = not_applicable(entry.for_task("FSMMSurfaceFollow-v0"), "FSMMSurfaceFollow-v0")
+    assert why is not None and "['target_preview']" in why and "['setpoint_offset']" in why
+    assert not_applicable(entry.for_task("FSMMForceTracking-v0"), "FSMMForceTracking-v0") is None
+    layered = load_entry("residual_ppo_integral_layered_wall")  # no extra entries: a transfer to the step task
+    assert not_applicable(layered.for_task("FSMMContact-v0"), "FSMMContact-v0") is None

@@ -14,11 +14,14 @@ they are given and apply to every task.
 
 from __future__ import annotations
 
+import json
 import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
+
+import gymnasium as gym
 
 from fsmm_gym.evaluation.entries import Entry, model_path
 from fsmm_gym.evaluation.leaderboard import run_leaderboard
@@ -30,7 +33,9 @@ from fsmm_gym.io import atomic_path, atomic_write_json, atomic_write_text
 
 
 def not_applicable(entry: Entry, env_id: str) -> str | None:
-    """Why ``entry`` cannot run on the task of ``env_id`` (its model's spaces are not the env's), or None."""
+    """Why ``entry`` cannot run on the task of ``env_id``, or None: a model's spaces are not the env's, or
+    the model was trained (its ``meta.json``'s ``env_id``) on a task whose extra observation entries
+    (``Task.observation_names``) are not this task's — the spaces can fit while the entries mean other things."""
     if entry.kind != "sb3":
         return None
     env = entry.make_env(env_id)
@@ -39,9 +44,31 @@ def not_applicable(entry: Entry, env_id: str) -> str | None:
             mismatch = saved_spaces_mismatch(model_path(model), env)
             if mismatch is not None:
                 return f"{model}: {mismatch}"
+            trained_on = _training_env_id(model)
+            if trained_on is not None and _extra_observations(trained_on) != _extra_observations(env_id):
+                return (f"{model}: trained on {trained_on}, whose extra observation entries "
+                        f"{list(_extra_observations(trained_on))} are not {env_id}'s {list(_extra_observations(env_id))}")
     finally:
         env.close()
     return None
+
+
+def _training_env_id(model: str) -> str | None:
+    """The env id a model was trained on (``meta.json`` beside it, written by ``fsmm train``), or None."""
+    meta = model_path(model).parent / "meta.json"
+    try:
+        env_id = json.loads(meta.read_text()).get("env_id")
+    except (OSError, ValueError, AttributeError):
+        return None
+    return env_id if isinstance(env_id, str) and env_id in gym.registry else None
+
+
+def _extra_observations(env_id: str) -> tuple[str, ...]:
+    """The names of the task's observation entries beyond the model's (``Task.observation_names``)."""
+    from fsmm_gym.envs.base import env_class
+
+    task = getattr(env_class(env_id), "default_task", None)
+    return tuple(getattr(task, "observation_names", ()))
 
 
 @dataclass(frozen=True)
