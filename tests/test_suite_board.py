@@ -142,7 +142,8 @@ def test_task_run_writes_the_board_marks_na_and_resumes(one_seed_sac, tmp_path, 
     assert rows[REFERENCE_ENTRY]["score"] == 1.0 and rows[REFERENCE_ENTRY]["tasks"] == ["force_tracking"]
     assert rows["sac_one_seed"]["tasks"] == [] and rows["sac_one_seed"]["score"] is None  # ran on no ranked task
     assert doc["rows"][-1]["entry"] == "sac_one_seed"
-    keys = [(-r["min_stability"], -r["mean_stability"], r["score"], r["entry"]) for r in doc["rows"][:-1]]
+    keys = [(-len(r["tasks"]), -r["min_stability"], -r["mean_stability"], r["score"], r["entry"])
+            for r in doc["rows"][:-1]]
     assert keys == sorted(keys)
     assert "observation_space of shape (9,)" in doc["tasks"][1]["not_applicable"]["sac_one_seed"]
     text = (out / "suite.md").read_text()
@@ -179,6 +180,12 @@ def test_the_board_ranks_on_the_gated_tasks_only_and_shows_the_others():
     assert rows["better"].score == {r.entry: r for r in alone.rows}["better"].score
     # a run without gated tasks ranks on all of them
     assert suite_board("s", [gated, other], n_resamples=200, gated=()).ranked_on == ("a", "b")
+    # an entry that ran fewer of the ranked tasks ranks after those that ran more, however stable
+    partial = _task("b", {REFERENCE_ENTRY: (1, 1.0, 0.5), "only_a": (1, 0.1, 1.0)}, 2)
+    full = _task("a", {REFERENCE_ENTRY: (1, 1.0, 1.0), "only_a": (1, 0.1, 1.0)}, 3)
+    board = suite_board("s", [full, _task("b", {REFERENCE_ENTRY: (1, 1.0, 0.5)}, 2)], n_resamples=200,
+                        gated=(full.env_id, partial.env_id))
+    assert [r.entry for r in board.rows] == [REFERENCE_ENTRY, "only_a"]
 
 
 def test_the_gated_tasks_are_those_the_committed_gate_admits():

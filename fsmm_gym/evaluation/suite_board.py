@@ -9,8 +9,10 @@ side by side in a ``SuiteBoard``, which ``plot()`` draws as a heat map:
   the reference's is 1.0, lower is better. An IQM below ``IQM_FLOOR`` counts as ``IQM_FLOOR``.
 * **Across tasks**, over the *gated* tasks the entry ran on (those the adaptation-gap gate
   admitted, ``fsmm_gym.evaluation.suites.GATED_TASKS``; over every task of the run if it has none
-  of them): the minimum of its stability rates (higher first), then their mean, then the
-  geometric mean of its normalized scores (lower first), then its name. The other tasks are
+  of them): the number of those tasks (more first: an entry that skipped part of the suite is
+  not ranked against one that ran all of it), then the minimum of its stability rates (higher
+  first), then their mean, then the geometric mean of its normalized scores (lower first), then
+  its name. The other tasks are
   shown, each entry's cell and rank on them included, and not ranked on: a one-line retune
   solves them or adapting does not pay there (docs/gap.md).
 * The score's 95% interval is a percentile bootstrap over episodes (``N_RESAMPLES``, fixed
@@ -39,7 +41,8 @@ if TYPE_CHECKING:
 REFERENCE_ENTRY = "robust_force_fig4_7"  # the report's law as printed: normalized score 1.0 on every task
 IQM_FLOOR = 1e-9  # -, a smaller IQM (a perfect tracker) counts as this, so that every ratio and log is finite
 _MAX_BATCH_ELEMENTS = 2_000_000  # resampled values held in memory at once
-SUITE_RANKING_RULE = ("over the gated tasks an entry ran on: its lowest stability rate (higher first), then its mean "
+SUITE_RANKING_RULE = ("over the gated tasks an entry ran on: the number of them (more first), then its lowest "
+                      "stability rate (higher first), then its mean "
                       "stability rate (higher first), then the geometric mean of its normalized scores (lower "
                       "first), then entry name")
 NORMALIZATION = (f"normalized score = IQM relative force error of the entry / that of {REFERENCE_ENTRY} on the "
@@ -229,7 +232,7 @@ def suite_board(suite: str, runs: Sequence[TaskRun], n_resamples: int = N_RESAMP
         low, high = np.percentile(boot, [alpha, 100 - alpha])
         rows.append(SuiteRow(name, tuple(tasks[name]), min(stability[name]), float(np.mean(stability[name])),
                              float(np.exp(np.mean([p for p, _ in pairs]))), (float(low), float(high))))
-    rows.sort(key=lambda r: (-r.min_stability, -r.mean_stability, r.score, r.entry))
+    rows.sort(key=lambda r: (-len(r.tasks), -r.min_stability, -r.mean_stability, r.score, r.entry))
     unranked = sorted({name for name, _ in cells} - set(logs))  # ran on no ranked task: listed last, by name
     rows += [SuiteRow(name, (), float("nan"), float("nan"), float("nan"), (float("nan"), float("nan")))
              for name in unranked]
