@@ -119,27 +119,23 @@ register(id="FSMMContact1D-v0", entry_point="fsmm_gym.envs.contact_1d_v0:FSMMCon
          vector_entry_point="fsmm_gym.envs.contact_1d_v0:FSMMContact1DVectorEnv", max_episode_steps=EPISODE_STEPS,
          disable_env_checker=True)
 
-# the suite's tasks (fsmm_gym/tasks): the rig's envs with another default task
-register(id="FSMMForceTracking-v0", entry_point="fsmm_gym.envs.force_tracking_v0:FSMMForceTrackingEnv",
-         vector_entry_point="fsmm_gym.envs.force_tracking_v0:FSMMForceTrackingVectorEnv",
-         max_episode_steps=FORCE_TRACKING_STEPS, disable_env_checker=True)
-register(id="FSMMContactAcquisition-v0", entry_point="fsmm_gym.envs.contact_acquisition_v0:FSMMContactAcquisitionEnv",
-         vector_entry_point="fsmm_gym.envs.contact_acquisition_v0:FSMMContactAcquisitionVectorEnv",
-         max_episode_steps=CONTACT_ACQUISITION_STEPS, disable_env_checker=True)
-register(id="FSMMBaseShaker-v0", entry_point="fsmm_gym.envs.base_shaker_v0:FSMMBaseShakerEnv",
-         vector_entry_point="fsmm_gym.envs.base_shaker_v0:FSMMBaseShakerVectorEnv",
-         max_episode_steps=BASE_SHAKER_STEPS, disable_env_checker=True)
-register(id="FSMMLayeredWall-v0", entry_point="fsmm_gym.envs.layered_wall_v0:FSMMLayeredWallEnv",
-         vector_entry_point="fsmm_gym.envs.layered_wall_v0:FSMMLayeredWallVectorEnv",
-         max_episode_steps=LAYERED_WALL_STEPS, disable_env_checker=True)
-register(id="FSMMSurfaceFollow-v0", entry_point="fsmm_gym.envs.surface_follow_v0:FSMMSurfaceFollowEnv",
-         vector_entry_point="fsmm_gym.envs.surface_follow_v0:FSMMSurfaceFollowVectorEnv",
-         max_episode_steps=SURFACE_FOLLOW_STEPS, disable_env_checker=True)
-# FSMMContact-v0's force step with a degraded F/T sensor (its own id, not FSMMContact-v1: Gymnasium would
-# call every FSMMContact-v0 out of date, and v0 is not replaced)
-register(id="FSMMDegradedSensing-v0", entry_point="fsmm_gym.envs.degraded_sensing_v0:FSMMDegradedSensingEnv",
-         vector_entry_point="fsmm_gym.envs.degraded_sensing_v0:FSMMDegradedSensingVectorEnv",
-         max_episode_steps=EPISODE_STEPS, disable_env_checker=True)
+# the suite's tasks (fsmm_gym/tasks): the rig's envs with another default task, each in
+# fsmm_gym/envs/<module>.py as <Stem>Env and <Stem>VectorEnv. FSMMDegradedSensing-v0 is FSMMContact-v0's
+# force step with a degraded F/T sensor (its own id, not FSMMContact-v1: Gymnasium would call every
+# FSMMContact-v0 out of date, and v0 is not replaced).
+_TASK_ENVS = (  # (id, module, class stem, episode steps)
+    ("FSMMForceTracking-v0", "force_tracking_v0", "FSMMForceTracking", FORCE_TRACKING_STEPS),
+    ("FSMMContactAcquisition-v0", "contact_acquisition_v0", "FSMMContactAcquisition", CONTACT_ACQUISITION_STEPS),
+    ("FSMMBaseShaker-v0", "base_shaker_v0", "FSMMBaseShaker", BASE_SHAKER_STEPS),
+    ("FSMMLayeredWall-v0", "layered_wall_v0", "FSMMLayeredWall", LAYERED_WALL_STEPS),
+    ("FSMMSurfaceFollow-v0", "surface_follow_v0", "FSMMSurfaceFollow", SURFACE_FOLLOW_STEPS),
+    ("FSMMDegradedSensing-v0", "degraded_sensing_v0", "FSMMDegradedSensing", EPISODE_STEPS),
+)
+for _id, _module, _stem, _steps in _TASK_ENVS:
+    register(id=_id, entry_point=f"fsmm_gym.envs.{_module}:{_stem}Env",
+             vector_entry_point=f"fsmm_gym.envs.{_module}:{_stem}VectorEnv", max_episode_steps=_steps,
+             disable_env_checker=True)
+del _id, _module, _stem, _steps
 
 # FSMMContact-v0 with an inner controller named by a plain-string kwarg (``baseline``), for tools
 # whose env kwargs hold data only (rl-zoo3); its entry point lives with the training envs.

@@ -50,13 +50,13 @@ def main() -> None:
     started = time.perf_counter()
     for env_id in args.tasks:
         rows = []
+        env = entry.make_env(env_id)  # for the policies' observation layout and impedance box
         for setting in settings:
-            env = entry.make_env(env_id)
             policy = make(env, **{**shared, **setting})
-            env.close()
             metrics = [episode_metrics(trace) for _, trace in lockstep_rollouts(env_id, kwargs, episodes, policy)]
             rows.append({**setting, "stability_rate": float(np.mean([m.stable for m in metrics])),
                          "iqm_force_error_rel": float(iqm(np.array([m.force_error_rel for m in metrics])))})
+        env.close()
         best = min(rows, key=lambda r: (-r["stability_rate"], r["iqm_force_error_rel"],
                                         r["stiffness_n_per_m"], r["bandwidth_hz"]))
         record["tasks"][env_id] = {"rows": rows, "chosen": {k: best[k] for k in GRID}}
