@@ -14,6 +14,12 @@ model, same number of physics steps, a Python loop of ``mujoco.mj_step`` on a fr
   N = 64, robust_force_fig4_7 (zero and random residuals);
 * Gymnasium's Reacher-v5 as a peer: single, and ``SyncVectorEnv`` with N = 64.
 
+A second floor is timed beside it: ``mj_step`` called from compiled code with MuJoCo's profiling
+timers paused, as the batched core calls it (``fsmm_gym.sim.native.MujocoTimersPaused``: the Python
+bindings' timer callback reads the clock about thirty times a step, a third of this model's step);
+the ratio to it (``step/floor``) is what the env adds to the physics it cannot skip. The issue's
+ratio is the first one, against ``mujoco.mj_step`` as a user calls it from Python.
+
 Every figure is the median of ``--repeats`` runs (the machine is noisy). Targets of issue 17:
 single env with random residuals ratio <= 2.0 (aim 1.3), with a zero residual <= 1.5; vector env
 N = 64 with random residuals <= 1.3 (aim 1.1).
@@ -62,20 +68,36 @@ def time_raw_mj_step(model: mujoco.MjModel, n_calls: int) -> float:
     return (time.perf_counter() - t0) / n_calls
 
 
+def time_compiled_floor(model: mujoco.MjModel, n_calls: int) -> float:
+    """Seconds per ``mj_step`` from compiled code with MuJoCo's timers paused (the batched core's way)."""
+    from fsmm_gym.sim.native import MJ_STEP, MujocoTimersPaused
+    from fsmm_gym.sim.physics import raw_steps
+
+    data = mujoco.MjData(model)
+    with MujocoTimersPaused():
+        raw_steps(MJ_STEP, model._address, data._address, 10)
+        t0 = time.perf_counter()
+        raw_steps(MJ_STEP, model._address, data._address, n_calls)
+        return (time.perf_counter() - t0) / n_calls
+
+
 def bench(make_env, model_of, physics_per_step: int, agent_dt: float, n_sub: int, n_steps: int,
           repeats: int, amplitude: float = 1.0) -> dict[str, float]:
     """Median figures of an env: per sub-env step time against raw mj_step in the same repeat."""
     env = make_env()
     model = model_of(env)
-    step_s, raw_s = [], []
+    step_s, raw_s, floor_s = [], [], []
     for r in range(repeats):
         step_s.append(time_env_steps(env, n_steps, seed=r, amplitude=amplitude) / n_sub)
         raw_s.append(time_raw_mj_step(model, min(n_steps * physics_per_step, 200_000)))
+        floor_s.append(time_compiled_floor(model, min(n_steps * physics_per_step, 200_000)))
     env.close()
     ratios = [s / (physics_per_step * q) for s, q in zip(step_s, raw_s)]
+    floor_ratios = [s / (physics_per_step * q) for s, q in zip(step_s, floor_s)]
     step = statistics.median(step_s)
     return {"steps_per_s": 1.0 / step, "real_time_factor": agent_dt / step,
             "step_to_mj_step_ratio": statistics.median(ratios), "mj_step_us": statistics.median(raw_s) * 1e6,
+            "step_to_floor_ratio": statistics.median(floor_ratios), "floor_mj_step_us": statistics.median(floor_s) * 1e6,
             "physics_steps_per_env_step": physics_per_step, "num_envs": n_sub}
 
 
@@ -124,10 +146,12 @@ def main() -> None:
         "Reacher-v5 (peer)": reacher_case(1, n * 5, r),
         f"Reacher-v5 sync vector N={VECTOR_N} (peer)": reacher_case(VECTOR_N, n * 5, r),
     }
-    print(f"{'case':<66}{'steps/s':>10}{'RTF':>8}{'step/mj_step':>14}{'mj_step us':>12}{'mj_steps/step':>15}")
+    print(f"{'case':<66}{'steps/s':>10}{'RTF':>8}{'step/mj_step':>14}{'mj_step us':>12}{'step/floor':>12}"
+          f"{'floor us':>10}{'mj_steps/step':>15}")
     for name, x in results.items():
         print(f"{name:<66}{x['steps_per_s']:>10.0f}{x['real_time_factor']:>8.1f}"
-              f"{x['step_to_mj_step_ratio']:>14.2f}{x['mj_step_us']:>12.2f}{x['physics_steps_per_env_step']:>15d}")
+              f"{x['step_to_mj_step_ratio']:>14.2f}{x['mj_step_us']:>12.2f}{x['step_to_floor_ratio']:>12.2f}"
+              f"{x['floor_mj_step_us']:>10.2f}{x['physics_steps_per_env_step']:>15d}")
     if args.json:
         from fsmm_gym.io import atomic_write_json
 

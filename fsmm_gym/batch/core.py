@@ -30,7 +30,7 @@ from fsmm_gym.batch.kernel import (I_BASE_ACCELERATION, I_CLIPPED, I_CONTACT, I_
 from fsmm_gym.control.law import (FORCE_BASED, L_PRE_LAG, L_VARIABLE, N_LAW, N_LAW_STATE, N_TASK, S_BD, S_KD, ImpedanceLaw, law_parameters,
                           reset_task_model)
 from fsmm_gym.tasks.models import ContactModel
-from fsmm_gym.sim.native import MJ_STEP, N_POINTERS
+from fsmm_gym.sim.native import MJ_STEP, N_POINTERS, MujocoTimersPaused
 from fsmm_gym.control.observation import PRIVILEGED_SIZE, encode_row
 from fsmm_gym.sim.physics import N_STATE, N_WALL, W_HAS_EXTERNAL, W_PATCH_Y0
 from fsmm_gym.sim.sensors import MAX_FORCE_DELAY_TICKS, SensorSuite, measure
@@ -58,6 +58,7 @@ MAX_SLOTS = 16_384
 MAX_PHYSICS_STEPS_PER_CALL = 30_000_000
 # control ticks of the task's schedules evaluated in one call (32 agent steps at the default rates)
 SCHEDULE_TICKS = 320
+SMALL_BATCH_ENTRIES = 32  # action entries up to which a Python sum is faster than NumPy's
 
 
 @dataclass(frozen=True)
@@ -118,6 +119,7 @@ class Timing:
 @dataclass
 class StepResult:
     """What one ``BatchedCore.step`` produced, per slot (rows of inactive slots are zero or stale).
+    Its arrays are the core's buffers, written again by the next step: copy what you keep.
 
     Attributes:
         observation: (B, obs size) float32 observations after the step.
@@ -334,7 +336,8 @@ class BatchedCore:
                                   self.task_model, self.ticks, self.residual, self.commands, self.tail, self.obs,
                                   self.measured_force)
         self._outputs = StepOutputs(np.zeros((B, N_OUT)), np.empty((B, info_width(d))), self.trace_force,
-                                    self.trace_accel, self.trace_sat, self.trace_tangential, self.trace_tip)
+                                    self.trace_accel, self.trace_sat, self.trace_tangential, self.trace_tip,
+                                    np.zeros(B, np.bool_))
         self._info_layout = info_layout(d, variable)
         # slot_infos' plan: the float scalars picked at once, the other scalars converted, the vectors sliced
         scalars = [(key, col) for key, col, width, kind in self._info_layout if not width and kind is float]
@@ -571,7 +574,9 @@ class BatchedCore:
         act = self._all if active is None else np.array(active, dtype=np.bool_)
         if act.shape != (B,):
             raise BatchMismatchError(f"active has shape {act.shape}, expected ({B},)")
-        if not math.isfinite(a.sum()) and not np.isfinite(a if active is None else a[act]).all():
+        flat = a.ravel()  # a sum is finite unless an entry is not (or it overflowed: then look again)
+        total = sum(flat.tolist()) if flat.size <= SMALL_BATCH_ENTRIES else float(flat.sum())
+        if not math.isfinite(total) and not np.isfinite(a if active is None else a[act]).all():
             raise InvalidActionError(f"action {a[act].tolist()} contains NaN or inf")
         if self.sensors.enabled:
             for b in (range(B) if active is None else np.flatnonzero(act)):
@@ -580,8 +585,9 @@ class BatchedCore:
         outputs = self._outputs
         outputs.out.fill(0.0)
         inputs = StepInputs(a, self._push, self.schedule, self.schedule_start, self._offsets, self._noise, act)
-        self._advance(MJ_STEP, self._constants, self._tables, inputs, outputs)
-        r = StepResult(self.obs, outputs.out, outputs.info, outputs.out[:, O_DIVERGED] != 0.0, {})
+        with MujocoTimersPaused():  # no clock reads inside mj_step (fsmm_gym.sim.native)
+            self._advance(MJ_STEP, self._constants, self._tables, inputs, outputs)
+        r = StepResult(self.obs, outputs.out, outputs.info, outputs.diverged, {})
         if self._task_hooks:
             tick_index = self.ticks[:, None] - r.out[:, O_TICKS, None].astype(np.int64) + self._tick_offsets
             dt = self.timing.control_dt

@@ -126,6 +126,7 @@ class StepOutputs(NamedTuple):
     trace_sat: np.ndarray  # (B, T) bool, an actuator saturated
     trace_tangential: np.ndarray  # (B, T) friction force on the tip along +Y, N
     trace_tip: np.ndarray  # (B, T, 2) tip position, world X and Y, m
+    diverged: np.ndarray  # (B,) bool: the slot diverged in this step (False for an inactive one)
 
 
 @njit(cache=True)
@@ -234,6 +235,7 @@ def advance_batch(mj_step, c, t, x, y):
         x.offsets[b] = t.ticks[b] - x.schedule_start[b]  # the core refreshed the rows of every active slot
         if not x.active[b]:
             x.offsets[b] = min(max(x.offsets[b], 0), last_offset)  # (rows of a finished episode)
+            y.diverged[b] = False
             write_info(c, t, x, y, b)
             continue
         o, ptr, m, push, tm, ls, tail = y.out[b], t.pointers[b], t.meas[b], x.push[b], t.task_model[b], t.law_state[b], t.tail[b]
@@ -308,6 +310,7 @@ def advance_batch(mj_step, c, t, x, y):
                 e = tail[j] + (m[4 * n] + m[2 * n]) / FORCE_SCALE_N * c.integral_dt  # F* - (-F/T_x)
                 tail[j] = max(-INTEGRAL_LIMIT_S, min(INTEGRAL_LIMIT_S, e))
         o[O_DIVERGED] = 1.0 if diverged else 0.0
+        y.diverged[b] = diverged
         step_reward(c.task_consts, o, o[O_TICKS], o[O_EFFORT], diverged, o[O_REWARD:N_OUT])
         if not diverged:
             if c.impedance_at >= 0:

@@ -6,7 +6,8 @@ the physics steps those of the episodes the run computed (cached ones are not co
 control tick of an episode (its record's ``control_ticks``) times the physics steps per tick of
 the suite's env. ``RunWork.summary`` sets the run's wall time against it (issue 17's target: the
 episodes' wall time at most 1.3x the ideal). A second figure times ``mj_step`` called from
-compiled code (as the batched core calls it, ``fsmm_gym.sim.physics.raw_steps``) in ``workers``
+compiled code (as the batched core calls it, ``fsmm_gym.sim.physics.raw_steps``, with MuJoCo's
+profiling timers paused: ``fsmm_gym.sim.native.MujocoTimersPaused``) in ``workers``
 processes at once: on this project's 2-core machines a second process gains about 1.3x, not 2x,
 so that ideal is the one a run can approach.
 """
@@ -40,7 +41,7 @@ def raw_mj_step_times(model: mujoco.MjModel) -> list[float]:
 
 
 def _time_compiled_steps(xml: str) -> list[float]:
-    from fsmm_gym.sim.native import MJ_STEP
+    from fsmm_gym.sim.native import MJ_STEP, MujocoTimersPaused
     from fsmm_gym.sim.physics import raw_steps
 
     model = mujoco.MjModel.from_xml_string(xml)
@@ -48,9 +49,10 @@ def _time_compiled_steps(xml: str) -> list[float]:
     raw_steps(MJ_STEP, model._address, data._address, 10)  # compiled (or loaded) first
     times = []
     for _ in range(5):
-        t0 = time.perf_counter()
-        raw_steps(MJ_STEP, model._address, data._address, 10 * RAW_STEPS_TIMED)
-        times.append((time.perf_counter() - t0) / (10 * RAW_STEPS_TIMED))
+        with MujocoTimersPaused():  # as the batched core calls it
+            t0 = time.perf_counter()
+            raw_steps(MJ_STEP, model._address, data._address, 10 * RAW_STEPS_TIMED)
+            times.append((time.perf_counter() - t0) / (10 * RAW_STEPS_TIMED))
     return times
 
 

@@ -12,6 +12,13 @@ about 5 us a call to unbox), and a slot's arrays (``qpos``,
 view in the bindings; its byte offset follows from the layout of ``struct mjData_`` in
 ``mjdata.h`` and is verified against the bindings once at import (``PhysicsBindingError``
 if a MuJoCo release moved it).
+
+MuJoCo's profiling timers (``mjData.timer``) read the clock through the callback ``mjcb_time``,
+which the Python bindings install: about thirty clock reads per ``mj_step``, a third of this
+benchmark's physics time. No result of the benchmark reads the timers, so the compiled loops run
+with the callback paused (``MujocoTimersPaused``) and put it back after each call: a user's own
+``mujoco.mj_step`` keeps its timers, and ``data.timer`` of an env's slot does not count the
+env's steps.
 """
 
 from __future__ import annotations
@@ -45,6 +52,24 @@ def _load_library() -> ctypes.CDLL:
 _LIB = _load_library()
 # passed to compiled code as an argument (not a global), so that cached kernels hold no address
 MJ_STEP: int = ctypes.cast(_LIB.mj_step, ctypes.c_void_p).value
+
+
+_MJCB_TIME = ctypes.c_void_p.in_dll(_LIB, "mjcb_time")  # MuJoCo's timer callback (a global of libmujoco)
+
+
+class MujocoTimersPaused:
+    """``with MujocoTimersPaused():`` runs its block with MuJoCo's timer callback unset (no clock
+    reads inside ``mj_step``) and puts the callback back on leaving, exceptions included."""
+
+    __slots__ = ("_saved",)
+
+    def __enter__(self) -> "MujocoTimersPaused":
+        self._saved = _MJCB_TIME.value
+        _MJCB_TIME.value = None
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        _MJCB_TIME.value = self._saved
 
 
 def _badqacc_offset() -> int:

@@ -436,10 +436,11 @@ class ContactPhysics(ABC):
     # -- stepping -----------------------------------------------------------------
     def step(self, torques: tuple[float, ...], n_substeps: int) -> None:
         """Hold the actuator torques (N or N·m) for ``n_substeps`` physics steps."""
-        from fsmm_gym.sim.native import MJ_STEP
+        from fsmm_gym.sim.native import MJ_STEP, MujocoTimersPaused
 
-        advance(MJ_STEP, self.kind, self.pointers, self.wall, self.state, np.asarray(torques, dtype=np.float64),
-                int(n_substeps))
+        with MujocoTimersPaused():
+            advance(MJ_STEP, self.kind, self.pointers, self.wall, self.state, np.asarray(torques, dtype=np.float64),
+                    int(n_substeps))
 
     @abstractmethod
     def _tip_x_jacobian(self, out: np.ndarray) -> None:
