@@ -38,15 +38,16 @@ docs: install
 GATED_TASKS := force_tracking layered_wall degraded_sensing
 
 # FSMMContact-v0's leaderboard, the suite's (every task; docs/suite.md), the adaptation-gap gate
-# (docs/gap.md) and the rivals of the gated tasks on their stress screens (docs/rivals.md); each
-# resumes from the episodes it finds in its --out
+# (docs/gap.md), the rivals of the gated tasks on their stress screens and the oracle on their standard
+# episodes (docs/rivals.md); each resumes from the episodes it finds in its --out
 leaderboard: install
 	$(VENV)/bin/fsmm leaderboard --suite standard --out results
 	$(VENV)/bin/fsmm leaderboard --task all --suite standard --out results/suite
 	$(VENV)/bin/fsmm gap --out results/gap
 	for task in $(GATED_TASKS); do $(VENV)/bin/fsmm leaderboard --suite $$task/stress_screen --entries \
-		robust_force_tuned adaptive_robust_force residual_ppo_integral_$$task sac_variable_impedance_$$task \
-		robust_force_fig4_7 --out results/rivals/stress/$$task --no-plots || exit 1; done
+		robust_force_tuned pi_robust_force_tuned adaptive_robust_force residual_ppo_integral_$$task \
+		sac_variable_impedance_$$task robust_force_fig4_7 --out results/rivals/stress/$$task --no-plots || exit 1; done
+	$(PY) scripts/oracle_rows.py
 	$(PY) scripts/rivals_table.py
 
 leaderboard-test: install

@@ -2,17 +2,17 @@
 
 Reads what ``make leaderboard`` and the stress screen wrote — each gated task's ``standard``
 leaderboard (``results/suite/<task>/leaderboard.json``) and its ``stress_screen`` leaderboard
-(``results/rivals/stress/<task>/leaderboard.json``) — the gate's oracle (``results/gap/gap.json``,
-other episodes: the gate's 60 held-out ones) and the training records of the learned entries
-(``agents/models/<run>/seed*/meta.json``); writes ``results/rivals/rivals.md`` and ``.json``
+(``results/rivals/stress/<task>/leaderboard.json``) — the oracle on the same standard episodes
+(``results/rivals/oracle.json``, ``scripts/oracle_rows.py``) and the training records of the learned
+entries (``agents/models/<run>/seed*/meta.json``); writes ``results/rivals/rivals.md`` and ``.json``
 (atomically) and prints the table. Per task: ``robust_force_tuned`` (the best tuned fixed law),
-``adaptive_robust_force``, and every learned entry trained on the task (ranked there by
-stability, then IQM), with IQM relative force error and stability rate (95% CIs), their failures
-on the stress screen (member-episodes) and the learned entry's training CPU-minutes (wall time of
-its seeds, one core each). A learned entry *wins* a task where its IQM is at least 25% below both
-rivals' with CIs that do not overlap, and it has no *extra* failure on the stress screen: no
-member-episode where it fails and the tuned law is stable (0 in n bounds the extra rate below
-about 3/n).
+``pi_robust_force_tuned`` (a tuned PI loop on it), ``adaptive_robust_force``, and every learned
+entry trained on the task (ranked there by stability, then IQM), with IQM relative force error and
+stability rate (95% CIs), their failures on the stress screen (member-episodes) and the learned
+entry's training CPU-minutes (wall time of its seeds, one core each); the oracle (privileged) apart.
+A learned entry *wins* a task where its IQM is at least 25% below every analytical rival's with CIs
+that do not overlap, and it has no *extra* failure on the stress screen: no member-episode where it
+fails and the tuned law is stable (0 in n bounds the extra rate below about 3/n).
 Usage: ``python scripts/rivals_table.py``.
 """
 
@@ -27,7 +27,7 @@ from fsmm_gym.evaluation.suites import GATED_TASKS, task_slug
 from fsmm_gym.io import atomic_write_json, atomic_write_text
 
 RESULTS = Path("results")
-TUNED, ADAPTIVE = "robust_force_tuned", "adaptive_robust_force"
+TUNED, PI, ADAPTIVE = "robust_force_tuned", "pi_robust_force_tuned", "adaptive_robust_force"
 WIN_MARGIN = 0.25  # -, the learned IQM at most (1 - this) x each rival's
 
 
@@ -74,10 +74,9 @@ def main() -> None:
         stress = rows_of(stress_path) if stress_path.exists() else {}
         learned = sorted((r for name, r in standard.items() if r["kind"] == "sb3" and slug in name),
                          key=lambda r: (-r["stability_rate"], r["iqm_force_error_rel"], r["entry"]))
-        gap = next(r for r in json.loads((RESULTS / "gap" / "gap.json").read_text())["rows"] if r["env_id"] == env_id)
-        task = {"rows": {}, "oracle": {"stability_rate": gap["oracle"]["stability_rate"],
-                                       "iqm_force_error_rel": gap["oracle"]["iqm_force_error_rel"]}}
-        for label, row in (("tuned fixed", standard[TUNED]), ("adaptive", standard[ADAPTIVE]),
+        oracle = json.loads((RESULTS / "rivals" / "oracle.json").read_text())["tasks"][env_id]
+        task = {"rows": {}, "oracle": oracle}
+        for label, row in (("tuned fixed", standard[TUNED]), ("tuned PI", standard[PI]), ("adaptive", standard[ADAPTIVE]),
                            *((f"learned: {r['entry']}", r) for r in learned)):
             cell = {k: row[k] for k in ("entry", "stability_rate", "stability_ci_low", "stability_ci_high",
                                         "iqm_force_error_rel", "iqm_ci_low", "iqm_ci_high")}
@@ -95,7 +94,7 @@ def main() -> None:
             lines.append(f"| {slug} | {label} | {cell['stability_rate']:.3f} [{cell['stability_ci_low']:.2f}, "
                          f"{cell['stability_ci_high']:.2f}] | {cell['iqm_force_error_rel']:.3f} "
                          f"[{cell['iqm_ci_low']:.3f}, {cell['iqm_ci_high']:.3f}] | {fails} | {cpu} |")
-        rivals = [task["rows"]["tuned fixed"], task["rows"]["adaptive"]]
+        rivals = [task["rows"]["tuned fixed"], task["rows"]["tuned PI"], task["rows"]["adaptive"]]
         verdicts = {}
         for r in learned:
             mine = task["rows"][f"learned: {r['entry']}"]
@@ -107,8 +106,10 @@ def main() -> None:
         task["learned"] = verdicts
         task["learned_wins"] = any(v == "wins" for v in verdicts.values())
         task["verdict"] = "; ".join(f"{name}: {v}" for name, v in verdicts.items())
-        lines.append(f"| {slug} | oracle (privileged; the gate's episodes) | {task['oracle']['stability_rate']:.3f} | "
-                     f"{task['oracle']['iqm_force_error_rel']:.3f} | | |")
+        o = task["oracle"]
+        lines.append(f"| {slug} | oracle (privileged: true parameters) | {o['stability_rate']:.3f} [{o['stability_ci_low']:.2f}, "
+                     f"{o['stability_ci_high']:.2f}] | {o['iqm_force_error_rel']:.3f} [{o['iqm_ci_low']:.3f}, "
+                     f"{o['iqm_ci_high']:.3f}] | | |")
         lines.append(f"| {slug} | **verdict** | {task['verdict']} | | | |")
         out[env_id] = task
     text = "\n".join(lines) + "\n"

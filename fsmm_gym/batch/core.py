@@ -32,7 +32,7 @@ from fsmm_gym.control.law import (FORCE_BASED, L_PRE_LAG, L_VARIABLE, N_LAW, N_L
 from fsmm_gym.tasks.models import ContactModel
 from fsmm_gym.sim.native import MJ_STEP, N_POINTERS, MujocoTimersPaused
 from fsmm_gym.control.observation import PRIVILEGED_SIZE, encode_row
-from fsmm_gym.sim.physics import N_STATE, N_WALL, W_HAS_EXTERNAL, W_PATCH_Y0
+from fsmm_gym.sim.physics import N_STATE, N_WALL, W_HAS_EXTERNAL, W_PATCH_Y0, ContactPhysics
 from fsmm_gym.sim.sensors import MAX_FORCE_DELAY_TICKS, SensorSuite, measure
 from fsmm_gym.tasks.base import (CH_BASE_FORCE, CH_FORCE_DELAY, CH_FORCE_LOWPASS, CH_TIP_FORCE, CHANNELS,
                                  COL_BASE_FORCE, COL_FORCE_DELAY, COL_FORCE_LOWPASS, COL_SETPOINT, COL_TARGET,
@@ -59,6 +59,25 @@ MAX_PHYSICS_STEPS_PER_CALL = 30_000_000
 # control ticks of the task's schedules evaluated in one call (32 agent steps at the default rates)
 SCHEDULE_TICKS = 320
 SMALL_BATCH_ENTRIES = 32  # action entries up to which a Python sum is faster than NumPy's
+
+
+# physics slots of released cores (BatchedCore.release), per (physics type, timestep), for the next core
+_SPARE_PHYSICS: dict[tuple[type, float], list[ContactPhysics]] = {}
+
+
+def _take_physics(physics_type: type[ContactPhysics], timestep_s: float,
+                  rows: list[tuple[np.ndarray, np.ndarray, np.ndarray]]) -> list[ContactPhysics]:
+    """One physics slot per row triple: a released one moved into the rows where there is one, else a new one."""
+    spare = _SPARE_PHYSICS.get((physics_type, timestep_s), [])
+    slots = []
+    for r in rows:
+        if spare:
+            ph = spare.pop()
+            ph.attach(r)
+        else:
+            ph = physics_type(timestep_s, r)
+        slots.append(ph)
+    return slots
 
 
 @dataclass(frozen=True)
@@ -293,7 +312,7 @@ class BatchedCore:
         self.obs_size = self.layout.size + n_tail + self.n_task_obs
         self.pointers = np.zeros((B, N_POINTERS), np.int64)
         self.walls, self.states = np.zeros((B, N_WALL)), np.zeros((B, N_STATE))
-        self.physics = [model.physics_type(timing.physics_timestep_s, self._rows(b)) for b in range(B)]
+        self.physics = _take_physics(model.physics_type, timing.physics_timestep_s, [self._rows(b) for b in range(B)])
         self.meas, self.stds = np.zeros((B, self.sensors.row.size)), np.zeros((B, 2))
         self.law_params = law_parameters(law, self.rig_spec) if law is not None else np.zeros(N_LAW)
         self.law_params[L_VARIABLE] = float(variable)
@@ -389,6 +408,13 @@ class BatchedCore:
             if variable or law is None or entry != "after_law":
                 raise InvalidParameterError("residual_energy_tank_j", tank_j, "applies to a residual added after a "
                                             "controller's law (it needs the law's task-space velocity)")
+
+    def release(self) -> None:
+        """Hand this core's physics slots to the next core built in this process (building a slot's
+        MuJoCo model and data costs about 1 ms; a reset sets every number of a slot, as the single env's
+        successive episodes do on one slot). The core cannot step or reset afterwards."""
+        _SPARE_PHYSICS.setdefault((self.model.physics_type, self.timing.physics_timestep_s), []).extend(self.physics)
+        self.physics = []
 
     def _rows(self, b: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         return self.pointers[b], self.walls[b], self.states[b]

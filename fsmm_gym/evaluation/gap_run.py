@@ -70,7 +70,7 @@ class Job:
 
 
 # the gate's own modules that only select, count and draw (they never change an episode's record)
-ANALYSIS_ONLY = {f"fsmm_gym/evaluation/{m}.py" for m in ("gap", "gap_cli", "gap_config", "gap_plot", "gap_stats")}
+ANALYSIS_ONLY = {f"fsmm_gym/evaluation/{m}.py" for m in ("gap", "gap_cli", "gap_config", "gap_oracle", "gap_plot", "gap_stats")}
 
 
 @lru_cache(maxsize=1)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -74,7 +75,10 @@ def run_leaderboard(entries: list[Entry], suite: Suite, out: Path, workers: int,
     env.close()
     decades = stiffness_decades(float(r["params"]["wall_stiffness"]) for r in records)
     by_entry = {e.name: [r for r in records if r["entry"] == e.name] for e in entries}
-    results = [summarize(e, by_entry[e.name], predicted_unstable_ranges(e, suite.env_id), decades) for e in entries]
+    # the bootstrap intervals take most of this; NumPy's partition releases the GIL, so threads share it out
+    with ThreadPoolExecutor(max(workers, 1)) as threads:
+        results = list(threads.map(lambda e: summarize(e, by_entry[e.name], predicted_unstable_ranges(e, suite.env_id),
+                                                       decades), entries))
     if plots_on:
         _write_plots(results, by_entry, suite, out)
     if videos_on:

@@ -69,6 +69,7 @@ def lockstep_rollouts(env_id: str, env_kwargs: dict[str, Any], episodes: Sequenc
             core = make_env_core(env_class(env_id), len(chunk), kwargs)
             for i, result in zip(chunk, _run(core, [episodes[i] for i in chunk], policy, max_steps)):
                 results[i] = result
+            core.release()  # its physics slots serve the next core of this process
     return results  # type: ignore[return-value]
 
 

@@ -88,6 +88,16 @@ def worker_pool(workers: int) -> ProcessPoolExecutor:
                                initargs=(os.getpid(),))
 
 
+POOL_PIECE_EPISODES = 128  # episodes of one member per pool task at most
+
+
+def even_pieces(items: list, most: int) -> list[list]:
+    """``items`` cut, in order, into the fewest pieces of at most ``most``, whose sizes differ by one at most."""
+    k = max(1, -(-len(items) // most))
+    bounds = [len(items) * j // k for j in range(k + 1)]
+    return [items[a:b] for a, b in zip(bounds, bounds[1:])]
+
+
 BACKENDS = ("process", "ray")  # how evaluate runs the members: local worker processes, or Ray tasks
 
 
@@ -124,8 +134,11 @@ def evaluate(entries: list[Entry], suite: Suite, out_dir: str | Path, workers: i
             records[path] = cached
         else:
             todo.setdefault((task.entry.name, task.member), []).append((task, path))
+    # a member's missing episodes in pieces of at most POOL_PIECE_EPISODES, the longest first, so that the
+    # workers end together (every piece builds its policy once; its cores reuse the worker's physics slots)
+    pieces = sorted((p for items in todo.values() for p in even_pieces(items, POOL_PIECE_EPISODES)), key=len, reverse=True)
     jobs = [(Task(items[0][0].entry, items[0][0].member, suite.env_id, tuple(t.episodes[0] for t, _ in items)),
-             [str(p) for _, p in items], fingerprints[items[0][0].entry.name]) for items in todo.values()]
+             [str(p) for _, p in items], fingerprints[items[0][0].entry.name]) for items in pieces]
     bar = tqdm(total=len(tasks), initial=len(records), desc=f"{suite.name} episodes", disable=not progress,
                unit="ep", dynamic_ncols=True)
     if backend == "ray":

@@ -385,17 +385,19 @@ class ContactPhysics(ABC):
         for dof, q in zip(self._arm_dofs, arm_positions):
             self.data.qpos[self.model.jnt_qposadr[self.model.dof_jntid[dof]]] = q
         self.state[S_DIVERGED] = self.state[S_BROKEN] = 0.0
-        contact_update(self.kind, self.pointers, self.wall, self.state)
-        mujoco.mj_forward(self.model, self.data)
+        # everything the first wall force reads is this episode's (a slot's row still holds the last one's)
+        self.wall[W_PATCH_Y0] = self.tip_y()  # the patches' and waves' origin
+        mujoco.mj_forward(self.model, self.data)  # the mass matrix at these joints, for the masses below
         self.wall[W_MASS] = self.wall_effective_mass()
         self.wall[W_TIMESTEP] = h = self.model.opt.timestep
-        self.wall[W_PATCH_Y0] = self.tip_y()
         # the largest friction slope the explicit step holds: the tangential mass over h
         self.wall[W_FRICTION_SLOPE_CAP] = self.tangential_effective_mass() / h
         self.wall_stability_index = float(wall_stability_index(self.wall))
         self.wall[W_INTEGRABLE] = float(self.wall_stability_index < EXPLICIT_STABILITY_LIMIT)
         self.base_stability_index = self._base_stability_index()
         self.wall[W_BASE_INTEGRABLE] = float(self.base_stability_index < EXPLICIT_STABILITY_LIMIT)
+        contact_update(self.kind, self.pointers, self.wall, self.state)
+        mujoco.mj_forward(self.model, self.data)  # with the wall's force on the tip
 
     def _base_stability_index(self) -> float:
         """``(w h)^2`` of each base spring with the mass it sees, ``1/(M^-1)_dd`` (arm free), largest.
