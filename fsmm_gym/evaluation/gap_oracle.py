@@ -16,10 +16,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from gymnasium.utils import seeding
-
 from fsmm_gym.evaluation.gap_config import GapConfig
-from fsmm_gym.evaluation.gap_run import Arm, Job, run_jobs
+from fsmm_gym.evaluation.gap_run import Arm, Job, episode_parameters, pinning_options, run_jobs
 from fsmm_gym.evaluation.gap_stats import select_oracle
 from fsmm_gym.evaluation.suites import EpisodeSpec
 
@@ -28,15 +26,9 @@ TWIN_SEED = 900_000_000  # twin i of a leaderboard's episodes resets with this s
 
 def episode_twins(env_id: str, episodes: Sequence[EpisodeSpec], seed: int = TWIN_SEED) -> tuple[EpisodeSpec, ...]:
     """Episode ``i``'s twin: its parameters pinned (as it draws them with its own env kwargs), seed ``seed + i``."""
-    from fsmm_gym.envs.base import env_class, make_env_core
-
-    twins = []
-    for i, ep in enumerate(episodes):
-        core = make_env_core(env_class(env_id), 1, ep.env_kwargs)
-        params = core.reset_slot(0, seeding.np_random(ep.seed)[0], ep.options)
-        pins = {name: float(params[name]) for name in core.task.space.ranges}
-        twins.append(EpisodeSpec(ep.suite, "twin", i, seed + i, pins, dict(ep.env_kwargs)))
-    return tuple(twins)
+    pins = pinning_options(env_id, episode_parameters(env_id, episodes))
+    return tuple(EpisodeSpec(ep.suite, "twin", i, seed + i, pin, dict(ep.env_kwargs))
+                 for i, (ep, pin) in enumerate(zip(episodes, pins)))
 
 
 def oracle_records(config: GapConfig, env_id: str, episodes: Sequence[EpisodeSpec], out_dir: str | Path,

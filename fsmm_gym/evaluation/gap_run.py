@@ -93,11 +93,18 @@ def episode_specs(part: str, seed: int, n: int,
 
 
 def episode_parameters(env_id: str, episodes: Sequence[EpisodeSpec]) -> list[dict[str, float]]:
-    """The parameters each episode draws at reset (``info["params"]``), as ``lockstep_rollouts`` resets it."""
+    """The parameters each episode draws at reset (``info["params"]``), as ``lockstep_rollouts`` resets it
+    (with the episode's own env kwargs)."""
     from fsmm_gym.envs.base import env_class, make_env_core
 
-    core = make_env_core(env_class(env_id), 1, {})
-    return [dict(core.reset_slot(0, seeding.np_random(ep.seed)[0], ep.options)) for ep in episodes]
+    cores: dict[str, Any] = {}  # one core per distinct env kwargs
+    out = []
+    for ep in episodes:
+        key = stable_hash(ep.env_kwargs)
+        if key not in cores:
+            cores[key] = make_env_core(env_class(env_id), 1, ep.env_kwargs)
+        out.append(dict(cores[key].reset_slot(0, seeding.np_random(ep.seed)[0], ep.options)))
+    return out
 
 
 def pinning_options(env_id: str, params: Sequence[Mapping[str, float]]) -> list[dict[str, float]]:
