@@ -45,8 +45,8 @@ leaderboard: install
 	$(VENV)/bin/fsmm leaderboard --task all --suite standard --out results/suite
 	$(VENV)/bin/fsmm gap --out results/gap
 	for task in $(GATED_TASKS); do $(VENV)/bin/fsmm leaderboard --suite $$task/stress_screen --entries \
-		robust_force_tuned pi_robust_force_tuned adaptive_robust_force residual_ppo_integral_$$task \
-		sac_variable_impedance_$$task robust_force_fig4_7 --out results/rivals/stress/$$task --no-plots || exit 1; done
+		robust_force_tuned robust_position_tuned accel_feedback_tuned pi_robust_force_tuned adaptive_robust_force residual_ppo_integral_$$task \
+		residual_ppo_integral_tuned_$$task sac_variable_impedance_$$task robust_force_fig4_7 --out results/rivals/stress/$$task --no-plots || exit 1; done
 	$(PY) scripts/oracle_rows.py
 	$(PY) scripts/rivals_table.py
 

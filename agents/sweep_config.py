@@ -4,7 +4,7 @@ Layout (``configs/sweeps/sac_residual_lr.yaml`` has one line of rationale per ke
 
     name: sac_residual_lr          # experiment folder name
     algo: sac
-    base: robust_force             # fsmm train --base
+    base: robust_force             # fsmm train --base (a BASES name or a configs/baselines law)
     agent_config: sac              # configs/agents name or YAML path (the settings not searched)
     timesteps: 40000               # per trial
     seeds: [0, 1]
@@ -139,8 +139,15 @@ def load_sweep(path: str | Path) -> SweepSpec:
     if data["algo"] not in ALGOS:
         raise ConfigFileError(src, "algo", f"must be one of {ALGOS}, got {data['algo']!r}")
     base = data.get("base", "robust_force")
-    if base not in BASES:
-        raise ConfigFileError(src, "base", f"must be one of {tuple(BASES)}, got {base!r}")
+    if base not in BASES:  # else a configs/baselines name or path, as fsmm train --base takes
+        from fsmm_gym.baselines import load_baseline
+        from fsmm_gym.errors import FSMMError
+
+        try:
+            load_baseline(str(base))
+        except FSMMError as exc:
+            raise ConfigFileError(src, "base", f"must be one of {tuple(BASES)} or a configs/baselines law, got "
+                                               f"{base!r} ({exc})") from None
     seeds = data["seeds"]
     if not isinstance(seeds, list) or not seeds or any(not isinstance(s, int) or not 0 <= s < MAX_TRAINING_SEED
                                                        for s in seeds) or len(set(seeds)) < len(seeds):

@@ -5,11 +5,13 @@ leaderboard (``results/suite/<task>/leaderboard.json``) and its ``stress_screen`
 (``results/rivals/stress/<task>/leaderboard.json``) — the oracle on the same standard episodes
 (``results/rivals/oracle.json``, ``scripts/oracle_rows.py``) and the training records of the learned
 entries (``agents/models/<run>/seed*/meta.json``); writes ``results/rivals/rivals.md`` and ``.json``
-(atomically) and prints the table. Per task: ``robust_force_tuned`` (the best tuned fixed law),
-``pi_robust_force_tuned`` (a tuned PI loop on it), ``adaptive_robust_force``, and every learned
+(atomically) and prints the table. Per task: the tuned fixed laws of the three families
+(``robust_force_tuned``, the gate's; ``robust_position_tuned``; ``accel_feedback_tuned``, with D(s)),
+``pi_robust_force_tuned`` (a tuned PI loop on the first), ``adaptive_robust_force``, and every learned
 entry trained on the task (ranked there by stability, then IQM), with IQM relative force error and
 stability rate (95% CIs), their failures on the stress screen (member-episodes) and the learned
-entry's training CPU-minutes (wall time of its seeds, one core each); the oracle (privileged) apart.
+entry's training CPU-minutes (wall time of its seeds, one core each, plus its hyperparameter search where it had
+one: ``results/rivals/sweeps``); the oracle (privileged) apart.
 A learned entry *wins* a task where its IQM is at least 25% below every analytical rival's with CIs
 that do not overlap, and it has no *extra* failure on the stress screen: no member-episode where it
 fails and the tuned law is stable (0 in n bounds the extra rate below about 3/n).
@@ -28,6 +30,9 @@ from fsmm_gym.io import atomic_write_json, atomic_write_text
 
 RESULTS = Path("results")
 TUNED, PI, ADAPTIVE = "robust_force_tuned", "pi_robust_force_tuned", "adaptive_robust_force"
+# every analytical rival a learned entry must beat, by its label in the table
+RIVALS = {"tuned fixed": TUNED, "tuned position-based": "robust_position_tuned", "tuned D(s)": "accel_feedback_tuned",
+          "tuned PI": PI, "adaptive": ADAPTIVE}
 WIN_MARGIN = 0.25  # -, the learned IQM at most (1 - this) x each rival's
 
 
@@ -54,18 +59,22 @@ def extra_failures(folder: Path, entry: str) -> int | None:
 
 
 def cpu_minutes(entry_name: str) -> float:
+    """Training CPU-minutes of an entry's seeds (each on one core) plus its hyperparameter search's, if it had one
+    (``results/rivals/sweeps/*.json`` whose ``agent_config`` trained these models: ``scripts/sweep_choice.py``)."""
     entry = load_entry(entry_name)
-    total = 0.0
+    total, configs = 0.0, set()
     for model in entry.models:
-        meta = Path("agents") / Path(model).parent / "meta.json"
-        total += json.loads(meta.read_text())["wall_time_s"]
-    return total / 60.0
+        meta = json.loads((Path("agents") / Path(model).parent / "meta.json").read_text())
+        total += meta["wall_time_s"]
+        configs.add(Path(meta["config_file"]).name)
+    searches = [json.loads(p.read_text()) for p in sorted((RESULTS / "rivals" / "sweeps").glob("*.json"))]
+    return total / 60.0 + sum(s["cpu_minutes"] for s in searches if Path(s["agent_config"]).name in configs)
 
 
 def main() -> None:
     out = {}
     lines = ["| task | row | stable [95% CI] | IQM rel. error [95% CI] | stress-screen failures (member-episodes) | "
-             "training CPU-min |",
+             "training CPU-min (search included) |",
              "|---|---|---|---|---|---|"]
     for env_id in GATED_TASKS:
         slug = task_slug(env_id)
@@ -76,7 +85,7 @@ def main() -> None:
                          key=lambda r: (-r["stability_rate"], r["iqm_force_error_rel"], r["entry"]))
         oracle = json.loads((RESULTS / "rivals" / "oracle.json").read_text())["tasks"][env_id]
         task = {"rows": {}, "oracle": oracle}
-        for label, row in (("tuned fixed", standard[TUNED]), ("tuned PI", standard[PI]), ("adaptive", standard[ADAPTIVE]),
+        for label, row in (*((label, standard[name]) for label, name in RIVALS.items()),
                            *((f"learned: {r['entry']}", r) for r in learned)):
             cell = {k: row[k] for k in ("entry", "stability_rate", "stability_ci_low", "stability_ci_high",
                                         "iqm_force_error_rel", "iqm_ci_low", "iqm_ci_high")}
@@ -94,7 +103,7 @@ def main() -> None:
             lines.append(f"| {slug} | {label} | {cell['stability_rate']:.3f} [{cell['stability_ci_low']:.2f}, "
                          f"{cell['stability_ci_high']:.2f}] | {cell['iqm_force_error_rel']:.3f} "
                          f"[{cell['iqm_ci_low']:.3f}, {cell['iqm_ci_high']:.3f}] | {fails} | {cpu} |")
-        rivals = [task["rows"]["tuned fixed"], task["rows"]["tuned PI"], task["rows"]["adaptive"]]
+        rivals = [task["rows"][label] for label in RIVALS]
         verdicts = {}
         for r in learned:
             mine = task["rows"][f"learned: {r['entry']}"]

@@ -179,3 +179,19 @@ def test_sweep_configs_expand_to_points_and_bad_ones_name_the_key(tmp_path):
         path.write_text(text.replace(bad, match))
         with pytest.raises(ConfigFileError, match="gamme|lo > 0"):
             load_sweep(path)
+
+
+def test_a_sweep_over_a_tuned_law_loads_and_a_base_that_is_no_law_is_refused(tmp_path):
+    from fsmm_gym.agents.sweep_config import load_sweep
+    from fsmm_gym.errors import ConfigFileError
+
+    for task in ("force_tracking", "layered_wall", "degraded_sensing"):  # issue 19's searches of the residual PPO
+        spec = load_sweep(ROOT / "configs" / "sweeps" / f"ppo_integral_{task}.yaml")
+        assert spec.base == f"robust_force_tuned_{task}" and len(spec.points) == 20 and spec.seeds == (0,)
+        assert "residual_scale: 32.0" in spec.trial_config_text(spec.points[4])
+    path = tmp_path / "bad.yaml"
+    path.write_text("name: b\nalgo: ppo\nbase: no_such_law\nagent_config: ppo\ntimesteps: 300\nseeds: [0]\n"
+                    "space:\n  hyperparams.learning_rate: [1.0e-4]\n")
+    with pytest.raises(ConfigFileError) as err:
+        load_sweep(path)
+    assert err.value.field == "base" and "no_such_law" in str(err.value)

@@ -1,5 +1,5 @@
-# Written by scripts/write_tuned_entries.py from results/gap/gap.json: the gate's fixed choice on FSMMDegradedSensing-v0
-# (kd100-bw1-q2: best of its 20 candidates on the 40 training episodes, stability rate 0.975,
+# Written by scripts/write_tuned_entries.py from results/gap/gap.json (the gate's fixed choice): the search's choice on FSMMDegradedSensing-v0
+# (kd100-bw1-q2: best of its 20 settings on the 40 training episodes, stability rate 0.975,
 # IQM relative force error 0.241). Not in the report.
 controller: robust_force_based
 description: robust force-based law tuned for FSMMDegradedSensing-v0 (kd100-bw1-q2; scripts/write_tuned_entries.py)

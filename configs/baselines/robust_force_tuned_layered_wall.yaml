@@ -1,5 +1,5 @@
-# Written by scripts/write_tuned_entries.py from results/gap/gap.json: the gate's fixed choice on FSMMLayeredWall-v0
-# (kd10-bw0.5-q0.5: best of its 20 candidates on the 40 training episodes, stability rate 1.000,
+# Written by scripts/write_tuned_entries.py from results/gap/gap.json (the gate's fixed choice): the search's choice on FSMMLayeredWall-v0
+# (kd10-bw0.5-q0.5: best of its 20 settings on the 40 training episodes, stability rate 1.000,
 # IQM relative force error 0.178). Not in the report.
 controller: robust_force_based
 description: robust force-based law tuned for FSMMLayeredWall-v0 (kd10-bw0.5-q0.5; scripts/write_tuned_entries.py)

@@ -136,18 +136,17 @@ def _axis(grid: dict[str, Any], axis: str, src: str) -> list[float]:
 
 
 def _grid_candidates(base: Any, grid: dict[str, list[float]], src: str) -> list[Candidate]:
+    from fsmm_gym.baselines.retune import retuned, setting_name
     from fsmm_gym.errors import InvalidParameterError
 
     out = []
-    for k_d, s, c in itertools.product(grid["k_d"], grid["bandwidth_scale"], grid["q_corner_scale"]):
-        params = {"m_d": base.m_d / s ** 2, "b_d": base.b_d / s, "k_d": k_d, "tau1": base.tau1 * c,
-                  "tau2": base.tau2 * c, "q_enable_time_s": base.q_enable_time_s, "task_dim": base.task_dim}
-        cand = Candidate(f"kd{k_d:g}-bw{s:g}-q{c:g}", params)
+    for values in itertools.product(*(grid[axis] for axis in GRID_AXES)):
+        setting = dict(zip(GRID_AXES, values))
         try:
-            cand.controller()
+            law = retuned(base, **setting)
         except InvalidParameterError as exc:
-            raise ConfigFileError(src, "grid", f"candidate {cand.name}: {exc}") from None
-        out.append(cand)
+            raise ConfigFileError(src, "grid", f"candidate {setting_name(setting)}: {exc}") from None
+        out.append(Candidate(setting_name(setting), law.parameters()))
     return out
 
 

@@ -34,12 +34,14 @@ CACHE_VERSION = 1  # bump when a job's record changes
 
 @dataclass(frozen=True)
 class Arm:
-    """What acts in a job: a candidate (``law``: RobustForceBasedImpedance kwargs, zero residual)
-    or a reference entry (``entry``: a configs/entries name or YAML path)."""
+    """What acts in a job: a candidate (``law``: the keyword arguments of a ``controller`` — a
+    ``configs/baselines`` controller name — with a zero residual) or a reference entry (``entry``: a
+    configs/entries name or YAML path)."""
 
     name: str
     law: Mapping[str, Any] | None = None
     entry: str | None = None
+    controller: str = "robust_force_based"
 
 
 @dataclass(frozen=True)
@@ -53,7 +55,7 @@ class Job:
         from fsmm_gym.evaluation.entries import load_entry
         from fsmm_gym.evaluation.metrics import METRICS_VERSION
 
-        arm = {"law": dict(self.arm.law)} if self.arm.law is not None else \
+        arm = {"law": dict(self.arm.law), "controller": self.arm.controller} if self.arm.law is not None else \
             {"entry": {k: v for k, v in entry_inputs(load_entry(str(self.arm.entry)).for_task(self.env_id)).items()
                        if k != "simulation"}}
         return {"version": CACHE_VERSION, "metrics": METRICS_VERSION, "simulation": episode_sources_hash(),
@@ -123,7 +125,7 @@ def run_job(job: Job) -> list[dict[str, Any]]:
     from fsmm_gym.evaluation.rollout import lockstep_rollouts
 
     if job.arm.law is not None:
-        kwargs = {"controller": candidate_law(job.arm.law)}
+        kwargs = {"controller": candidate_law(job.arm.law, job.arm.controller)}
         env = gym.make(job.env_id, **kwargs)
         policy = ZeroPolicy(env.action_space)
     else:
@@ -142,10 +144,11 @@ def run_job(job: Job) -> list[dict[str, Any]]:
     return out
 
 
-def candidate_law(parameters: Mapping[str, Any]):
-    from fsmm_gym.baselines import RobustForceBasedImpedance
+def candidate_law(parameters: Mapping[str, Any], controller: str = "robust_force_based"):
+    """The law of a candidate: ``controller`` (a ``configs/baselines`` controller name) with ``parameters``."""
+    from fsmm_gym.baselines.config import CONTROLLER_TYPES
 
-    return RobustForceBasedImpedance(**parameters)
+    return CONTROLLER_TYPES[controller](**parameters)
 
 
 def _cache_path(out: Path, job: Job, key: str) -> Path:

@@ -1,0 +1,6 @@
+# Written by scripts/tune_rival.py from results/rivals/accel_feedback_search.json: the search's choice on FSMMContactAcquisition-v0
+# (kd1000-bw0.5: best of its 20 settings on the 40 training episodes, stability rate 0.825,
+# IQM relative force error 0.500). Not in the report.
+controller: acceleration_feedback
+description: force-based law with base-acceleration feedback D(s) tuned for FSMMContactAcquisition-v0 (kd1000-bw0.5; scripts/tune_rival.py)
+parameters: {m_d: 200.0, b_d: 879.6, k_d: 1000.0, a: 2.0, task_dim: 2}

@@ -1,0 +1,6 @@
+# Written by scripts/tune_rival.py from results/rivals/robust_position_search.json: the search's choice on FSMMSurfaceFollow-v0
+# (kd100-bw1.2: best of its 20 settings on the 40 training episodes, stability rate 0.425,
+# IQM relative force error 0.148). Not in the report.
+controller: robust_position_based
+description: robust position-based law tuned for FSMMSurfaceFollow-v0 (kd100-bw1.2; scripts/tune_rival.py)
+parameters: {m_d: 17.36111111111111, b_d: 366.51666666666665, k_d: 100.0, b_s: 560.3, k_s: 25148.0, tau1: 0.01, tau2: 0.1, q_enable_time_s: 0.0, task_dim: 2}

@@ -1,0 +1,100 @@
+"""Ship the choice of a learned row's hyperparameter search (``fsmm sweep``; issue 19) and its record.
+
+``record``: from a finished sweep's experiment folder, write every trial's point, validation score and
+CPU time to ``results/rivals/sweeps/<sweep>.json`` (atomically) and the best trial's agent config (the
+leaderboard's rule on the sweep's validation suite) to ``configs/agents/<agent>.yaml``, then print the
+``fsmm train`` commands of its seeds. ``entry``: after those seeds are trained into
+``agents/models/<agent>/seed<S>``, write ``configs/entries/residual_<agent>.yaml``. Usage::
+
+    python scripts/sweep_choice.py record --sweep ppo_integral_degraded_sensing --agent ppo_integral_tuned_degraded_sensing
+    python scripts/sweep_choice.py entry --sweep ppo_integral_degraded_sensing --agent ppo_integral_tuned_degraded_sensing
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import yaml
+
+from fsmm_gym.agents.sweep import trial_scores
+from fsmm_gym.agents.sweep_config import load_sweep
+from fsmm_gym.config import config_path
+from fsmm_gym.io import atomic_write_json, atomic_write_text
+
+SEEDS = (0, 1, 2)
+SCRIPT = "scripts/sweep_choice.py"
+
+
+def record(sweep: str, agent: str, experiments: Path) -> None:
+    spec = load_sweep(sweep)
+    folder = experiments / spec.name
+    scores = trial_scores(folder)
+    if len(scores) != len(spec.points) * len(spec.seeds):
+        raise SystemExit(f"{folder}: {len(scores)} of {len(spec.points) * len(spec.seeds)} trials finished")
+    trials = []
+    for s in scores:
+        point = spec.points[int(s.name[1:4])]
+        trials.append({"trial": s.name, "point": point, "seed": s.meta["seed"], "stability_rate": s.stability_rate,
+                       "iqm_force_error_rel": s.iqm_force_error_rel, "selected_step": s.meta["model_selection"]["step"],
+                       "wall_time_s": s.meta["wall_time_s"]})
+    best = trials[0]
+    out = {"sweep": spec.name, "config": f"configs/sweeps/{spec.name}.yaml", "algo": spec.algo, "base": spec.base,
+           "timesteps": spec.timesteps, "eval_suite": spec.eval_suite,
+           "rule": "stability rate on the validation suite, then IQM relative force error (rank_entries)",
+           "trials": trials, "chosen": best, "cpu_minutes": sum(t["wall_time_s"] for t in trials) / 60.0,
+           "agent_config": f"configs/agents/{agent}.yaml"}
+    atomic_write_json(Path("results/rivals/sweeps") / f"{spec.name}.json", out)
+    text = (folder / "trials" / best["trial"] / "agent_config.yaml").read_text()
+    header = (f"# Issue 19: the choice of the hyperparameter search configs/sweeps/{spec.name}.yaml (20 settings, seed 0,\n"
+              f"# {spec.timesteps} steps each, selected on the task's validation suite): {best['trial']}, "
+              f"{', '.join(f'{k} {v:g}' for k, v in best['point'].items())};\n"
+              f"# validation stability {best['stability_rate']:.3f}, IQM rel. error {best['iqm_force_error_rel']:.4f} "
+              f"(results/rivals/sweeps/{spec.name}.json). Written by {SCRIPT}.\n")
+    atomic_write_text(config_path("agents", f"{agent}.yaml"), header + text)
+    print(f"chosen {best['trial']} {best['point']}: stability {best['stability_rate']:.3f}, "
+          f"IQM {best['iqm_force_error_rel']:.4f}; search {out['cpu_minutes']:.1f} CPU-min")
+    for seed in SEEDS:
+        print(f".venv/bin/fsmm train --algo {spec.algo} --base {spec.base} --seed {seed} --config "
+              f"configs/agents/{agent}.yaml --out agents/models/{agent}/seed{seed} --runs-dir runs/{agent}/seed{seed} "
+              "--force --no-progress")
+
+
+def entry(sweep: str, agent: str) -> None:
+    spec = load_sweep(sweep)
+    config = yaml.safe_load(config_path("agents", f"{agent}.yaml").read_text())
+    models = [f"models/{agent}/seed{s}/model.zip" for s in SEEDS]
+    for m in models:
+        if not (Path("agents") / m).exists():
+            raise SystemExit(f"agents/{m} is missing: train the seeds first ({SCRIPT} record prints how)")
+    chosen = json.loads((Path("results/rivals/sweeps") / f"{spec.name}.json").read_text())["chosen"]["point"]
+    name = f"residual_{agent}"
+    env_id = config["env_id"]
+    text = (f"# Issue 19's learned row on {env_id} with its hyperparameters searched: residual {spec.algo.upper()} "
+            f"(configs/agents/{agent}.yaml,\n# chosen by configs/sweeps/{spec.name}.yaml on the validation suite; "
+            f"3 seeds) on the task's tuned law. Written by {SCRIPT}.\n"
+            + yaml.safe_dump({"name": name, "kind": "sb3", "algo": spec.algo, "baseline": spec.base, "models": models,
+                              "env_kwargs": config.get("env_kwargs", {}),
+                              "description": f"Residual {spec.algo.upper()} on {env_id}'s tuned law, hyperparameters "
+                                             f"searched ({', '.join(f'{k} {v:g}' for k, v in chosen.items())}; "
+                                             f"3 seeds, {spec.timesteps // 1000}k steps each)"}, sort_keys=False))
+    atomic_write_text(config_path("entries", f"{name}.yaml"), text)
+    print(f"wrote configs/entries/{name}.yaml")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("step", choices=("record", "entry"))
+    parser.add_argument("--sweep", required=True, help="configs/sweeps name")
+    parser.add_argument("--agent", required=True, help="the agent config / model folder name to write")
+    parser.add_argument("--experiments", default="runs/sweeps", help="fsmm sweep's --out")
+    args = parser.parse_args()
+    if args.step == "record":
+        record(args.sweep, args.agent, Path(args.experiments))
+    else:
+        entry(args.sweep, args.agent)
+
+
+if __name__ == "__main__":
+    main()
