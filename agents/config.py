@@ -119,6 +119,17 @@ class AgentConfig:
         """Hash of the file's text (what a resumed run must match)."""
         return hashlib.sha256(self.text.encode()).hexdigest()
 
+    def apply_torch_settings(self) -> None:
+        """Set this process's torch up for training: ``torch_threads`` threads and no argument checks in
+        ``torch.distributions`` (SB3's Gaussian policies build a ``Normal`` per call; its checks cost
+        ~8% of PPO's ``learn`` through the vector env, ``bench/training_throughput.py``). A non-finite
+        policy output still stops a run with a named error: the envs refuse such actions
+        (``InvalidActionError``)."""
+        import torch
+
+        torch.set_num_threads(self.torch_threads)
+        torch.distributions.Distribution.set_default_validate_args(False)
+
     def sb3_kwargs(self) -> dict[str, Any]:
         """Keyword arguments of the SB3 constructor (lists become tuples, names classes)."""
         import torch.nn as nn

@@ -185,7 +185,6 @@ def train(algo: str, base: str = "robust_force", timesteps: int | None = None, s
         finished-but-not-resumed run, or ``out`` is a shipped model and ``force`` is False.
         ModelMismatchError: A checkpoint does not fit the env.
     """
-    import torch
     from stable_baselines3.common.callbacks import CallbackList
 
     from fsmm_gym.errors import ConfigFileError
@@ -217,7 +216,7 @@ def train(algo: str, base: str = "robust_force", timesteps: int | None = None, s
     if suite is not None and suite.env_id != cfg.env_id:
         raise ConfigFileError(cfg.path, "eval_suite",
                               f"suite {suite.name!r} runs {suite.env_id}, the agent {cfg.env_id}")
-    torch.set_num_threads(cfg.torch_threads)
+    cfg.apply_torch_settings()
 
     remove_temporaries(paths.root)
     start = _resume_step(paths) if resume else None

@@ -16,8 +16,6 @@ import argparse
 import statistics
 import time
 
-import torch
-
 from fsmm_gym.agents.config import load_agent_config, sb3_class
 from fsmm_gym.agents.envs import make_env, make_vec_env
 from fsmm_gym.config import config_path
@@ -27,7 +25,7 @@ BASELINE = "robust_force_fig4_7"
 
 def steps_per_s(config: str, algo: str, steps: int, repeats: int) -> float:
     cfg = load_agent_config(config_path("agents", config), algo)
-    torch.set_num_threads(cfg.torch_threads)
+    cfg.apply_torch_settings()
     env = (make_env(cfg.env_id, BASELINE, cfg.env_kwargs) if cfg.n_envs == 1
            else make_vec_env(cfg.env_id, BASELINE, cfg.env_kwargs, cfg.n_envs))
     kwargs = cfg.sb3_kwargs()

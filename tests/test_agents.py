@@ -265,3 +265,27 @@ def test_train_subcommand_is_registered():
     assert args.algo == "ppo" and args.base == "none" and args.timesteps == 10 and args.resume
     with pytest.raises(SystemExit):
         build_parser().parse_args(["train", "--algo", "td3"])
+
+
+def test_training_skips_torch_argument_checks_and_a_nan_policy_still_stops_with_a_named_error():
+    """``apply_torch_settings`` turns torch.distributions' argument checks off (a speed setting: they
+    would raise a bare ValueError on a NaN mean); a NaN policy then reaches the env, which refuses it."""
+    import torch
+
+    from fsmm_gym.agents.envs import make_vec_env
+    from fsmm_gym.errors import InvalidActionError
+
+    cfg = load_agent_config(config_path("agents", "ppo_vec.yaml"), "ppo")
+    before = torch.distributions.Distribution._validate_args
+    try:
+        cfg.apply_torch_settings()
+        assert torch.distributions.Distribution._validate_args is False and torch.get_num_threads() == cfg.torch_threads
+        env = make_vec_env(cfg.env_id, "robust_force_fig4_7", cfg.env_kwargs, 2)
+        model = PPO("MlpPolicy", env, n_steps=8, batch_size=16, seed=0, device="cpu")
+        with torch.no_grad():
+            model.policy.action_net.bias.fill_(float("nan"))
+        with pytest.raises(InvalidActionError):
+            model.learn(16)
+        env.close()
+    finally:
+        torch.distributions.Distribution.set_default_validate_args(before)
