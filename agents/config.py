@@ -121,8 +121,8 @@ class AgentConfig:
 
     def apply_torch_settings(self) -> None:
         """Set this process's torch up for training: ``torch_threads`` threads and no argument checks in
-        ``torch.distributions`` (SB3's Gaussian policies build a ``Normal`` per call; its checks cost
-        ~8% of PPO's ``learn`` through the vector env, ``bench/training_throughput.py``). A non-finite
+        ``torch.distributions`` (SB3's Gaussian policies build a ``Normal`` per call; its checks were ~3%
+        of a profiled PPO ``learn`` through the vector env, docs/results.md). A non-finite
         policy output still stops a run with a named error: the envs refuse such actions
         (``InvalidActionError``)."""
         import torch

@@ -29,10 +29,10 @@ from fsmm_gym.evaluation.suites import GATED_TASKS, task_slug
 from fsmm_gym.io import atomic_write_json, atomic_write_text
 
 RESULTS = Path("results")
-TUNED, PI, ADAPTIVE = "robust_force_tuned", "pi_robust_force_tuned", "adaptive_robust_force"
+TUNED = "robust_force_tuned"  # the base of the extra-failure count
 # every analytical rival a learned entry must beat, by its label in the table
 RIVALS = {"tuned fixed": TUNED, "tuned position-based": "robust_position_tuned", "tuned D(s)": "accel_feedback_tuned",
-          "tuned PI": PI, "adaptive": ADAPTIVE}
+          "tuned PI": "pi_robust_force_tuned", "adaptive": "adaptive_robust_force"}
 WIN_MARGIN = 0.25  # -, the learned IQM at most (1 - this) x each rival's
 
 

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import yaml
 
-from fsmm_gym.agents.sweep import trial_scores
+from fsmm_gym.agents.sweep import trial_label, trial_scores
 from fsmm_gym.agents.sweep_config import load_sweep
 from fsmm_gym.config import config_path
 from fsmm_gym.io import atomic_write_json, atomic_write_text
@@ -33,10 +33,10 @@ def record(sweep: str, agent: str, experiments: Path) -> None:
     scores = trial_scores(folder)
     if len(scores) != len(spec.points) * len(spec.seeds):
         raise SystemExit(f"{folder}: {len(scores)} of {len(spec.points) * len(spec.seeds)} trials finished")
+    points = {trial_label(i, seed): point for i, point in enumerate(spec.points) for seed in spec.seeds}
     trials = []
     for s in scores:
-        point = spec.points[int(s.name[1:4])]
-        trials.append({"trial": s.name, "point": point, "seed": s.meta["seed"], "stability_rate": s.stability_rate,
+        trials.append({"trial": s.name, "point": points[s.name], "seed": s.meta["seed"], "stability_rate": s.stability_rate,
                        "iqm_force_error_rel": s.iqm_force_error_rel, "selected_step": s.meta["model_selection"]["step"],
                        "wall_time_s": s.meta["wall_time_s"]})
     best = trials[0]

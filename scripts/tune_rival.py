@@ -31,8 +31,8 @@ from fsmm_gym.evaluation.gap_cli import default_tasks
 from fsmm_gym.evaluation.gap_config import load_gap_config
 from fsmm_gym.evaluation.gap_run import Arm, Job, episode_specs, run_jobs
 from fsmm_gym.evaluation.metrics import episode_metrics
-from fsmm_gym.evaluation.rival_search import (RivalSearch, controller_name, law_settings, load_searches, rank_key,
-                                              tuned_entry_yaml, tuned_law_yaml)
+from fsmm_gym.evaluation.rival_search import (LawSetting, RivalSearch, controller_name, law_settings, load_searches,
+                                              rank_key, tuned_entry_yaml, tuned_law_yaml)
 from fsmm_gym.evaluation.rollout import lockstep_rollouts
 from fsmm_gym.evaluation.suites import GATED_TASKS, task_slug
 from fsmm_gym.io import atomic_write_json, atomic_write_text
@@ -67,8 +67,8 @@ def policy_search(search: RivalSearch, tasks: list[str], episodes) -> dict:
     return out
 
 
-def law_search(search: RivalSearch, tasks: list[str], episodes, cache: str, workers: int) -> tuple[dict, list]:
-    settings = law_settings(search)
+def law_search(search: RivalSearch, settings: list[LawSetting], tasks: list[str], episodes, cache: str,
+               workers: int) -> tuple[dict, list]:
     runnable = [s for s in settings if s.predicted_stable]
     jobs = [Job(env_id, Arm(s.name, law=s.law.parameters(), controller=controller_name(s.law)), episodes)
             for env_id in tasks for s in runnable]
@@ -93,8 +93,8 @@ def law_search(search: RivalSearch, tasks: list[str], episodes, cache: str, work
     return out, stability
 
 
-def write_configs(search: RivalSearch, record: dict, out_path: str) -> None:
-    laws = {s.name: s.law for s in law_settings(search)}
+def write_configs(search: RivalSearch, settings: list[LawSetting], record: dict, out_path: str) -> None:
+    laws = {s.name: s.law for s in settings}
     names = {}
     for env_id, task in record["tasks"].items():
         law, row = laws[task["chosen_name"]], next(r for r in task["rows"] if r["name"] == task["chosen_name"])
@@ -133,9 +133,10 @@ def main() -> None:
     if search.base is None:
         record["tasks"] = policy_search(search, list(args.tasks or GATED_TASKS), episodes)
     else:
-        record["base"], record["stability_walls_n_per_m"] = search.base, list(search.stability_walls_n_per_m)
-        record["tasks"], record["predicted"] = law_search(search, list(args.tasks or default_tasks()), episodes,
-                                                          args.cache, args.workers)
+        settings = law_settings(search)  # the sampled model's verdicts, before any episode
+        record["base"], record["stability_walls_n_per_m"] = search.base, search.stability_check["walls_n_per_m"]
+        record["tasks"], record["predicted"] = law_search(search, settings, list(args.tasks or default_tasks()),
+                                                          episodes, args.cache, args.workers)
     record["wall_s"] = time.perf_counter() - started
     atomic_write_json(out_path, record)
     if search.base is None:
@@ -143,7 +144,7 @@ def main() -> None:
         for env_id, task in record["tasks"].items():
             print(f"  {env_id}: {{policy_kwargs: {{{', '.join(f'{k}: {v:g}' for k, v in task['chosen'].items())}}}}}")
     elif args.write:
-        write_configs(search, record, out_path)
+        write_configs(search, settings, record, out_path)
     print(f"wall time {record['wall_s']:.0f} s")
 
 

@@ -80,11 +80,12 @@ def test_the_gates_candidates_are_retunes_of_its_base():
     ({"grid": {"k_d": [1.0] * 20}}, "e.grid.k_d"),                              # repeats
     ({"grid": {"stiffness": list(range(1, 21))}}, "e.grid.stiffness"),          # not a retune axis
     ({"base": "no_such_law"}, "e.base"),
-    ({"stability_walls_n_per_m": [1e6, 1e3]}, "e.stability_walls_n_per_m"),
+    ({"stability_check": {"walls_n_per_m": [1e6, 1e3]}}, "e.stability_check.walls_n_per_m"),
+    ({"stability_check": None}, "e.stability_check"),                          # a law search needs one
     ({"colour": "red"}, "e.colour"),
 ])
 def test_a_bad_search_is_refused_by_field(tmp_path, change, field):
-    spec = {"out": "x.json", "base": "accel_feedback_fig4_5", "stability_walls_n_per_m": [1e3, 1e6],
+    spec = {"out": "x.json", "base": "accel_feedback_fig4_5", "stability_check": {"walls_n_per_m": [1e3, 1e6]},
             "grid": {"k_d": [float(k) for k in range(1, 21)]}, **change}
     path = tmp_path / "search.yaml"
     path.write_text(yaml.safe_dump({"e": spec}))

@@ -15,7 +15,7 @@ pi_robust_force_tuned:
     # value on tracking and layered wall at stability 0.75 and 0.85 (results/rivals/pi_search_first_grid.json)
     ki: [0.03, 0.1, 0.3, 1.0, 3.0]
 # Law searches (base: a configs/baselines law; grid: fsmm_gym.baselines.retune axes), on FSMMContact-v0 and
-# every task of the suite: each setting must be predicted stable on the walls of stability_walls_n_per_m by the
+# every task of the suite: each setting must be predicted stable on the walls of stability_check's band by the
 # sampled model of the nominal rig (the gate's check); one that is not is not run and ranks last. The grids were
 # laid out from that analysis alone (no episode): the position-based law's stable bandwidths lie about 0.5-1.4x
 # the Fig 4.9 tuning's (2x is unstable from 6.5e5 N/m, 0.25x from 2e4 N/m), D(s)'s about 0.25-1.4x Fig 4.5's
@@ -23,14 +23,14 @@ pi_robust_force_tuned:
 robust_position_tuned:
   out: results/rivals/robust_position_search.json
   base: robust_position_fig4_9       # Q(s) and the PD servo kept as in Fig 4.9
-  stability_walls_n_per_m: [1.0e+3, 1.0e+6]
+  stability_check: {env_id: FSMMContact-v0, walls_n_per_m: [1.0e+3, 1.0e+6]}   # as configs/gap/grid.yaml's
   grid:
     k_d: [10.0, 100.0, 1000.0, 3947.8]                 # N/m; 3947.8 is Fig 4.9's
     bandwidth_scale: [0.5, 0.7, 1.0, 1.2, 1.4]
 accel_feedback_tuned:
   out: results/rivals/accel_feedback_search.json
   base: accel_feedback_fig4_5        # D(s)'s corner a = 2 rad/s kept
-  stability_walls_n_per_m: [1.0e+3, 1.0e+6]
+  stability_check: {env_id: FSMMContact-v0, walls_n_per_m: [1.0e+3, 1.0e+6]}   # as configs/gap/grid.yaml's
   grid:
     k_d: [10.0, 100.0, 1000.0, 1974.0]                 # N/m; 1974 is Fig 4.5's
     bandwidth_scale: [0.25, 0.5, 0.7, 1.0, 1.4]

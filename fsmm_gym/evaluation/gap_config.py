@@ -216,7 +216,7 @@ def load_gap_config(name_or_path: str | Path = "grid") -> GapConfig:
                                                             "the arms 'fixed' and 'oracle')")
     references = tuple(r for _, r in named)
     return GapConfig(name, str(data.get("description", "")), _source(path), tuple(candidates), protocol, gate,
-                     references, _stability(data.get("stability_check"), src), grid)
+                     references, parse_stability_check(data.get("stability_check"), src), grid)
 
 
 def _source(path: Path) -> str:
@@ -252,22 +252,38 @@ def _gate(data: Any, src: str) -> Gate:
     return gate
 
 
-def _stability(data: Any, src: str) -> dict[str, Any] | None:
+def parse_stability_check(data: Any, src: str, where: str = "stability_check") -> dict[str, Any] | None:
+    """A ``stability_check`` field (``{env_id, walls_n_per_m: [low, high]}``, or false / absent: None).
+
+    Raises:
+        ConfigFileError: Naming ``src`` and ``where`` (or its subfield).
+    """
     if data is None or data is False:
         return None
     if not isinstance(data, dict):
-        raise ConfigFileError(src, "stability_check", f"expected {{env_id, walls_n_per_m}} or false, got {data!r}")
-    check_keys(data, {"env_id", "walls_n_per_m"}, src, where="stability_check")
+        raise ConfigFileError(src, where, f"expected {{env_id, walls_n_per_m}} or false, got {data!r}")
+    check_keys(data, {"env_id", "walls_n_per_m"}, src, where=where)
     walls = data.get("walls_n_per_m")
     if not (isinstance(walls, list) and len(walls) == 2):
-        raise ConfigFileError(src, "stability_check.walls_n_per_m", f"expected [low, high] N/m, got {walls!r}")
-    lo, hi = (_number(w, src, "stability_check.walls_n_per_m") for w in walls)
+        raise ConfigFileError(src, f"{where}.walls_n_per_m", f"expected [low, high] N/m, got {walls!r}")
+    lo, hi = (_number(w, src, f"{where}.walls_n_per_m") for w in walls)
     if lo >= hi:
-        raise ConfigFileError(src, "stability_check.walls_n_per_m", f"low {lo:g} must be below high {hi:g}")
+        raise ConfigFileError(src, f"{where}.walls_n_per_m", f"low {lo:g} must be below high {hi:g}")
     env_id = data.get("env_id", "FSMMContact-v0")
     if not isinstance(env_id, str):
-        raise ConfigFileError(src, "stability_check.env_id", f"expected an env id, got {env_id!r}")
+        raise ConfigFileError(src, f"{where}.env_id", f"expected an env id, got {env_id!r}")
     return {"env_id": env_id, "walls_n_per_m": [lo, hi]}
+
+
+def predicted_unstable_ranges(controller: Any, check: dict[str, Any]) -> tuple[list[list[float]], list[list[float]]]:
+    """``(all, inside the band)``: the unstable wall ranges (N/m, searched over 1e2-1e7) that the sampled
+    model of ``check["env_id"]``'s nominal rig predicts for ``controller``, and those that touch the
+    band ``check["walls_n_per_m"]``."""
+    from fsmm_gym.evaluation.prediction import sampled_model_ranges
+
+    lo, hi = check["walls_n_per_m"]
+    ranges = [[float(a), float(b)] for a, b in sampled_model_ranges(controller, check["env_id"])]
+    return ranges, [r for r in ranges if r[0] <= hi and r[1] >= lo]
 
 
 def check_stability(config: GapConfig) -> dict[str, list[list[float]]]:
@@ -278,18 +294,15 @@ def check_stability(config: GapConfig) -> dict[str, list[list[float]]]:
     """
     if config.stability_check is None:
         return {}
-    from fsmm_gym.evaluation.prediction import sampled_model_ranges
-
     check = config.stability_check
     lo, hi = check["walls_n_per_m"]
     out = {}
     for cand in config.candidates:
-        ranges = sampled_model_ranges(cand.controller(), check["env_id"])
-        bad = [(a, b) for a, b in ranges if a <= hi and b >= lo]
+        ranges, bad = predicted_unstable_ranges(cand.controller(), check)
         if bad:
             shown = ", ".join(f"{a:.3g}-{b:.3g}" for a, b in bad)
             raise ConfigFileError(config.source, "grid", f"candidate {cand.name} is predicted unstable on walls "
                                                          f"{shown} N/m, inside the checked band {lo:g}-{hi:g} N/m "
                                                          f"(sampled model of {check['env_id']}'s nominal rig)")
-        out[cand.name] = [[float(a), float(b)] for a, b in ranges]
+        out[cand.name] = ranges
     return out

@@ -8,8 +8,9 @@ Every search has 20 settings — the budget of the adaptation-gap gate's fixed l
   the adaptive law's target stiffness and bandwidth);
 * a **law search** (``base``: a ``configs/baselines`` law): a grid of ``fsmm_gym.baselines.retune``
   axes; each setting is a law of the base's family, checked by the sampled linear model of the
-  nominal rig (``fsmm_gym.evaluation.prediction.sampled_model_ranges``) before any episode: one
-  predicted unstable on a wall of ``stability_walls_n_per_m`` is not run and ranks last, so the
+  nominal rig before any episode, as the gate checks its candidates (``stability_check``, the gate's
+  field: ``gap_config.predicted_unstable_ranges``): one predicted unstable on a wall of its band is
+  not run and ranks last, so the
   search stays inside the region the analysis calls stable. Its choice per task becomes
   ``configs/baselines/<entry>_<task slug>.yaml`` and the entry ``configs/entries/<entry>.yaml``
   (``tuned_law_yaml``, ``tuned_entry_yaml``).
@@ -29,7 +30,7 @@ from fsmm_gym.config import check_keys, config_path, load_yaml
 from fsmm_gym.errors import ConfigFileError, FSMMError
 
 SETTINGS_PER_SEARCH = 20
-_KEYS = {"out", "grid", "base", "stability_walls_n_per_m"}
+_KEYS = {"out", "grid", "base", "stability_check"}
 
 
 @dataclass(frozen=True)
@@ -40,7 +41,7 @@ class RivalSearch:
     out: str
     grid: dict[str, list[float]]
     base: str | None = None
-    stability_walls_n_per_m: tuple[float, float] | None = None
+    stability_check: dict[str, Any] | None = None  # {env_id, walls_n_per_m}: a law search's
 
     def settings(self) -> list[dict[str, float]]:
         return [dict(zip(self.grid, values)) for values in itertools.product(*self.grid.values())]
@@ -55,29 +56,32 @@ def load_searches(path: str | Path | None = None) -> dict[str, RivalSearch]:
     """
     from fsmm_gym.baselines import load_baseline
     from fsmm_gym.baselines.retune import RETUNE_AXES
+    from fsmm_gym.evaluation.gap_config import parse_stability_check
 
     path = Path(path) if path is not None else config_path("rivals", "search.yaml")
     data, src = load_yaml(path), str(path)
     out = {}
     for entry, spec in data.items():
         if not isinstance(spec, dict):
-            raise ConfigFileError(src, str(entry), "expected a mapping of out, grid (and base, stability_walls_n_per_m)")
+            raise ConfigFileError(src, str(entry), "expected a mapping of out, grid (and base, stability_check)")
         check_keys(spec, _KEYS, src, where=str(entry))
         for key in ("out", "grid"):
             if key not in spec:
                 raise ConfigFileError(src, f"{entry}.{key}", "required")
         grid = _grid(spec["grid"], src, f"{entry}.grid")
-        base, walls = spec.get("base"), None
+        base, check = spec.get("base"), None
         if base is not None:
             try:
                 load_baseline(base)
             except FSMMError as exc:
                 raise ConfigFileError(src, f"{entry}.base", str(exc)) from None
             check_keys(grid, set(RETUNE_AXES), src, where=f"{entry}.grid")
-            walls = _band(spec.get("stability_walls_n_per_m"), src, f"{entry}.stability_walls_n_per_m")
-        elif "stability_walls_n_per_m" in spec:
-            raise ConfigFileError(src, f"{entry}.stability_walls_n_per_m", "only a law search (with base) has one")
-        out[str(entry)] = RivalSearch(str(entry), str(spec["out"]), grid, base, walls)
+            check = parse_stability_check(spec.get("stability_check"), src, f"{entry}.stability_check")
+            if check is None:
+                raise ConfigFileError(src, f"{entry}.stability_check", "required in a law search (with base)")
+        elif "stability_check" in spec:
+            raise ConfigFileError(src, f"{entry}.stability_check", "only a law search (with base) has one")
+        out[str(entry)] = RivalSearch(str(entry), str(spec["out"]), grid, base, check)
     return out
 
 
@@ -95,14 +99,6 @@ def _grid(value: Any, src: str, where: str) -> dict[str, list[float]]:
     if n != SETTINGS_PER_SEARCH:
         raise ConfigFileError(src, where, f"{n} settings; every search has the budget of {SETTINGS_PER_SEARCH}")
     return grid
-
-
-def _band(value: Any, src: str, where: str) -> tuple[float, float]:
-    ok = isinstance(value, list) and len(value) == 2 and all(
-        isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v > 0 for v in value)
-    if not ok or value[0] >= value[1]:
-        raise ConfigFileError(src, where, f"expected [low, high] N/m with 0 < low < high, got {value!r}")
-    return float(value[0]), float(value[1])
 
 
 def rank_key(row: dict[str, Any], grid: dict[str, list[float]]) -> tuple:
@@ -123,21 +119,20 @@ class LawSetting:
     predicted_stable: bool
 
 
-def law_settings(search: RivalSearch, env_id: str = "FSMMContact-v0") -> list[LawSetting]:
-    """The laws of a law search with their predicted unstable wall ranges (``env_id``'s nominal rig)."""
+def law_settings(search: RivalSearch) -> list[LawSetting]:
+    """The laws of a law search with their predicted unstable wall ranges (its ``stability_check``)."""
     from fsmm_gym.baselines import load_baseline
     from fsmm_gym.baselines.retune import retuned, setting_name
-    from fsmm_gym.evaluation.prediction import sampled_model_ranges
+    from fsmm_gym.evaluation.gap_config import predicted_unstable_ranges
 
-    if search.base is None or search.stability_walls_n_per_m is None:
+    if search.base is None or search.stability_check is None:
         raise ValueError(f"{search.entry}'s search is a policy search (no base law)")
-    base, (lo, hi) = load_baseline(search.base), search.stability_walls_n_per_m
+    base = load_baseline(search.base)
     out = []
     for setting in search.settings():
         law = retuned(base, **setting)
-        ranges = [[float(a), float(b)] for a, b in sampled_model_ranges(law, env_id)]
-        stable = not any(a <= hi and b >= lo for a, b in ranges)
-        out.append(LawSetting(setting_name(setting), setting, law, ranges, stable))
+        ranges, inside = predicted_unstable_ranges(law, search.stability_check)
+        out.append(LawSetting(setting_name(setting), setting, law, ranges, not inside))
     return out
 
 
