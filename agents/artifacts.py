@@ -103,14 +103,6 @@ def checkpoint_files(folder: Path, step: int) -> tuple[Path, Path, Path]:
             folder / f"rl_model_state_{step}_steps.json")
 
 
-def remove_temporaries(folder: Path) -> list[Path]:
-    """Delete the temporary files (``.<name>.<random>.tmp``) that interrupted atomic writes left in ``folder``."""
-    leftovers = sorted(folder.rglob(".*.tmp")) if folder.is_dir() else []
-    for path in leftovers:
-        path.unlink()
-    return leftovers
-
-
 def checkpoint_problem(folder: Path, step: int) -> str | None:
     """Why the checkpoint at ``step`` cannot be resumed from (unreadable zip, state or replay
     buffer), or None."""

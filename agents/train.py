@@ -26,7 +26,7 @@ from typing import Any
 
 from fsmm_gym.errors import InvalidParameterError, RunStateError
 from fsmm_gym.evaluation.model_files import load_sb3_zip
-from fsmm_gym.io import atomic_path, atomic_write_json
+from fsmm_gym.io import atomic_path, atomic_write_json, remove_orphaned_temporaries
 
 from .artifacts import (
     RunPaths,
@@ -37,7 +37,6 @@ from .artifacts import (
     is_shipped_model,
     read_json,
     read_run_json,
-    remove_temporaries,
     truncate_monitor,
     versions,
     write_model_dir,
@@ -218,7 +217,7 @@ def train(algo: str, base: str = "robust_force", timesteps: int | None = None, s
                               f"suite {suite.name!r} runs {suite.env_id}, the agent {cfg.env_id}")
     cfg.apply_torch_settings()
 
-    remove_temporaries(paths.root)
+    remove_orphaned_temporaries(paths.root)
     start = _resume_step(paths) if resume else None
 
     lagrange = None

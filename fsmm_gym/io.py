@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
 import tempfile
 from contextlib import contextmanager
 from pathlib import Path
@@ -16,6 +17,9 @@ from fsmm_gym.errors import OutputWriteError
 
 _UMASK = os.umask(0)
 os.umask(_UMASK)
+TEMPORARY_SUFFIX = ".tmp"
+# ``atomic_path``'s temporary file: ``.<name>.pid<writer's pid>.<random>.tmp``
+_TEMPORARY_NAME = re.compile(r"^\..+\.pid(\d+)\.[^.]+\.tmp$")
 
 
 @contextmanager
@@ -30,7 +34,7 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
     path = Path(path)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.pid{os.getpid()}.", suffix=TEMPORARY_SUFFIX)
         os.close(fd)
     except OSError as exc:
         raise OutputWriteError(str(path), exc.strerror or str(exc)) from exc
@@ -43,6 +47,36 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
+
+
+def _process_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # alive, someone else's
+        return True
+    return True
+
+
+def remove_orphaned_temporaries(folder: str | Path) -> list[Path]:
+    """Remove, under ``folder`` (recursively), the temporary files of ``atomic_path`` whose writer
+    is no longer running: what a writer killed between creating and renaming its file leaves
+    behind. A live writer's file (another process writing there now) is kept. Returns what it removed.
+
+    Resuming work calls this on its output folder, so that a killed and resumed run leaves the
+    same files as an uninterrupted one.
+    """
+    folder = Path(folder)
+    removed = []
+    if not folder.is_dir():
+        return removed
+    for path in sorted(folder.rglob(f".*{TEMPORARY_SUFFIX}")):
+        match = _TEMPORARY_NAME.match(path.name)
+        if match and path.is_file() and not _process_alive(int(match.group(1))):
+            path.unlink(missing_ok=True)
+            removed.append(path)
+    return removed
 
 
 def atomic_write_text(path: str | Path, text: str) -> None:

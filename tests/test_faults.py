@@ -54,6 +54,10 @@ def test_killed_and_resumed_leaderboard_matches_an_uninterrupted_run(tmp_path):
     _kill_when(cmd(killed), tmp_path, lambda: any((killed / "episodes").rglob("*.json")))
     partial = len(list((killed / "episodes").rglob("*.json")))
     assert 0 < partial < 12 and not (killed / "leaderboard.json").exists()  # killed mid-way
+    # as if the kill had also landed inside an atomic write (it sometimes does): the writer's temporary file
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, check=True)
+    cached = next((killed / "episodes").rglob("*.json"))
+    (cached.parent / f".{cached.name}.pid{int(dead.stdout)}.x1y2z3.tmp").write_text('{"half": ')
     subprocess.run(cmd(killed), cwd=tmp_path, check=True, capture_output=True)
     subprocess.run(cmd(clean), cwd=tmp_path, check=True, capture_output=True)
     resumed, fresh = _files(killed), _files(clean)

@@ -4,7 +4,10 @@ unwritable paths give one line naming them."""
 from __future__ import annotations
 
 import errno
+import os
 import re
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -13,7 +16,7 @@ from fsmm_gym.cli import main
 from fsmm_gym.errors import ConfigFileError, OutputWriteError, RunStateError
 from fsmm_gym.evaluation.entries import load_entry
 from fsmm_gym.evaluation.suites import load_suite
-from fsmm_gym.io import atomic_write_text
+from fsmm_gym.io import atomic_path, atomic_write_text, remove_orphaned_temporaries
 
 pytest.importorskip("stable_baselines3")
 
@@ -131,3 +134,22 @@ def test_atomic_write_raises_output_write_error_naming_the_target(tmp_path):
     with pytest.raises(OutputWriteError, match=re.escape(str(target))) as info:
         atomic_write_text(target, "{}")
     assert isinstance(info.value, OSError)
+
+
+def _dead_pid() -> int:
+    proc = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, check=True)
+    return int(proc.stdout)
+
+
+def test_a_killed_writers_temporary_file_is_removed_and_a_live_writers_kept(tmp_path):
+    """What a writer SIGKILLed between creating and renaming its temporary leaves is cleaned up by the
+    next run (``remove_orphaned_temporaries``); a file another process is writing now is left alone."""
+    target = tmp_path / "deep" / "record.json"
+    with atomic_path(target) as tmp:  # the name atomic_path gives, with this (live) process's pid
+        tmp.write_text("being written")
+        assert remove_orphaned_temporaries(tmp_path) == [] and tmp.exists()
+        orphan = tmp.with_name(tmp.name.replace(f".pid{os.getpid()}.", f".pid{_dead_pid()}."))
+        orphan.write_text("half a record")
+        assert remove_orphaned_temporaries(tmp_path) == [orphan] and tmp.exists()
+    assert target.read_text() == "being written" and sorted(p.name for p in tmp_path.rglob("*")) == ["deep",
+                                                                                                 "record.json"]

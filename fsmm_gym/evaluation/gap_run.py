@@ -27,7 +27,7 @@ from gymnasium.utils import seeding
 from tqdm import tqdm
 
 from fsmm_gym.evaluation.suites import EpisodeSpec, stable_hash
-from fsmm_gym.io import atomic_write_json
+from fsmm_gym.io import atomic_write_json, remove_orphaned_temporaries
 
 CACHE_VERSION = 1  # bump when a job's record changes
 
@@ -178,6 +178,7 @@ def run_jobs(jobs: Sequence[Job], out_dir: str | Path, workers: int = 1, progres
     from fsmm_gym.evaluation.runner import worker_pool
 
     out = Path(out_dir)
+    remove_orphaned_temporaries(out)  # a killed run's half-written files: this run rewrites them
     keys = [job.key() for job in jobs]
     done: dict[str, list[dict[str, Any]]] = {}
     todo: dict[str, tuple[Job, Path]] = {}

@@ -19,6 +19,7 @@ from fsmm_gym.evaluation.runner import evaluate, run_episode
 from fsmm_gym.evaluation.suites import Suite
 from fsmm_gym.evaluation.videos import write_entry_videos
 from fsmm_gym.evaluation.work import PARALLEL_TIMING_MIN_STEPS, RunWork, parallel_compiled_mj_step_s, raw_mj_step_times
+from fsmm_gym.io import remove_orphaned_temporaries
 
 
 def _example_episode(results: list[EntryResult], suite: Suite):
@@ -62,6 +63,7 @@ def run_leaderboard(entries: list[Entry], suite: Suite, out: Path, workers: int,
     """
     started = time.perf_counter() if started is None else started
     check_run(entries, suite)
+    remove_orphaned_temporaries(out)  # a killed run's half-written files: the resumed run rewrites them
     work = RunWork()
     env = env_class(suite.env_id)(randomize=False)  # its MjModel, for the raw mj_step timings
     raw_times = raw_mj_step_times(env.unwrapped.model)

@@ -29,7 +29,7 @@ from fsmm_gym.evaluation.model_files import saved_spaces_mismatch
 from fsmm_gym.evaluation.report import csv_text, provenance
 from fsmm_gym.evaluation.suite_board import NORMALIZATION, SUITE_RANKING_RULE, SuiteBoard, TaskRun, suite_board
 from fsmm_gym.evaluation.suites import Suite, load_suite, task_slug
-from fsmm_gym.io import atomic_path, atomic_write_json, atomic_write_text
+from fsmm_gym.io import atomic_path, atomic_write_json, atomic_write_text, remove_orphaned_temporaries
 
 
 def not_applicable(entry: Entry, env_id: str) -> str | None:
@@ -104,6 +104,7 @@ def run_suite(plans: list[TaskPlan], out: Path, workers: int, progress: bool = T
     ``run_kwargs``: ``videos_on``, ``backend``, ``address`` of ``run_leaderboard``.
     """
     started = time.perf_counter()
+    remove_orphaned_temporaries(out)  # a killed run's half-written files: this run rewrites them
     runs = []
     for k, plan in enumerate(plans, start=1):
         slug = task_slug(plan.env_id)
