@@ -34,19 +34,24 @@ lock: install
 docs: install
 	$(VENV)/bin/mkdocs build --strict --site-dir site
 
-# the tasks the gate admits (fsmm_gym.evaluation.suites.GATED_TASKS)
+# the tasks the gate admits (fsmm_gym.evaluation.suites.GATED_TASKS) and the suite's other three
 GATED_TASKS := force_tracking layered_wall degraded_sensing
+OTHER_TASKS := contact_acquisition base_shaker surface_follow
+# the analytical rivals of every task's stress screen; each task's learned rows are the entries named for it
+RIVAL_ENTRIES := robust_force_tuned robust_position_tuned accel_feedback_tuned pi_robust_force_tuned adaptive_robust_force
 
 # FSMMContact-v0's leaderboard, the suite's (every task; docs/suite.md), the adaptation-gap gate
-# (docs/gap.md), the rivals of the gated tasks on their stress screens and the oracle on their standard
+# (docs/gap.md), the rivals of every task on its stress screen and the oracle on its standard
 # episodes (docs/rivals.md); each resumes from the episodes it finds in its --out
 leaderboard: install
 	$(VENV)/bin/fsmm leaderboard --suite standard --out results
 	$(VENV)/bin/fsmm leaderboard --task all --suite standard --out results/suite
 	$(VENV)/bin/fsmm gap --out results/gap
-	for task in $(GATED_TASKS); do $(VENV)/bin/fsmm leaderboard --suite $$task/stress_screen --entries \
-		robust_force_tuned robust_position_tuned accel_feedback_tuned pi_robust_force_tuned adaptive_robust_force residual_ppo_integral_$$task \
-		residual_ppo_integral_tuned_$$task sac_variable_impedance_$$task robust_force_fig4_7 --out results/rivals/stress/$$task --no-plots || exit 1; done
+	for task in $(GATED_TASKS) $(OTHER_TASKS); do \
+		learned=$$(cd configs/entries && ls residual_ppo_integral_$$task.yaml residual_ppo_integral_tuned_$$task.yaml \
+			sac_variable_impedance_$$task.yaml 2>/dev/null | sed 's/\.yaml$$//'); \
+		$(VENV)/bin/fsmm leaderboard --suite $$task/stress_screen --entries $(RIVAL_ENTRIES) $$learned robust_force_fig4_7 \
+			--out results/rivals/stress/$$task --no-plots || exit 1; done
 	$(PY) scripts/oracle_rows.py
 	$(PY) scripts/rivals_table.py
 

@@ -1,4 +1,4 @@
-"""Issue 19's oracle row on each gated task's ``standard`` leaderboard episodes (privileged: an upper bound).
+"""Issue 19's oracle row on each task's ``standard`` leaderboard episodes (privileged: an upper bound).
 
 Per episode of the task's standard suite, the gate's oracle (``fsmm_gym.evaluation.gap_oracle``):
 the 20 candidate tunings of the robust force-based law (``configs/gap/grid.yaml``) run on the
@@ -24,13 +24,14 @@ from fsmm_gym.evaluation.aggregate import summarize_entry
 from fsmm_gym.evaluation.gap_config import load_gap_config
 from fsmm_gym.evaluation.gap_oracle import oracle_records
 from fsmm_gym.evaluation.runner import default_workers
-from fsmm_gym.evaluation.suites import GATED_TASKS, load_suite, task_slug
+from fsmm_gym import identity
+from fsmm_gym.evaluation.suites import load_suite, task_slug
 from fsmm_gym.io import atomic_write_json
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--tasks", nargs="+", default=list(GATED_TASKS))
+    parser.add_argument("--tasks", nargs="+", default=list(identity.TASK_ENV_IDS))  # the six tasks of the suite
     parser.add_argument("--workers", type=int, default=default_workers())
     parser.add_argument("--out", default="results/rivals/oracle.json")
     args = parser.parse_args()

@@ -1,6 +1,6 @@
-"""Issue 19's question per gated task: does a learned entry beat the best tuned fixed law and the adaptive rival?
+"""Issue 19's question per task: does a learned entry beat the best tuned fixed law and the adaptive rival?
 
-Reads what ``make leaderboard`` and the stress screen wrote — each gated task's ``standard``
+Reads what ``make leaderboard`` and the stress screen wrote — each task's ``standard``
 leaderboard (``results/suite/<task>/leaderboard.json``) and its ``stress_screen`` leaderboard
 (``results/rivals/stress/<task>/leaderboard.json``) — the oracle on the same standard episodes
 (``results/rivals/oracle.json``, ``scripts/oracle_rows.py``) and the training records of the learned
@@ -15,7 +15,10 @@ one: ``results/rivals/sweeps``); the oracle (privileged) apart.
 A learned entry *wins* a task where its IQM is at least 25% below every analytical rival's with CIs
 that do not overlap, and it has no *extra* failure on the stress screen: no member-episode where it
 fails and the tuned law is stable (0 in n bounds the extra rate below about 3/n).
-Usage: ``python scripts/rivals_table.py``.
+The six tasks of the suite (``fsmm_gym.identity.TASK_ENV_IDS``) are all in the table; the ones the
+adaptation-gap gate does not admit (``GATED_TASKS``) are marked so: there the tuned law is close to
+the oracle, so the table shows whether a learned row gains anything where the gate says there is
+little to gain. Usage: ``python scripts/rivals_table.py``.
 """
 
 from __future__ import annotations
@@ -24,6 +27,7 @@ import csv
 import json
 from pathlib import Path
 
+from fsmm_gym import identity
 from fsmm_gym.evaluation.entries import load_entry
 from fsmm_gym.evaluation.suites import GATED_TASKS, task_slug
 from fsmm_gym.io import atomic_write_json, atomic_write_text
@@ -76,15 +80,15 @@ def main() -> None:
     lines = ["| task | row | stable [95% CI] | IQM rel. error [95% CI] | stress-screen failures (member-episodes) | "
              "training CPU-min (search included) |",
              "|---|---|---|---|---|---|"]
-    for env_id in GATED_TASKS:
-        slug = task_slug(env_id)
+    for env_id in identity.TASK_ENV_IDS:
+        slug, gated = task_slug(env_id), env_id in GATED_TASKS
         standard = rows_of(RESULTS / "suite" / slug / "leaderboard.json")
         stress_path = RESULTS / "rivals" / "stress" / slug / "leaderboard.json"
         stress = rows_of(stress_path) if stress_path.exists() else {}
         learned = sorted((r for name, r in standard.items() if r["kind"] == "sb3" and slug in name),
                          key=lambda r: (-r["stability_rate"], r["iqm_force_error_rel"], r["entry"]))
         oracle = json.loads((RESULTS / "rivals" / "oracle.json").read_text())["tasks"][env_id]
-        task = {"rows": {}, "oracle": oracle}
+        task = {"gated": gated, "rows": {}, "oracle": oracle}
         for label, row in (*((label, standard[name]) for label, name in RIVALS.items()),
                            *((f"learned: {r['entry']}", r) for r in learned)):
             cell = {k: row[k] for k in ("entry", "stability_rate", "stability_ci_low", "stability_ci_high",
@@ -119,11 +123,14 @@ def main() -> None:
         lines.append(f"| {slug} | oracle (privileged: true parameters) | {o['stability_rate']:.3f} [{o['stability_ci_low']:.2f}, "
                      f"{o['stability_ci_high']:.2f}] | {o['iqm_force_error_rel']:.3f} [{o['iqm_ci_low']:.3f}, "
                      f"{o['iqm_ci_high']:.3f}] | | |")
-        lines.append(f"| {slug} | **verdict** | {task['verdict']} | | | |")
+        lines.append(f"| {slug} | **verdict**{'' if gated else ' (not admitted by the gate)'} | {task['verdict']} | | | |")
         out[env_id] = task
+    wins = [task_slug(e) for e, t in out.items() if t["learned_wins"]]
+    lines += ["", f"A learned entry wins on {len(wins)} of {len(out)} tasks{': ' + ', '.join(wins) if wins else ''} "
+                  f"(issue 19's target: 3)."]
     text = "\n".join(lines) + "\n"
     (RESULTS / "rivals").mkdir(parents=True, exist_ok=True)
-    atomic_write_text(RESULTS / "rivals" / "rivals.md", "# Rivals per gated task (scripts/rivals_table.py)\n\n" + text)
+    atomic_write_text(RESULTS / "rivals" / "rivals.md", "# Rivals per task (scripts/rivals_table.py)\n\n" + text)
     atomic_write_json(RESULTS / "rivals" / "rivals.json", out)
     print(text)
 

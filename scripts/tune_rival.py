@@ -25,6 +25,7 @@ import time
 import numpy as np
 
 import fsmm_gym  # noqa: F401
+from fsmm_gym import identity
 from fsmm_gym.config import config_path
 from fsmm_gym.evaluation.aggregate import iqm
 from fsmm_gym.evaluation.gap_cli import default_tasks
@@ -34,7 +35,7 @@ from fsmm_gym.evaluation.metrics import episode_metrics
 from fsmm_gym.evaluation.rival_search import (LawSetting, RivalSearch, controller_name, law_settings, load_searches,
                                               rank_key, tuned_entry_yaml, tuned_law_yaml)
 from fsmm_gym.evaluation.rollout import lockstep_rollouts
-from fsmm_gym.evaluation.suites import GATED_TASKS, task_slug
+from fsmm_gym.evaluation.suites import task_slug
 from fsmm_gym.io import atomic_write_json, atomic_write_text
 
 SCRIPT = "scripts/tune_rival.py"
@@ -116,7 +117,7 @@ def main() -> None:
     searches = load_searches()
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--entry", required=True, choices=sorted(searches))
-    parser.add_argument("--tasks", nargs="+", help="env ids (default: the gated tasks for a policy search, "
+    parser.add_argument("--tasks", nargs="+", help="env ids (default: the suite's six tasks for a policy search, "
                                                    "FSMMContact-v0 and every task for a law search)")
     parser.add_argument("--out", help="the search's record (default: its out in configs/rivals/search.yaml)")
     parser.add_argument("--cache", default="runs/rival_search", help="a law search's episode cache")
@@ -131,7 +132,7 @@ def main() -> None:
     started = time.perf_counter()
     out_path = args.out or search.out
     if search.base is None:
-        record["tasks"] = policy_search(search, list(args.tasks or GATED_TASKS), episodes)
+        record["tasks"] = policy_search(search, list(args.tasks or identity.TASK_ENV_IDS), episodes)
     else:
         settings = law_settings(search)  # the sampled model's verdicts, before any episode
         record["base"], record["stability_walls_n_per_m"] = search.base, search.stability_check["walls_n_per_m"]

@@ -124,7 +124,7 @@ def test_a_sweep_runs_resumes_after_an_interruption_and_promotes_its_best_trial(
                "--address", local_ray, "--no-progress"]
     proc = subprocess.Popen(command, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     first = trials / "p000-seed3" / "model" / "meta.json"
-    deadline = time.monotonic() + 60
+    deadline = time.monotonic() + 600  # a guard against a hang, not a timing: the loop ends when the trial does
     while not first.exists() and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.05)
     proc.send_signal(signal.SIGINT)  # while the second trial starts

@@ -25,6 +25,7 @@ from fsmm_gym.evaluation.suites import task_slug
 
 ROOT = Path(__file__).resolve().parents[1]
 LAW_SEARCHES = ("robust_position_tuned", "accel_feedback_tuned")
+POLICY_SEARCHES = ("pi_robust_force_tuned", "adaptive_robust_force")
 
 
 def _natural_frequency_and_damping_ratio(m: float, b: float, k: float) -> tuple[float, float]:
@@ -129,6 +130,24 @@ def test_the_shipped_tuned_laws_are_the_records_choices(entry):
         expected = retuned(base, **task["chosen"])
         assert type(law) is type(expected)
         assert law.parameters() == pytest.approx(expected.parameters(), rel=1e-12)
+
+
+@pytest.mark.parametrize("entry", POLICY_SEARCHES)
+def test_the_shipped_policy_settings_are_the_records_choices_on_every_task(entry):
+    """The PI and adaptive rows: on each of the suite's six tasks the entry runs the setting its search chose
+    (the record's best of 20 by the leaderboard's rule) over the task's base law."""
+    from fsmm_gym import identity
+
+    search = load_searches()[entry]
+    record = json.loads((ROOT / search.out).read_text())
+    assert set(record["tasks"]) == set(identity.TASK_ENV_IDS)
+    for env_id, task in record["tasks"].items():
+        assert len(task["rows"]) == 20
+        best = min(task["rows"], key=lambda r: rank_key(r, search.grid))
+        assert task["chosen"] == {k: best[k] for k in search.grid}
+        ran = load_entry(entry).for_task(env_id)
+        assert ran.baseline == task["base"]
+        assert {k: ran.policy_kwargs[k] for k in search.grid} == pytest.approx(task["chosen"], rel=1e-12)
 
 
 def test_a_records_row_is_what_its_law_does_on_the_training_episodes():

@@ -24,7 +24,7 @@ import pytest
 
 import fsmm_gym  # noqa: F401  (registers the envs)
 from fsmm_gym.errors import ConfigFileError, ModelMismatchError
-from fsmm_gym.evaluation import model_files
+from fsmm_gym.evaluation import model_files, suites
 from fsmm_gym.evaluation.entries import load_entry, load_sb3_model, model_path
 from fsmm_gym.evaluation.suites import MAX_SUITE_EPISODES, load_suite
 
@@ -225,20 +225,28 @@ def test_an_entry_description_must_be_a_string(tmp_path, value):
 
 # --- 9: suite sizes ---
 
-@pytest.mark.parametrize("parts, field, total", [
-    ("r: {episodes: 30000000, seed: 1}", "parts.r.episodes", 30000000),
+@pytest.mark.parametrize("parts, field, total, built", [
+    ("r: {episodes: 30000000, seed: 1}", "parts.r.episodes", 30000000, 0),
     ("s: {seed: 1, sweep: {wall_stiffness: {start: 1.0e+3, stop: 1.0e+6, num: 30000000}}}",
-     "parts.s.sweep.wall_stiffness.num", 30000000),
-    ("r: {episodes: 60000, seed: 1}\n  q: {episodes: 60000, seed: 2}", "parts.q.episodes", 120000),
+     "parts.s.sweep.wall_stiffness.num", 30000000, 0),
+    ("r: {episodes: 60000, seed: 1}\n  q: {episodes: 60000, seed: 2}", "parts.q.episodes", 120000, 60000),
 ])
-def test_a_suite_over_the_episode_cap_is_refused_at_load_time(tmp_path, parts, field, total):
+def test_a_suite_over_the_episode_cap_is_refused_at_load_time(tmp_path, monkeypatch, parts, field, total, built):
+    """Refused from the counts, before the part over the cap builds a single episode (not timed: counted)."""
+    made = []
+
+    class CountedSpec(suites.EpisodeSpec):
+        def __init__(self, *args, **kwargs):
+            made.append(1)
+            super().__init__(*args, **kwargs)
+
+    monkeypatch.setattr(suites, "EpisodeSpec", CountedSpec)
     path = tmp_path / "huge.yaml"
     path.write_text(f"name: huge\nenv_id: FSMMContact-v0\nparts:\n  {parts}\n")
-    start = time.perf_counter()
     with pytest.raises(ConfigFileError, match=rf"huge.yaml, field '{field}': \d+ episodes would make the suite hold "
                                               rf"{total}, over the cap of {MAX_SUITE_EPISODES} episodes per suite"):
         load_suite(path)
-    assert time.perf_counter() - start < 1.0
+    assert len(made) == built  # only the parts before it, which fit
 
 
 def test_a_suite_at_the_cap_loads(tmp_path):

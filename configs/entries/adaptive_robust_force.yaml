@@ -8,9 +8,12 @@ kind: policy
 baseline: robust_force_fig4_7
 policy: fsmm_gym.baselines.adaptive:make
 policy_kwargs: {damping_ratio: 0.7, forgetting_s: 0.2}
-per_task:  # scripts/tune_rival.py --entry adaptive_robust_force's choices (results/rivals/adaptive_search.json); other tasks: the defaults
+per_task:  # scripts/tune_rival.py --entry adaptive_robust_force's choices (results/rivals/adaptive_search.json); FSMMContact-v0: the defaults
   FSMMForceTracking-v0: {policy_kwargs: {stiffness_n_per_m: 1000.0, bandwidth_hz: 1.0}}
+  FSMMContactAcquisition-v0: {policy_kwargs: {stiffness_n_per_m: 2000.0, bandwidth_hz: 1.0}}
+  FSMMBaseShaker-v0: {policy_kwargs: {stiffness_n_per_m: 10.0, bandwidth_hz: 8.0}}
   FSMMLayeredWall-v0: {policy_kwargs: {stiffness_n_per_m: 2000.0, bandwidth_hz: 8.0}}
+  FSMMSurfaceFollow-v0: {policy_kwargs: {stiffness_n_per_m: 10.0, bandwidth_hz: 8.0}}
   FSMMDegradedSensing-v0: {policy_kwargs: {stiffness_n_per_m: 2000.0, bandwidth_hz: 0.5}}
 env_kwargs:
   action_mode: variable_impedance
