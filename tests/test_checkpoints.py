@@ -41,14 +41,13 @@ def test_checkpoints_by_wall_time_without_checkpoint_freq(cfg, tmp_path):
     assert not checkpoint_steps(tmp_path / "none" / "checkpoints")
 
 
-def test_a_corrupt_newest_checkpoint_falls_back_to_the_previous_one(cfg, tmp_path):
+def test_a_corrupt_newest_checkpoint_falls_back_to_the_previous_one(cfg, tmp_path, dead_pid):
     run = tmp_path / "run"
     _train(cfg, run, 320, checkpoint_freq=100, checkpoint_interval_s=0)
     older, newest = checkpoint_steps(run / "checkpoints")
     newest_zip = checkpoint_files(run / "checkpoints", newest)[0]
     newest_zip.write_bytes(newest_zip.read_bytes()[:1000])  # truncated, as by a full disk
-    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, check=True)
-    leftover = run / "checkpoints" / f".rl_model_400_steps.zip.pid{int(dead.stdout)}.abc123.tmp"  # its writer killed
+    leftover = run / "checkpoints" / f".rl_model_400_steps.zip.pid{dead_pid}.abc123.tmp"  # its writer killed
     leftover.write_bytes(b"half a checkpoint")
     with pytest.warns(RuntimeWarning, match=re.escape(str(newest_zip))):
         result = _train(cfg, run, 400, resume=True, checkpoint_freq=100, checkpoint_interval_s=0)

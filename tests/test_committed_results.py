@@ -14,11 +14,19 @@ of sac_no_baseline, which diverges in half its episodes, 0.504 -> 0.488): each e
 found by name, are then within ``OFF_PLATFORM_RTOL`` relative, ``OFF_PLATFORM_ATOL`` absolute or
 one unit of their last printed digit of the committed ones, whichever is largest, and the entries
 and their sweep rows' predictions are the same.
+
+The run re-checks ``SAMPLED_ENTRIES`` (each kind of controller and each path through the
+evaluation: the report's laws with and without unstable walls, the tuned, PI, D(s) and adaptive
+rivals, a residual PPO, a residual and a variable-impedance SAC, and the plain SAC that diverges)
+rather than all the committed entries, whose count grows with every row (27 took 320 s of the
+suite on a 2-core znver1): an entry's row does not depend on the other entries of its run.
+``FSMM_CHECK_ALL_ENTRIES=1`` re-runs every committed entry instead.
 """
 
 from __future__ import annotations
 
 import json
+import os
 import re
 import subprocess
 import sys
@@ -33,6 +41,9 @@ NUMBER = re.compile(r"[-+]?\d+(?:\.(\d+))?(?:e([-+]?\d+))?")
 # off the recording platform: a few flipped verdicts of chaotic episodes in ~200 per member
 OFF_PLATFORM_RTOL = 0.03
 OFF_PLATFORM_ATOL = 0.03  # on rates and errors in [0, 1]: ~19 of 639 member-episodes
+SAMPLED_ENTRIES = ("force_fig4_5", "position_fig4_8", "robust_force_tuned", "accel_feedback_tuned",
+                   "pi_robust_force_tuned", "adaptive_robust_force", "residual_ppo_integral_contact_acquisition",
+                   "residual_sac_robust_force", "sac_variable_impedance_robust_force", "sac_no_baseline")
 
 
 def last_digit_unit(token: str) -> float:
@@ -54,6 +65,19 @@ def _entry(row: str) -> str:
     """The entry a table row is about: after the rank in the ranking table, first in the sweep table."""
     cells = [c.strip() for c in row.split("|")]
     return cells[2] if cells[1].isdigit() else cells[1]
+
+
+def entry_rows(markdown: str, entries: tuple[str, ...]) -> str:
+    """The table lines of a leaderboard.md about ``entries`` (ranking and sweep rows), their rank
+    cell set to 0: a run of some entries ranks them among themselves."""
+    rows = []
+    for row in table_rows(markdown):
+        if _entry(row) in entries:
+            cells = row.split("|")
+            if cells[1].strip().isdigit():
+                cells[1] = " 0 "
+            rows.append("|".join(cells))
+    return "\n".join(rows)
 
 
 def printed_differences(committed: str, fresh: str, rtol: float = 0.0, atol: float = 0.0) -> list[str]:
@@ -110,14 +134,27 @@ def test_off_platform_the_comparison_allows_flipped_verdicts_but_not_a_changed_r
     assert printed_differences(rows, swapped)  # on the recording platform both would fail
 
 
+def test_the_sampled_rows_are_the_committed_rows_of_those_entries_without_their_ranks():
+    committed = (ROOT / "results" / "leaderboard.md").read_text()
+    sampled = entry_rows(committed, SAMPLED_ENTRIES)
+    assert len(sampled.splitlines()) == 2 * len(SAMPLED_ENTRIES)  # each entry's ranking and sweep row
+    assert sorted({_entry(line) for line in sampled.splitlines()}) == sorted(SAMPLED_ENTRIES)
+    assert all(line.startswith("| 0 |") for line in sampled.splitlines()[:len(SAMPLED_ENTRIES)])
+    assert "robust_force_fig4_7" not in sampled
+
+
 @pytest.mark.timeout(900)
 def test_the_committed_leaderboard_reproduces_to_its_printed_precision_on_its_platform(tmp_path):
+    every_entry = os.environ.get("FSMM_CHECK_ALL_ENTRIES") == "1"
+    selection = [] if every_entry else ["--entries", *SAMPLED_ENTRIES]
     proc = subprocess.run([sys.executable, "-m", "fsmm_gym.cli", "leaderboard", "--suite", "standard",
-                           "--out", str(tmp_path / "lb"), "--no-progress", "--no-plots"],
+                           "--out", str(tmp_path / "lb"), "--no-progress", "--no-plots", *selection],
                           capture_output=True, text=True, timeout=880, cwd=ROOT)
     assert proc.returncode == 0, proc.stderr[-3000:]
     committed = (ROOT / "results" / "leaderboard.md").read_text()
     fresh = (tmp_path / "lb" / "leaderboard.md").read_text()
+    if not every_entry:
+        committed, fresh = entry_rows(committed, SAMPLED_ENTRIES), entry_rows(fresh, SAMPLED_ENTRIES)
     recorded_on = json.loads((ROOT / "results" / "leaderboard.json").read_text()).get("platform")
     on_platform = recorded_on == platform_fingerprint()
     tolerance = (0.0, 0.0) if on_platform else (OFF_PLATFORM_RTOL, OFF_PLATFORM_ATOL)

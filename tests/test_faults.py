@@ -38,7 +38,7 @@ def _files(folder: Path) -> dict[str, bytes]:
     return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
 
 
-def test_killed_and_resumed_leaderboard_matches_an_uninterrupted_run(tmp_path):
+def test_killed_and_resumed_leaderboard_matches_an_uninterrupted_run(tmp_path, dead_pid):
     """Every file byte for byte: episode caches, tables, episodes.csv, plots (leaderboard.md without its wall-time line)."""
     pytest.importorskip("stable_baselines3")
     suite = tmp_path / "faults.yaml"
@@ -55,9 +55,8 @@ def test_killed_and_resumed_leaderboard_matches_an_uninterrupted_run(tmp_path):
     partial = len(list((killed / "episodes").rglob("*.json")))
     assert 0 < partial < 12 and not (killed / "leaderboard.json").exists()  # killed mid-way
     # as if the kill had also landed inside an atomic write (it sometimes does): the writer's temporary file
-    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, check=True)
     cached = next((killed / "episodes").rglob("*.json"))
-    (cached.parent / f".{cached.name}.pid{int(dead.stdout)}.x1y2z3.tmp").write_text('{"half": ')
+    (cached.parent / f".{cached.name}.pid{dead_pid}.x1y2z3.tmp").write_text('{"half": ')
     subprocess.run(cmd(killed), cwd=tmp_path, check=True, capture_output=True)
     subprocess.run(cmd(clean), cwd=tmp_path, check=True, capture_output=True)
     resumed, fresh = _files(killed), _files(clean)

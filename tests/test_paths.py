@@ -6,8 +6,6 @@ from __future__ import annotations
 import errno
 import os
 import re
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -136,19 +134,14 @@ def test_atomic_write_raises_output_write_error_naming_the_target(tmp_path):
     assert isinstance(info.value, OSError)
 
 
-def _dead_pid() -> int:
-    proc = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, check=True)
-    return int(proc.stdout)
-
-
-def test_a_killed_writers_temporary_file_is_removed_and_a_live_writers_kept(tmp_path):
+def test_a_killed_writers_temporary_file_is_removed_and_a_live_writers_kept(tmp_path, dead_pid):
     """What a writer SIGKILLed between creating and renaming its temporary leaves is cleaned up by the
     next run (``remove_orphaned_temporaries``); a file another process is writing now is left alone."""
     target = tmp_path / "deep" / "record.json"
     with atomic_path(target) as tmp:  # the name atomic_path gives, with this (live) process's pid
         tmp.write_text("being written")
         assert remove_orphaned_temporaries(tmp_path) == [] and tmp.exists()
-        orphan = tmp.with_name(tmp.name.replace(f".pid{os.getpid()}.", f".pid{_dead_pid()}."))
+        orphan = tmp.with_name(tmp.name.replace(f".pid{os.getpid()}.", f".pid{dead_pid}."))
         orphan.write_text("half a record")
         assert remove_orphaned_temporaries(tmp_path) == [orphan] and tmp.exists()
     assert target.read_text() == "being written" and sorted(p.name for p in tmp_path.rglob("*")) == ["deep",
