@@ -37,7 +37,8 @@ docs: install
 # the tasks the gate admits (fsmm_gym.evaluation.suites.GATED_TASKS) and the suite's other three
 GATED_TASKS := force_tracking layered_wall degraded_sensing
 OTHER_TASKS := contact_acquisition base_shaker surface_follow
-# the analytical rivals of every task's stress screen; each task's learned rows are the entries named for it
+# the analytical rivals of every task's stress screen; each task's learned rows are the entries named for it:
+# residual PPO and variable-impedance SAC on every task, the searched residual PPO on the gated ones
 RIVAL_ENTRIES := robust_force_tuned robust_position_tuned accel_feedback_tuned pi_robust_force_tuned adaptive_robust_force
 
 # FSMMContact-v0's leaderboard, the suite's (every task; docs/suite.md), the adaptation-gap gate
@@ -48,8 +49,8 @@ leaderboard: install
 	$(VENV)/bin/fsmm leaderboard --task all --suite standard --out results/suite
 	$(VENV)/bin/fsmm gap --out results/gap
 	for task in $(GATED_TASKS) $(OTHER_TASKS); do \
-		learned=$$(cd configs/entries && ls residual_ppo_integral_$$task.yaml residual_ppo_integral_tuned_$$task.yaml \
-			sac_variable_impedance_$$task.yaml 2>/dev/null | sed 's/\.yaml$$//'); \
+		learned="residual_ppo_integral_$$task sac_variable_impedance_$$task"; \
+		case " $(GATED_TASKS) " in *" $$task "*) learned="$$learned residual_ppo_integral_tuned_$$task";; esac; \
 		$(VENV)/bin/fsmm leaderboard --suite $$task/stress_screen --entries $(RIVAL_ENTRIES) $$learned robust_force_fig4_7 \
 			--out results/rivals/stress/$$task --no-plots || exit 1; done
 	$(PY) scripts/oracle_rows.py

@@ -233,7 +233,8 @@ def train(algo: str, base: str = "robust_force", timesteps: int | None = None, s
     def episodes_logged() -> int:
         return len(env.get_episode_lengths()) if cfg.n_envs == 1 else int(env.episode_count)
 
-    state: dict[str, Any] = {"wall_time_s": 0.0, "sessions": [], "resumed_from": [], "monitor_episodes": 0}
+    state: dict[str, Any] = {"wall_time_s": 0.0, "cpu_time_s": 0.0, "sessions": [], "resumed_from": [],
+                             "monitor_episodes": 0}
     if start is not None:
         model_file, _, state_file = checkpoint_files(paths.checkpoints, start)
         state = read_json(state_file)
@@ -253,12 +254,13 @@ def train(algo: str, base: str = "robust_force", timesteps: int | None = None, s
                     tensorboard_log=str(paths.tensorboard), **cfg.sb3_kwargs())
         history = []
     session = {"started_utc": _now(), "from_step": int(model.num_timesteps)}
-    t0 = time.perf_counter()
+    t0, cpu0 = time.perf_counter(), time.process_time()  # wall and this process's CPU seconds (all its threads)
     evaluator = SuiteEvalCallback(suite, baseline, cfg.env_kwargs, eval_freq, paths.root, history,
                                   verbose=verbose) if suite is not None else None
 
     def checkpoint_state() -> dict[str, Any]:
         return {"step": int(model.num_timesteps), "wall_time_s": state["wall_time_s"] + time.perf_counter() - t0,
+                "cpu_time_s": state.get("cpu_time_s", 0.0) + time.process_time() - cpu0,
                 "monitor_episodes": int(state["monitor_episodes"]) + episodes_logged(),
                 "sessions": state["sessions"] + [{**session, "to_step": int(model.num_timesteps)}],
                 "resumed_from": state["resumed_from"],
@@ -301,7 +303,7 @@ def train(algo: str, base: str = "robust_force", timesteps: int | None = None, s
             evaluator.init_callback(model)
         evaluator.evaluate_now()
         model.logger.dump(int(model.num_timesteps))  # learn() has returned: nothing else writes the final evaluation
-    learn_wall = time.perf_counter() - t0
+    learn_wall, learn_cpu = time.perf_counter() - t0, time.process_time() - cpu0
     scale = env.unwrapped.residual_scale if cfg.n_envs == 1 else env.get_attr("residual_scale")[0]
     residual = (cfg.env_kwargs or {}).get("action_mode", "residual") == "residual"
     residual_scale = float(scale) if baseline and residual else None  # no force residual in the variable-impedance mode
@@ -322,9 +324,10 @@ def train(algo: str, base: str = "robust_force", timesteps: int | None = None, s
     meta = {
         **identity, "env_kwargs": cfg.env_kwargs, "config_file": cfg.source, "timesteps_requested": total,
         "training_steps": int(model.num_timesteps), "wall_time_s": state["wall_time_s"] + learn_wall,
+        "cpu_time_s": state.get("cpu_time_s", 0.0) + learn_cpu,
         "session_env_steps_per_s": session_steps / max(learn_wall - eval_wall, 1e-9) if session_steps else None,
         "sessions": state["sessions"] + [{**session, "to_step": int(model.num_timesteps), "wall_s": learn_wall,
-                                          "eval_wall_s": eval_wall}],
+                                          "cpu_s": learn_cpu, "eval_wall_s": eval_wall}],
         "resumed_from": state["resumed_from"], "model_selection": selection, "eval_suite": cfg.eval_suite,
         "eval_freq": eval_freq, "residual_scale_n": residual_scale,
         "observation_normalization": "none: the env scales observations (fsmm_gym.control.observation)",

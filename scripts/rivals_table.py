@@ -10,8 +10,8 @@ entries (``agents/models/<run>/seed*/meta.json``); writes ``results/rivals/rival
 ``pi_robust_force_tuned`` (a tuned PI loop on the first), ``adaptive_robust_force``, and every learned
 entry trained on the task (ranked there by stability, then IQM), with IQM relative force error and
 stability rate (95% CIs), their failures on the stress screen (member-episodes) and the learned
-entry's training CPU-minutes (wall time of its seeds, one core each, plus its hyperparameter search where it had
-one: ``results/rivals/sweeps``); the oracle (privileged) apart.
+entry's training CPU-minutes (its seeds' CPU time, or their wall time where a run did not record it, plus its
+hyperparameter search where it had one: ``results/rivals/sweeps``); the oracle (privileged) apart.
 A learned entry *wins* a task where its IQM is at least 25% below every analytical rival's with CIs
 that do not overlap, and it has no *extra* failure on the stress screen: no member-episode where it
 fails and the tuned law is stable (0 in n bounds the extra rate below about 3/n).
@@ -63,13 +63,15 @@ def extra_failures(folder: Path, entry: str) -> int | None:
 
 
 def cpu_minutes(entry_name: str) -> float:
-    """Training CPU-minutes of an entry's seeds (each on one core) plus its hyperparameter search's, if it had one
-    (``results/rivals/sweeps/*.json`` whose ``agent_config`` trained these models: ``scripts/sweep_choice.py``)."""
+    """Training CPU-minutes of an entry's seeds plus its hyperparameter search's, if it had one
+    (``results/rivals/sweeps/*.json`` whose ``agent_config`` trained these models: ``scripts/sweep_choice.py``).
+    A seed counts its process's CPU time where its run recorded it (``cpu_time_s``), else its wall time
+    (one core each; runs that shared the cores with other work count more than they used)."""
     entry = load_entry(entry_name)
     total, configs = 0.0, set()
     for model in entry.models:
         meta = json.loads((Path("agents") / Path(model).parent / "meta.json").read_text())
-        total += meta["wall_time_s"]
+        total += meta.get("cpu_time_s", meta["wall_time_s"])
         configs.add(Path(meta["config_file"]).name)
     searches = [json.loads(p.read_text()) for p in sorted((RESULTS / "rivals" / "sweeps").glob("*.json"))]
     return total / 60.0 + sum(s["cpu_minutes"] for s in searches if Path(s["agent_config"]).name in configs)

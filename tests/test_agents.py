@@ -158,6 +158,7 @@ def test_tiny_training_writes_a_model_folder_that_evaluates(tmp_path, algo, base
     meta = json.loads((out / "meta.json").read_text())
     assert meta["seed"] == 3 and meta["training_steps"] == steps and meta["baseline"] == baseline
     assert meta["versions"]["stable_baselines3"] and meta["wall_time_s"] > 0
+    assert meta["cpu_time_s"] > 0 and meta["cpu_time_s"] == sum(s["cpu_s"] for s in meta["sessions"])
     assert (out / "config.yaml").read_text() == cfg.read_text()
     assert (out / "model.zip").stat().st_size < 200_000
     if eval_freq:

@@ -97,7 +97,7 @@ def test_killed_and_resumed_training_matches_a_run_stopped_at_the_same_checkpoin
     weights, optimizer state and saved data (less ``start_time``, the TensorBoard folder, pickled objects, and
     the first checkpoint's ``_total_timesteps`` and ``_current_progress_remaining``, from the budget
     of the session that wrote it),
-    ``config.yaml`` and ``eval_history.json``. ``meta.json`` differs in wall times and paths only.
+    ``config.yaml`` and ``eval_history.json``. ``meta.json`` differs in wall and CPU times and paths only.
     """
     pytest.importorskip("stable_baselines3")
     cfg = tmp_path / "ppo_tiny.yaml"
