@@ -62,9 +62,10 @@ def extra_failures(folder: Path, entry: str) -> int | None:
     return sum(1 for r in records if r["entry"] == entry and r["stable"] != "True" and r["seed"] in tuned_ok)
 
 
-def cpu_minutes(entry_name: str) -> float:
+def cpu_minutes(entry_name: str, searches: list[dict]) -> float:
     """Training CPU-minutes of an entry's seeds plus its hyperparameter search's, if it had one
-    (``results/rivals/sweeps/*.json`` whose ``agent_config`` trained these models: ``scripts/sweep_choice.py``).
+    (of ``searches``, the records ``results/rivals/sweeps/*.json``, one whose ``agent_config`` trained these
+    models: ``scripts/sweep_choice.py``).
     A seed counts its process's CPU time where its run recorded it (``cpu_time_s``), else its wall time
     (one core each; runs that shared the cores with other work count more than they used)."""
     entry = load_entry(entry_name)
@@ -73,12 +74,12 @@ def cpu_minutes(entry_name: str) -> float:
         meta = json.loads((Path("agents") / Path(model).parent / "meta.json").read_text())
         total += meta.get("cpu_time_s", meta["wall_time_s"])
         configs.add(Path(meta["config_file"]).name)
-    searches = [json.loads(p.read_text()) for p in sorted((RESULTS / "rivals" / "sweeps").glob("*.json"))]
     return total / 60.0 + sum(s["cpu_minutes"] for s in searches if Path(s["agent_config"]).name in configs)
 
 
 def main() -> None:
     out = {}
+    searches = [json.loads(p.read_text()) for p in sorted((RESULTS / "rivals" / "sweeps").glob("*.json"))]
     lines = ["| task | row | stable [95% CI] | IQM rel. error [95% CI] | stress-screen failures (member-episodes) | "
              "training CPU-min (search included) |",
              "|---|---|---|---|---|---|"]
@@ -98,7 +99,7 @@ def main() -> None:
             cell["stress_failures"] = failures(stress.get(row["entry"]))
             cell["stress_member_episodes"] = (stress[row["entry"]]["episodes"] * stress[row["entry"]]["members"]
                                               if row["entry"] in stress else None)
-            cell["cpu_minutes"] = cpu_minutes(row["entry"]) if label.startswith("learned") else None
+            cell["cpu_minutes"] = cpu_minutes(row["entry"], searches) if label.startswith("learned") else None
             cell["stress_extra_failures"] = extra_failures(stress_path.parent, row["entry"]) if row["entry"] != TUNED \
                 else None
             task["rows"][label] = cell

@@ -18,7 +18,7 @@ tasks=("$@")
 mkdir -p runs
 [ ${#tasks[@]} -eq 0 ] && tasks=(force_tracking contact_acquisition base_shaker layered_wall surface_follow degraded_sensing)
 run() {
-  local task=$1 seed=$2 resume=() args
+  local task=$1 seed=$2 resume=() args runs
   case "$agent" in
     ppo) args=(--algo ppo --base "robust_force_tuned_${task}" --timesteps 300000
                --config "configs/agents/ppo_integral_${task}.yaml" --out "agents/models/ppo_integral_${task}/seed${seed}")
