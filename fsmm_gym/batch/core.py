@@ -56,9 +56,20 @@ MAX_SLOTS = 16_384
 # trace buffers of at most about 80 B per slot and tick (2.4 GB); the leaderboard's batches of
 # 256 episodes stay below it at MAX_PHYSICS_STEPS_PER_STEP.
 MAX_PHYSICS_STEPS_PER_CALL = 30_000_000
-# control ticks of the task's schedules evaluated in one call (32 agent steps at the default rates)
+# control ticks of the task's schedules evaluated in one call: SCHEDULE_SLOT_TICKS over the batch's slots,
+# between SCHEDULE_TICKS (32 agent steps at the default rates) and MAX_SCHEDULE_TICKS (a registered episode,
+# 3000 ticks, in one call: a single env evaluates them once per episode, not every 32 steps)
 SCHEDULE_TICKS = 320
+MAX_SCHEDULE_TICKS = 3_200
+SCHEDULE_SLOT_TICKS = 25_600
 SMALL_BATCH_ENTRIES = 32  # action entries up to which a Python sum is faster than NumPy's
+
+
+def schedule_ticks(num_slots: int) -> int:
+    """Control ticks of each slot's schedule rows evaluated in one call of the task's schedules for a
+    batch of ``num_slots`` (before rounding to whole agent steps): fewer slots, longer rows. The values
+    do not depend on it (a schedule is a function of each tick's time), only the number of calls."""
+    return max(SCHEDULE_TICKS, min(MAX_SCHEDULE_TICKS, SCHEDULE_SLOT_TICKS // num_slots))
 
 
 # physics slots of released cores (BatchedCore.release), per (physics type, timestep), for the next core
@@ -330,9 +341,9 @@ class BatchedCore:
         self.trace_force, self.trace_accel = np.zeros((B, T)), np.zeros((B, T, d))
         self.trace_sat = np.zeros((B, T), np.bool_)
         self.trace_tangential, self.trace_tip = np.zeros((B, T)), np.zeros((B, T, 2))
-        # the task's channels for the next SCHEDULE_TICKS ticks of each slot (at least one step), evaluated
+        # the task's channels for the next schedule_ticks ticks of each slot (at least one step), evaluated
         # in one call of its schedules for many steps: row j of slot b is its tick schedule_start[b] + j + 1
-        self.schedule_ticks = max(T, (SCHEDULE_TICKS // T) * T)
+        self.schedule_ticks = max(T, (schedule_ticks(B) // T) * T)
         self.schedule = np.zeros((B, self.schedule_ticks, N_SCHEDULE_COLUMNS))
         self.schedule_start = np.full(B, -2 * self.schedule_ticks, np.int64)  # stale: filled at the first step
         self._offsets = np.zeros(B, np.int64)
@@ -342,7 +353,9 @@ class BatchedCore:
         self.commands, self._push, self._noise = np.zeros((B, d)), np.zeros((B, self.action_size)), np.zeros((B, T, 2 * d))
         self.residual = np.zeros((B, d))  # the low-passed applied force, N
         self._tick_offsets = np.arange(1, T + 1)
-        self._all = np.ones(B, np.bool_)
+        self._all, self._active = np.ones(B, np.bool_), np.ones(B, np.bool_)  # all slots; step's mask
+        self._actions = np.zeros((B, self.action_size))
+        self._bind_inputs()
         self._constants = StepConstants(
             kind=int(model.kind), n=d, substeps=timing.substeps, has_law=law is not None, law_params=self.law_params,
             sensor_consts=self.sensors.constants, torque_consts=self.torque_constants, task_consts=self.task_constants,
@@ -374,6 +387,11 @@ class BatchedCore:
         advance_batch(*args)
         compiled = advance_batch.overloads.get(tuple(numba.typeof(a) for a in args))
         self._advance = advance_batch if compiled is None else compiled.entry_point
+
+    def _bind_inputs(self) -> None:
+        """The kernel's step inputs, over the core's own buffers: one for every slot, one for ``_active``."""
+        buffers = (self._actions, self._push, self.schedule, self.schedule_start, self._offsets, self._noise)
+        self._inputs_all, self._inputs_masked = StepInputs(*buffers, self._all), StepInputs(*buffers, self._active)
 
     def __getstate__(self) -> dict:
         state = self.__dict__.copy()
@@ -427,6 +445,7 @@ class BatchedCore:
     def __setstate__(self, state: dict) -> None:
         self.__dict__.update(state)
         self._advance = self._first_advance
+        self._bind_inputs()
         self._bind_schedule_params()  # pickling copied the views apart from the table
         for b, ph in enumerate(self.physics):  # pickling copied the rows apart from the tables
             ph.attach(self._rows(b))
@@ -592,14 +611,21 @@ class BatchedCore:
             InvalidActionError: For a non-finite action of an active slot.
         """
         B = self.num_slots
-        a = np.asarray(actions, dtype=np.float64)
-        if not (a.flags.c_contiguous and a.flags.writeable):
-            a = a.copy()
-        if a.shape != (B, self.action_size):
-            raise BatchMismatchError(f"actions have shape {a.shape}, expected ({B}, {self.action_size}) for {B} slots")
-        act = self._all if active is None else np.array(active, dtype=np.bool_)
-        if act.shape != (B,):
-            raise BatchMismatchError(f"active has shape {act.shape}, expected ({B},)")
+        given = np.asarray(actions)
+        if given.shape != (B, self.action_size):
+            raise BatchMismatchError(f"actions have shape {given.shape}, expected ({B}, {self.action_size}) for {B} slots")
+        if given.dtype.kind not in "biuf":
+            raise InvalidActionError(f"actions of dtype {given.dtype} are not real numbers")
+        a = self._actions
+        np.copyto(a, given)  # the kernel's own float64 buffer (its argument types never change)
+        if active is None:
+            act, inputs = self._all, self._inputs_all
+        else:
+            mask = np.asarray(active)
+            if mask.shape != (B,):
+                raise BatchMismatchError(f"active has shape {mask.shape}, expected ({B},)")
+            act, inputs = self._active, self._inputs_masked
+            np.copyto(act, mask, casting="unsafe")  # as bool: nonzero is active
         flat = a.ravel()  # a sum is finite unless an entry is not (or it overflowed: then look again)
         total = sum(flat.tolist()) if flat.size <= SMALL_BATCH_ENTRIES else float(flat.sum())
         if not math.isfinite(total) and not np.isfinite(a if active is None else a[act]).all():
@@ -610,7 +636,6 @@ class BatchedCore:
         self._refresh_schedules(act)
         outputs = self._outputs
         outputs.out.fill(0.0)
-        inputs = StepInputs(a, self._push, self.schedule, self.schedule_start, self._offsets, self._noise, act)
         with MujocoTimersPaused():  # no clock reads inside mj_step (fsmm_gym.sim.native)
             self._advance(MJ_STEP, self._constants, self._tables, inputs, outputs)
         r = StepResult(self.obs, outputs.out, outputs.info, outputs.diverged, {})

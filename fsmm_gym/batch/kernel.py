@@ -28,7 +28,7 @@ from numba import njit
 
 from fsmm_gym.control.impedance import impedance_observation, impedance_tick
 from fsmm_gym.sim.kinematics import point_jacobian
-from fsmm_gym.control.law import L_PRE_LAG, S_BD, S_KD, law_command, tip_velocity
+from fsmm_gym.control.law import L_PRE_LAG, N_LAW_WORK, S_BD, S_KD, law_command, tip_velocity
 from fsmm_gym.sim.native import P_QACC, P_QPOS, f64_view
 from fsmm_gym.control.observation import FORCE_SCALE_N, INTEGRAL_LIMIT_S, encode_row
 from fsmm_gym.control.passivity import tank_step
@@ -224,7 +224,7 @@ def advance_batch(mj_step, c, t, x, y):
     """
     n, n_ticks, alpha, lp = c.n, y.trace_force.shape[1], c.residual_alpha, c.law_params
     cmd, tq, rr, vel = np.empty(n), np.empty(n), np.zeros(n), np.empty(n)
-    ft, effects = np.zeros(n), np.zeros(n + 2)
+    ft, effects, work = np.zeros(n), np.zeros(n + 2), np.empty(N_LAW_WORK)
     pre_lag = lp[L_PRE_LAG] != 0.0
     sc = c.scheduled
     wall_moves = sc[CH_WALL_STIFFNESS] or sc[CH_WALL_DAMPING] or sc[CH_WALL_POSITION]
@@ -239,7 +239,7 @@ def advance_batch(mj_step, c, t, x, y):
             write_info(c, t, x, y, b)
             continue
         o, ptr, m, push, tm, ls, tail = y.out[b], t.pointers[b], t.meas[b], x.push[b], t.task_model[b], t.law_state[b], t.tail[b]
-        wall, sched = t.walls[b], x.schedule[b]
+        wall, sched, st, noise, resid = t.walls[b], x.schedule[b], t.states[b], x.noise[b], t.residual[b]
         _start_step(x.actions[b], c.scale, push, o)
         diverged = False
         for k in range(n_ticks):
@@ -255,9 +255,9 @@ def advance_batch(mj_step, c, t, x, y):
                     wall[W_TIP_FX + i] = s[COL_TIP_FORCE + i] if sc[CH_TIP_FORCE] else 0.0
             if c.impedance_at < 0:  # this tick's residual force (low-passed)
                 for i in range(n):
-                    rr[i] = push[i] if alpha == 0.0 else t.residual[b, i] + alpha * (push[i] - t.residual[b, i])
+                    rr[i] = push[i] if alpha == 0.0 else resid[i] + alpha * (push[i] - resid[i])
             if c.has_law:
-                law_command(lp, ls, tm, n, m, cmd, rr)
+                law_command(lp, ls, tm, n, m, cmd, rr, work)
             if c.impedance_at >= 0:  # the action moves the law's impedance; no force is added
                 impedance_tick(c.impedance_consts, push, ls)
                 for i in range(n):
@@ -265,7 +265,7 @@ def advance_batch(mj_step, c, t, x, y):
             else:
                 if alpha > 0.0:
                     for i in range(n):
-                        t.residual[b, i] = rr[i]
+                        resid[i] = rr[i]
                 if c.tank_at >= 0:  # the energy tank pays for the residual's work (fsmm_gym.control.passivity)
                     tip_velocity(tm, n, m, vel)
                     tail[c.tank_at] = tank_step(c.tank_consts[0], c.tank_consts[1], tail[c.tank_at], rr, vel, n)
@@ -281,14 +281,13 @@ def advance_batch(mj_step, c, t, x, y):
             for i in range(n):
                 t.commands[b, i] = cmd[i]
             sat = torque_map(c.kind, cmd, m, c.torque_consts, tq)
-            diverged = advance(mj_step, c.kind, ptr, t.walls[b], t.states[b], tq, c.substeps)
+            diverged = advance(mj_step, c.kind, ptr, wall, st, tq, c.substeps)
             t.ticks[b] += 1
             o[O_TICKS] += 1.0
             o[O_SATURATED] += sat
             if diverged:
                 break
             qacc, qpos = f64_view(ptr[P_QACC], 2 * n), f64_view(ptr[P_QPOS], 2 * n)
-            st = t.states[b]
             force = st[S_FORCE]
             y.trace_force[b, k] = force
             y.trace_sat[b, k] = sat
@@ -302,7 +301,7 @@ def advance_batch(mj_step, c, t, x, y):
                 ft[1] = st[S_TANGENTIAL]
             if sensed:
                 sensor_effects(n, s, sc, c.control_dt, effects)
-            measure(n, c.sensor_consts, t.stds[b], qpos[n:], ft, qacc, s[COL_TARGET], x.noise[b, k], effects, m)
+            measure(n, c.sensor_consts, t.stds[b], qpos[n:], ft, qacc, s[COL_TARGET], noise[k], effects, m)
             if sc[CH_SETPOINT]:
                 m[c.setpoint_at] = s[COL_SETPOINT]
             if c.integral_dt > 0.0:

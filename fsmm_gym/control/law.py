@@ -60,6 +60,7 @@ N_LAW_STATE = 5 + 8 * MAX_ORDER
 # task-model cache (one row per episode): evaluated?, q at evaluation (2), J (2x2), M~ (2x2)
 T_HAS, T_QREF, T_JAC, T_INERTIA = 0, 1, 3, 7
 N_TASK = 11
+N_LAW_WORK = 10  # law_command's scratch: tip position, velocity, set-point, and two force pairs
 
 
 @dataclass(frozen=True)
@@ -243,12 +244,13 @@ def tip_velocity(tm, n, meas, v):
 
 
 @njit(cache=True)
-def law_command(lp, ls, tm, n, meas, out, pre_lag):
+def law_command(lp, ls, tm, n, meas, out, pre_lag, work):
     """Tip force (N, base axes) into ``out`` for a measurement row, the task model ``tm`` first
     re-evaluated at these joints where they moved (``refresh_task_model``). With ``L_PRE_LAG``
-    set (force-based), ``pre_lag`` (N) is added in front of ``Q⁻¹``."""
+    set (force-based), ``pre_lag`` (N) is added in front of ``Q⁻¹``. ``work`` is scratch of
+    ``N_LAW_WORK`` floats (the caller allocates it once, not every tick)."""
     refresh_task_model(lp, meas, tm)
-    x, v, x0 = np.empty(2), np.empty(2), np.empty(2)
+    x, v, x0 = work[0:2], work[2:4], work[4:6]
     tip_velocity(tm, n, meas, v)
     if n == 1:
         x[0] = meas[0] + lp[L_WALL_X]
@@ -261,7 +263,7 @@ def law_command(lp, ls, tm, n, meas, out, pre_lag):
     if lp[L_VARIABLE] != 0.0:
         b_d, k_d = ls[S_BD], ls[S_KD]
     fe = meas[2 * n:3 * n]
-    u = np.empty(n)
+    u = work[6:6 + n]
     if k_d != 0.0:
         x0[0] = lp[L_WALL_X] + meas[4 * n] / k_d
     if lp[L_POSITION] == 0.0:
@@ -289,7 +291,7 @@ def law_command(lp, ls, tm, n, meas, out, pre_lag):
                 filter_reset(lp, L_SERVO, ls, Z_SERVO + MAX_ORDER * i, u[i])
                 filter_reset(lp, L_INERTIA, ls, Z_INERTIA + MAX_ORDER * i, u[i])
             ls[S_STARTED] = 1.0
-        g = np.empty(n)
+        g = work[8:8 + n]
         for i in range(n):
             out[i] = filter_step(lp, L_SERVO, ls, Z_SERVO + MAX_ORDER * i, u[i])
             g[i] = filter_step(lp, L_INERTIA, ls, Z_INERTIA + MAX_ORDER * i, u[i])
@@ -303,9 +305,9 @@ def law_command(lp, ls, tm, n, meas, out, pre_lag):
 @njit(cache=True)
 def law_commands(lp, ls, tm, n, meas, out):
     """``law_command`` for every row of a batch (no residual in front of ``Q⁻¹``)."""
-    none = np.zeros(n)
+    none, work = np.zeros(n), np.empty(N_LAW_WORK)
     for b in range(meas.shape[0]):
-        law_command(lp, ls[b], tm[b], n, meas[b], out[b], none)
+        law_command(lp, ls[b], tm[b], n, meas[b], out[b], none, work)
 
 
 class LawRuntime:

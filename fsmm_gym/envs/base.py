@@ -19,6 +19,7 @@ import numpy as np
 from gymnasium import spaces
 
 from fsmm_gym.batch.core import BatchedCore, CoreOptions, Timing
+from fsmm_gym.batch.kernel import O_REWARD
 from fsmm_gym.checks import flag, require
 from fsmm_gym.control.law import law_of
 from fsmm_gym.errors import InvalidActionError, UnknownParameterError
@@ -259,11 +260,11 @@ class FSMMContactEnv(SlotAttributes, gym.Env):
 
     def step(self, action):
         a = as_action(action, self.action_space.shape)
-        r = self.core.step(a[None, :], (self.np_random,))
+        r = self.core.step(a.reshape(1, -1), (self.np_random,))
         info = self.core.slot_infos(r)[0]
         if self.record_trace:
             info["trace"] = self._trace(int(r.valid_ticks[0]))
-        return r.observation[0].copy(), float(r.reward[0]), bool(r.terminated[0]), False, info
+        return r.observation[0].copy(), float(r.out[0, O_REWARD]), bool(r.terminated[0]), False, info
 
     def render(self):
         """The current frame in ``render_mode`` (``fsmm_gym.sim.rendering``): RGB (height, width, 3) uint8,
