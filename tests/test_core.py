@@ -211,3 +211,42 @@ def test_the_integrated_force_error_observation_is_the_integral_of_the_measured_
         errors += [(t - f) / 50.0 for t, f in zip(trace["target_force"], trace["contact_force"])]
     expected = np.clip(np.cumsum(errors) * env.unwrapped.control_dt, -2.0, 2.0)[-1]  # noise off: F/T = true force
     assert obs[-1] == pytest.approx(expected, rel=1e-5, abs=1e-6)  # float32 observation
+
+
+class _TaskEntryPolicy:
+    """A deterministic policy that reads the task's own observation entry (the last one)."""
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        obs = np.asarray(observation, dtype=np.float64)
+        return np.tanh(np.stack([3.0 * obs[:, -1] + 0.3 * obs[:, 4], 0.5 * obs[:, 1]], axis=1)).astype(np.float32), state
+
+
+@pytest.mark.parametrize("env_id", ["FSMMForceTracking-v0", "FSMMSurfaceFollow-v0"])
+def test_an_episode_does_not_depend_on_how_many_ticks_its_batch_evaluates_its_schedules_for(env_id):
+    """A batch of one evaluates the task's schedules and observation entries for 3,200 ticks at a
+    time, a batch of 40 for 640 (``schedule_ticks``): the same episode gives the same bits."""
+    from fsmm_gym.batch.core import schedule_ticks
+
+    assert schedule_ticks(1) > schedule_ticks(40)
+    kwargs, policy = {"controller": load_baseline("robust_force_fig4_7")}, _TaskEntryPolicy()
+    episodes = _episodes(40, seed=11)
+    batch = lockstep_rollouts(env_id, kwargs, episodes, policy)
+    alone = lockstep_rollouts(env_id, kwargs, episodes[2:3], policy)[0]
+    for field in ("contact_force", "base_acceleration", "target_force", "actuator_saturated"):
+        assert np.array_equal(getattr(batch[2][1], field), getattr(alone[1], field)), field
+    assert batch[2][0] == alone[0]
+
+
+def test_the_task_observation_entry_after_each_step_is_the_task_s_own_value_at_that_time():
+    """The core serves the force-tracking preview from rows it evaluated with the schedules; each
+    one equals ``observation()`` called on its own at the step's end time (autoresets included)."""
+    env = gym.make("FSMMForceTracking-v0", controller=load_baseline("robust_force_fig4_7"), max_episode_steps=150)
+    core, rng = env.unwrapped.core, np.random.default_rng(3)
+    env.reset(seed=5)
+    for _ in range(400):
+        obs, _, terminated, truncated, _ = env.step(rng.uniform(-1, 1, 2).astype(np.float32))
+        time_s = np.array([[core.ticks[0] * core.timing.control_dt]])
+        expected = core.task.observation(time_s, {k: v[:1] for k, v in core.schedule_params.items()})
+        assert obs[-1] == np.float32(expected[0, 0])
+        if terminated or truncated:
+            env.reset()

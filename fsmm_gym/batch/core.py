@@ -281,7 +281,7 @@ class BatchedCore:
         self.model, self.task, self.timing, self.law, self.num_slots, self.task_dim = model, task, timing, law, B, d
         task.bind(timing.control_dt)
         self.scheduled = np.array([name in task.channels for name in CHANNELS], np.bool_)
-        self._task_hooks = task.uses_step_hooks()
+        self._task_hooks = task.step_hooks()
         self.n_task_obs = len(task.observation_names)
         self.rig_spec = model.rig_spec(task.space, timing.control_dt, timing.agent_dt, max_command_force)
         self.sensors = SensorSuite(model.sensor_spec, model.encoder_resolutions, d, timing.control_dt,
@@ -346,6 +346,8 @@ class BatchedCore:
         self.schedule_ticks = max(T, (schedule_ticks(B) // T) * T)
         self.schedule = np.zeros((B, self.schedule_ticks, N_SCHEDULE_COLUMNS))
         self.schedule_start = np.full(B, -2 * self.schedule_ticks, np.int64)  # stale: filled at the first step
+        # the task's observation entries at the end of each agent step the schedule rows cover
+        self._task_obs_rows = np.zeros((B, self.schedule_ticks // T, self.n_task_obs))
         self._offsets = np.zeros(B, np.int64)
         self._safe_steps = 0  # steps every slot's schedule rows still cover (0: check them)
         self._slot_index = np.arange(B)[:, None]
@@ -527,17 +529,31 @@ class BatchedCore:
                                         float(out[:, :, COL_FORCE_LOWPASS].min()), "must be >= 0 Hz (0: no filter)")
         return values
 
+    def _task_observation(self, slots: np.ndarray, ticks: np.ndarray) -> np.ndarray:
+        """The task's extra observation entries of ``slots`` at episode ticks ``ticks`` (slots, S):
+        (slots, S, entries), from one call of ``Task.observation`` over every (slot, tick) row."""
+        k, S = slots.size, ticks.shape[1]
+        time_s = (ticks * self.timing.control_dt).reshape(k * S, 1)
+        params = {name: np.repeat(v[slots], S, axis=0) for name, v in self.schedule_params.items()}
+        entries = np.asarray(self.task.observation(time_s, params), dtype=np.float64)
+        if entries.shape != (k * S, self.n_task_obs) or not np.isfinite(entries).all():
+            raise InvalidParameterError(f"{type(self.task).__name__}.observation()", entries.shape,
+                                        f"must be finite, of shape ({k * S}, {self.n_task_obs})")
+        return entries.reshape(k, S, self.n_task_obs)
+
     def _observe_task(self, slots: np.ndarray) -> None:
         """Write the task's extra observation entries of ``slots`` at their current time."""
         if not self.n_task_obs or slots.size == 0:
             return
-        time_s = (self.ticks[slots] * self.timing.control_dt)[:, None]
-        entries = np.asarray(self.task.observation(time_s, {k: v[slots] for k, v in self.schedule_params.items()}),
-                             dtype=np.float64)
-        if entries.shape != (slots.size, self.n_task_obs) or not np.isfinite(entries).all():
-            raise InvalidParameterError(f"{type(self.task).__name__}.observation()", entries.shape,
-                                        f"must be finite, of shape ({slots.size}, {self.n_task_obs})")
-        self.obs[slots, self.obs_size - self.n_task_obs:] = entries
+        self.obs[slots, self.obs_size - self.n_task_obs:] = self._task_observation(slots, self.ticks[slots, None])[:, 0]
+
+    def _observe_task_after_step(self, slots: np.ndarray) -> None:
+        """``_observe_task`` after a whole step of ``slots``, from the rows ``_evaluate_schedules`` made
+        with their schedules (the entries at the end of each step they cover: the same numbers)."""
+        if slots.size == 0:
+            return
+        step = (self.ticks[slots] - self.schedule_start[slots]) // self.timing.ticks_per_step - 1
+        self.obs[slots, self.obs_size - self.n_task_obs:] = self._task_obs_rows[slots, step]
 
     def target_force(self, b: int) -> float:
         """Target force of slot ``b`` at its current time, N."""
@@ -596,6 +612,9 @@ class BatchedCore:
         self._fill_schedule(TickTimes((tick_index - 1) * dt, tick_index * dt),
                             {k: v[slots] for k, v in self.schedule_params.items()}, rows)
         self.schedule[slots] = rows
+        if self.n_task_obs:  # the task's observation entries at the end of each step these rows cover
+            T = self.timing.ticks_per_step
+            self._task_obs_rows[slots] = self._task_observation(slots, tick_index[:, T - 1::T])
 
     # -- stepping -------------------------------------------------------------------------------
     def step(self, actions: np.ndarray, rngs, active: np.ndarray | None = None) -> StepResult:
@@ -644,7 +663,7 @@ class BatchedCore:
             dt = self.timing.control_dt
             self._apply_task_hooks(r, TickTimes((tick_index - 1) * dt, tick_index * dt), self._step_schedule(), act)
         if self.n_task_obs:
-            self._observe_task(np.flatnonzero(act & ~r.diverged))
+            self._observe_task_after_step(np.flatnonzero(act & ~outputs.diverged))
         return r
 
     def _apply_task_hooks(self, r: StepResult, times: TickTimes, values: Mapping[str, np.ndarray],
@@ -653,25 +672,29 @@ class BatchedCore:
         ones (in ``out`` and the info rows), its ``terminated`` and info keys are the result's."""
         cost_at = I_TERMS + STEP_TERMS.index("cost")
         trace = StepTrace(times, self.schedule_params, values, self.trace_force, self.trace_tangential, self.trace_tip,
-                          self.trace_accel, self.trace_sat, self.measured_force, r.valid_ticks, r.diverged,
+                          self.trace_accel, self.trace_sat, self.measured_force, r.valid_ticks, self._outputs.diverged.copy(),
                           r.out[:, O_REWARD].copy(), r.info[:, cost_at].copy(), active)
-        task, name = self.task, type(self.task).__name__
+        task, name, hooks = self.task, type(self.task).__name__, self._task_hooks
         B = self.num_slots
-        reward = np.asarray(task.reward(trace), dtype=np.float64)
-        cost = np.asarray(task.cost(trace), dtype=np.float64)
-        terminated = np.asarray(task.terminated(trace))
-        for what, value in (("reward", reward), ("cost", cost), ("terminated", terminated)):
-            if value.shape != (B,):
-                raise InvalidParameterError(f"{name}.{what}()", value.shape, f"must have shape ({B},)")
-        if not (np.isfinite(reward[active]).all() and np.isfinite(cost[active]).all()):
-            raise InvalidParameterError(f"{name}.reward()/cost()", "non-finite values", "must be finite")
-        r.out[active, O_REWARD] = reward[active]
-        r.info[active, cost_at] = cost[active]
-        r.terminated = (terminated.astype(np.bool_) | r.diverged) & active
-        info = task.info(trace)
-        if set(info) != set(task.info_keys):
-            raise InvalidParameterError(f"{name}.info()", sorted(info), f"must give exactly {task.info_keys}")
-        r.task_info = {key: np.asarray(info[key]) for key in task.info_keys}
+        # a hook the task leaves alone keeps the compiled value (its default returns just that)
+        for what, column, target in (("reward", O_REWARD, r.out), ("cost", cost_at, r.info)):
+            if what in hooks:
+                value = np.asarray(getattr(task, what)(trace), dtype=np.float64)
+                if value.shape != (B,):
+                    raise InvalidParameterError(f"{name}.{what}()", value.shape, f"must have shape ({B},)")
+                if not np.isfinite(value[active]).all():
+                    raise InvalidParameterError(f"{name}.{what}()", "non-finite values", "must be finite")
+                target[active, column] = value[active]
+        if "terminated" in hooks:  # else a divergence ends the episode (r.terminated, from the kernel)
+            terminated = np.asarray(task.terminated(trace))
+            if terminated.shape != (B,):
+                raise InvalidParameterError(f"{name}.terminated()", terminated.shape, f"must have shape ({B},)")
+            r.terminated = (terminated.astype(np.bool_) | trace.diverged) & active
+        if "info" in hooks:
+            info = task.info(trace)
+            if set(info) != set(task.info_keys):
+                raise InvalidParameterError(f"{name}.info()", sorted(info), f"must give exactly {task.info_keys}")
+            r.task_info = {key: np.asarray(info[key]) for key in task.info_keys}
 
     # -- readouts -----------------------------------------------------------------------------------
     def step_info(self, r: StepResult) -> dict[str, np.ndarray]:

@@ -274,7 +274,9 @@ class Task:
         raise InvalidParameterError("task", type(self).__name__, "must define schedules()")
 
     def observation(self, time_s: np.ndarray, p: Mapping[str, np.ndarray]) -> np.ndarray:
-        """(B, len(observation_names)) extra observation entries at ``time_s`` (B, 1), s."""
+        """(B, len(observation_names)) extra observation entries at ``time_s`` (B, 1), s. The core asks
+        for many rows at once (each slot at the end of each agent step its schedule rows cover, the
+        slot's ``p`` row repeated), so a row's entries must depend on that row alone."""
         return np.zeros((time_s.shape[0], 0))
 
     def reward(self, step: StepTrace) -> np.ndarray:
@@ -293,10 +295,11 @@ class Task:
         """``info_keys`` as (B,) arrays."""
         return {}
 
-    def uses_step_hooks(self) -> bool:
-        """Whether a hook over the step's trace is overridden (else the core skips building ``StepTrace``)."""
+    def step_hooks(self) -> frozenset[str]:
+        """The hooks over the step's trace this task overrides, of ``reward``, ``cost``, ``terminated``
+        and ``info`` (the core calls only those, and builds no ``StepTrace`` for none)."""
         cls = type(self)
-        return any(getattr(cls, h) is not getattr(Task, h) for h in ("reward", "cost", "terminated", "info"))
+        return frozenset(h for h in ("reward", "cost", "terminated", "info") if getattr(cls, h) is not getattr(Task, h))
 
 
 def require_schedule(task: Task, name: str, value: Any, shape: tuple[int, ...]) -> np.ndarray:
