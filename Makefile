@@ -62,8 +62,11 @@ leaderboard-test: install
 agents: install
 	scripts/train_agents.sh
 
+# The suite in TEST_WORKERS processes (pytest-xdist), each test file on one of them (module fixtures
+# such as the Ray tests' local cluster are built once); `make test TEST_WORKERS=0` runs it in one.
+TEST_WORKERS ?= 2
 test: install
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n $(TEST_WORKERS) --dist loadfile
 
 bench: install
 	$(PY) bench/env_throughput.py
