@@ -27,9 +27,16 @@ install: $(STAMP)
 # lock are kept where they still fit; add --upgrade to move them). torch is left out of the
 # lock (--unsafe-package): it is installed first, by version, so that each machine takes its
 # own build (the CPU wheel here, a CUDA one elsewhere) and the lock's hashes fit every machine.
+# Left out with it: the packages of torch's CUDA build (PyPI's Linux wheel of torch 2.13 pulls them; the CPU
+# wheel does not), and pip and setuptools, the venv's own (naming any --unsafe-package replaces pip-compile's
+# default list of those two).
+UNSAFE_PACKAGES := torch pip setuptools triton cuda-bindings cuda-pathfinder cuda-toolkit \
+	$(addprefix nvidia-,cublas cuda-cccl cuda-cupti cuda-nvrtc cuda-runtime cudnn-cu13 cufft cufile cusolver cusparse \
+	cusparselt-cu13 nccl-cu13 nvjitlink nvshmem-cu13 nvtx)
 lock: install
 	CUSTOM_COMPILE_COMMAND="make lock" $(VENV)/bin/pip-compile --quiet --generate-hashes --strip-extras \
-		--no-emit-find-links --no-emit-index-url --unsafe-package torch $(addprefix --extra ,$(EXTRAS)) --output-file $(LOCK) pyproject.toml
+		--no-emit-find-links --no-emit-index-url $(addprefix --unsafe-package ,$(UNSAFE_PACKAGES)) \
+		$(addprefix --extra ,$(EXTRAS)) --output-file $(LOCK) pyproject.toml
 
 docs: install
 	$(VENV)/bin/mkdocs build --strict --site-dir site

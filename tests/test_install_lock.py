@@ -42,8 +42,12 @@ def test_torch_is_installed_by_version_not_by_the_lock_and_nothing_pulls_cuda():
     """torch's build differs by machine (the CPU wheel here, CUDA elsewhere), so no hash of it fits every
     machine: the lock leaves it out and `make` installs torch==2.13.0 first."""
     assert "torch" not in PINS and "\n# torch\n" in LOCK
-    assert not [name for name in PINS if name.startswith(("nvidia-", "triton"))]
-    assert "--unsafe-package torch" in (ROOT / "Makefile").read_text()
+    assert not [name for name in PINS if name.startswith(("nvidia-", "triton", "cuda-"))]
+    makefile = (ROOT / "Makefile").read_text()
+    assert "$(addprefix --unsafe-package ,$(UNSAFE_PACKAGES))" in makefile
+    # `make lock` leaves out torch, its CUDA build's packages, and pip and setuptools (the venv's own)
+    unsafe = re.search(r"^UNSAFE_PACKAGES := ((?:.*\\\n)*.*)$", makefile, flags=re.M).group(1)
+    assert {"torch", "pip", "setuptools", "triton", "cuda-toolkit"} <= set(unsafe.replace("\\", " ").split())
 
 
 def test_make_installs_torch_first_then_the_hash_checked_lock_then_the_package():
