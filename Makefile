@@ -45,7 +45,10 @@ docs: install
 GATED_TASKS := force_tracking layered_wall degraded_sensing
 OTHER_TASKS := contact_acquisition base_shaker surface_follow
 # the analytical rivals of every task's stress screen; each task's learned rows are the entries named for it:
-# residual PPO and variable-impedance SAC on every task, the searched residual PPO on the gated ones
+# residual PPO and variable-impedance SAC on every task, the searched residual PPO on the gated ones, the
+# searched variable-impedance SAC where its search ran (configs/sweeps/sac_variable_impedance_<task>.yaml), there
+# with its choice also on the task's tuned law
+VI_SEARCHED_TASKS := force_tracking
 RIVAL_ENTRIES := robust_force_tuned robust_position_tuned accel_feedback_tuned pi_robust_force_tuned adaptive_robust_force
 
 # FSMMContact-v0's leaderboard, the suite's (every task; docs/suite.md), the adaptation-gap gate
@@ -58,6 +61,8 @@ leaderboard: install
 	for task in $(GATED_TASKS) $(OTHER_TASKS); do \
 		learned="residual_ppo_integral_$$task sac_variable_impedance_$$task"; \
 		case " $(GATED_TASKS) " in *" $$task "*) learned="$$learned residual_ppo_integral_tuned_$$task";; esac; \
+		case " $(VI_SEARCHED_TASKS) " in *" $$task "*) \
+			learned="$$learned sac_variable_impedance_tuned_$$task sac_variable_impedance_on_tuned_$$task";; esac; \
 		$(VENV)/bin/fsmm leaderboard --suite $$task/stress_screen --entries $(RIVAL_ENTRIES) $$learned robust_force_fig4_7 \
 			--out results/rivals/stress/$$task --no-plots || exit 1; done
 	$(PY) scripts/oracle_rows.py

@@ -1,10 +1,11 @@
 """Ship the choice of a learned row's hyperparameter search (``fsmm sweep``; issue 19) and its record.
 
 ``record``: from a finished sweep's experiment folder, write every trial's point, validation score and
-CPU time to ``results/rivals/sweeps/<sweep>.json`` (atomically) and the best trial's agent config (the
+CPU time (the process's, where the trial recorded it; else its wall time) to ``results/rivals/sweeps/<sweep>.json`` (atomically) and the best trial's agent config (the
 leaderboard's rule on the sweep's validation suite) to ``configs/agents/<agent>.yaml``, then print the
 ``fsmm train`` commands of its seeds. ``entry``: after those seeds are trained into
-``agents/models/<agent>/seed<S>``, write ``configs/entries/residual_<agent>.yaml``. Usage::
+``agents/models/<agent>/seed<S>``, write its entry: ``configs/entries/residual_<agent>.yaml`` for a residual
+agent, ``configs/entries/<agent>.yaml`` for a variable-impedance one (its baseline from the seeds' ``meta.json``). Usage::
 
     python scripts/sweep_choice.py record --sweep ppo_integral_degraded_sensing --agent ppo_integral_tuned_degraded_sensing
     python scripts/sweep_choice.py entry --sweep ppo_integral_degraded_sensing --agent ppo_integral_tuned_degraded_sensing
@@ -45,12 +46,13 @@ def record(sweep: str, agent: str, experiments: Path) -> None:
     for s in scores:
         trials.append({"trial": s.name, "point": points[s.name], "seed": s.meta["seed"], "stability_rate": s.stability_rate,
                        "iqm_force_error_rel": s.iqm_force_error_rel, "selected_step": s.meta["model_selection"]["step"],
-                       "wall_time_s": s.meta["wall_time_s"]})
+                       "wall_time_s": s.meta["wall_time_s"], "cpu_time_s": s.meta.get("cpu_time_s")})
     best = trials[0]
     out = {"sweep": spec.name, "config": f"configs/sweeps/{spec.name}.yaml", "algo": spec.algo, "base": spec.base,
            "timesteps": spec.timesteps, "eval_suite": spec.eval_suite,
            "rule": "stability rate on the validation suite, then IQM relative force error (rank_entries)",
-           "trials": trials, "chosen": best, "cpu_minutes": sum(t["wall_time_s"] for t in trials) / 60.0,
+           "trials": trials, "chosen": best,
+           "cpu_minutes": sum(t["cpu_time_s"] or t["wall_time_s"] for t in trials) / 60.0,
            "agent_config": f"configs/agents/{agent}.yaml"}
     atomic_write_json(Path("results/rivals/sweeps") / f"{spec.name}.json", out)
     text = (folder / "trials" / best["trial"] / "agent_config.yaml").read_text()
@@ -75,16 +77,21 @@ def entry(sweep: str, agent: str) -> None:
     for m in models:
         if not (Path("agents") / m).exists():
             raise SystemExit(f"agents/{m} is missing: train the seeds first ({SCRIPT} record prints how)")
+    baseline = json.loads((Path("agents") / Path(models[0]).parent / "meta.json").read_text())["baseline"]
     chosen = json.loads((Path("results/rivals/sweeps") / f"{spec.name}.json").read_text())["chosen"]["point"]
-    name = f"residual_{agent}"
+    env_kwargs = config.get("env_kwargs", {})
     env_id = config["env_id"]
-    text = (f"# Issue 19's learned row on {env_id} with its hyperparameters searched: residual {spec.algo.upper()} "
-            f"(configs/agents/{agent}.yaml,\n# chosen by configs/sweeps/{spec.name}.yaml on the validation suite; "
-            f"3 seeds) on the task's tuned law. Written by {SCRIPT}.\n"
-            + yaml.safe_dump({"name": name, "kind": "sb3", "algo": spec.algo, "baseline": spec.base, "models": models,
-                              "env_kwargs": config.get("env_kwargs", {}),
-                              "description": f"Residual {spec.algo.upper()} on {env_id}'s tuned law, hyperparameters "
-                                             f"searched ({_point_text(chosen)}; "
+    if env_kwargs.get("action_mode") == "variable_impedance":
+        name, what = agent, f"variable-impedance {spec.algo.upper()} (the agent sets b_d and k_d of {baseline})"
+    else:
+        name, what = f"residual_{agent}", f"residual {spec.algo.upper()} on {baseline}"
+    text = (f"# Issue 19's learned row on {env_id} with its hyperparameters searched: {what}\n"
+            f"# (configs/agents/{agent}.yaml, chosen by configs/sweeps/{spec.name}.yaml on the validation suite; "
+            f"3 seeds). Written by {SCRIPT}.\n"
+            + yaml.safe_dump({"name": name, "kind": "sb3", "algo": spec.algo, "baseline": baseline, "models": models,
+                              "env_kwargs": env_kwargs,
+                              "description": f"{what[0].upper()}{what[1:]} on {env_id}, hyperparameters searched "
+                                             f"({_point_text(chosen)}; "
                                              f"3 seeds, {spec.timesteps // 1000}k steps each)"}, sort_keys=False))
     atomic_write_text(config_path("entries", f"{name}.yaml"), text)
     print(f"wrote configs/entries/{name}.yaml")

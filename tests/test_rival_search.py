@@ -164,27 +164,56 @@ def test_a_records_row_is_what_its_law_does_on_the_training_episodes():
     assert iqm(np.array([r["force_error_rel"] for r in records])) == pytest.approx(row["iqm_force_error_rel"], rel=0.02)
 
 
-@pytest.mark.parametrize("task", ["force_tracking", "layered_wall", "degraded_sensing"])
-def test_the_searched_ppo_rows_run_what_their_search_chose(task):
+SEARCHED_ROWS = [*((f"ppo_integral_{task}", f"residual_ppo_integral_tuned_{task}")
+                   for task in ("force_tracking", "layered_wall", "degraded_sensing")),
+                 ("sac_variable_impedance_force_tracking", "sac_variable_impedance_tuned_force_tracking")]
+
+
+@pytest.mark.parametrize(("sweep", "entry_name"), SEARCHED_ROWS)
+def test_the_searched_learned_rows_run_what_their_search_chose(sweep, entry_name):
     """The record of each learned row's search (scripts/sweep_choice.py) has 20 trials ranked by the
     leaderboard's rule; its shipped agent config, models and entry are that choice."""
     from fsmm_gym.agents.config import load_agent_config
     from fsmm_gym.agents.sweep_config import load_sweep
     from fsmm_gym.evaluation.aggregate import rank_entries
 
-    spec = load_sweep(ROOT / "configs" / "sweeps" / f"ppo_integral_{task}.yaml")
+    spec = load_sweep(ROOT / "configs" / "sweeps" / f"{sweep}.yaml")
     record = json.loads((ROOT / "results" / "rivals" / "sweeps" / f"{spec.name}.json").read_text())
-    assert len(record["trials"]) == 20 and sorted(sorted(t["point"].items()) for t in record["trials"]) == sorted(
-        sorted(p.items()) for p in spec.points)
+
+    def canonical(points):  # a point's values may be mappings (impedance bounds)
+        return sorted(json.dumps(p, sort_keys=True) for p in points)
+
+    assert len(record["trials"]) == 20 and canonical(t["point"] for t in record["trials"]) == canonical(spec.points)
     scores = [SimpleNamespace(name=t["trial"], stability_rate=t["stability_rate"],
                               iqm_force_error_rel=t["iqm_force_error_rel"]) for t in record["trials"]]
     assert rank_entries(scores)[0].name == record["chosen"]["trial"]
-    agent = load_agent_config(ROOT / record["agent_config"], "ppo")
+    agent = load_agent_config(ROOT / record["agent_config"], spec.algo)
     for key, value in record["chosen"]["point"].items():
         section, _, name = key.partition(".")
         assert {"hyperparams": agent.hyperparams, "env_kwargs": agent.env_kwargs}[section][name] == value
-    entry = load_entry(f"residual_ppo_integral_tuned_{task}")
-    assert entry.baseline == spec.base and entry.env_kwargs == agent.env_kwargs and len(entry.models) == 3
+    entry = load_entry(entry_name)
+    assert entry.algo == spec.algo and entry.env_kwargs == agent.env_kwargs and len(entry.models) == 3
     for model in entry.models:
         meta = json.loads((ROOT / "agents" / Path(model).parent / "meta.json").read_text())
         assert meta["config_file"] == record["agent_config"] and meta["base"] == spec.base
+        assert meta["baseline"] == entry.baseline
+
+
+def test_the_variable_impedance_sac_on_the_tuned_law_runs_the_searchs_choice_on_that_law():
+    """sac_variable_impedance_on_tuned_force_tracking: the hyperparameters the search chose (on the printed
+    law's base), its seeds trained on the task's tuned law, whose impedance lies in the action's box."""
+    from fsmm_gym.agents.config import load_agent_config
+    from fsmm_gym.control.impedance import ImpedanceBounds
+    from fsmm_gym.control.law import as_law
+
+    chosen = load_agent_config(ROOT / "configs" / "agents" / "sac_variable_impedance_tuned_force_tracking.yaml", "sac")
+    on_tuned = load_agent_config(ROOT / "configs" / "agents" / "sac_variable_impedance_on_tuned_force_tracking.yaml",
+                                 "sac")
+    assert on_tuned.hyperparams == chosen.hyperparams and on_tuned.env_kwargs == chosen.env_kwargs
+    entry = load_entry("sac_variable_impedance_on_tuned_force_tracking")
+    assert entry.baseline == "robust_force_tuned_force_tracking" and entry.env_kwargs == on_tuned.env_kwargs
+    ImpedanceBounds(**on_tuned.env_kwargs["impedance_bounds"]).check_law(as_law(load_baseline(entry.baseline)))
+    for model in entry.models:
+        meta = json.loads((ROOT / "agents" / Path(model).parent / "meta.json").read_text())
+        assert meta["baseline"] == entry.baseline and meta["config_file"].endswith(
+            "sac_variable_impedance_on_tuned_force_tracking.yaml")
