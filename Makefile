@@ -45,9 +45,11 @@ docs: install
 GATED_TASKS := force_tracking layered_wall degraded_sensing
 OTHER_TASKS := contact_acquisition base_shaker surface_follow
 # the analytical rivals of every task's stress screen; each task's learned rows are the entries named for it:
-# residual PPO and variable-impedance SAC on every task, the searched residual PPO on the gated ones, the
-# searched variable-impedance SAC where its search ran (configs/sweeps/sac_variable_impedance_<task>.yaml), there
-# with its choice also on the task's tuned law
+# residual PPO and variable-impedance SAC on every task, the searched residual PPO where its search
+# (configs/sweeps/ppo_integral_<task>.yaml) chose other settings than the shipped ones (on contact acquisition it
+# chose those: the shipped row is the searched one), the searched variable-impedance SAC where its search ran
+# (configs/sweeps/sac_variable_impedance_<task>.yaml), there with its choice also on the task's tuned law
+PPO_SEARCHED_TASKS := $(GATED_TASKS)
 VI_SEARCHED_TASKS := force_tracking
 RIVAL_ENTRIES := robust_force_tuned robust_position_tuned accel_feedback_tuned pi_robust_force_tuned adaptive_robust_force
 
@@ -60,7 +62,7 @@ leaderboard: install
 	$(VENV)/bin/fsmm gap --out results/gap
 	for task in $(GATED_TASKS) $(OTHER_TASKS); do \
 		learned="residual_ppo_integral_$$task sac_variable_impedance_$$task"; \
-		case " $(GATED_TASKS) " in *" $$task "*) learned="$$learned residual_ppo_integral_tuned_$$task";; esac; \
+		case " $(PPO_SEARCHED_TASKS) " in *" $$task "*) learned="$$learned residual_ppo_integral_tuned_$$task";; esac; \
 		case " $(VI_SEARCHED_TASKS) " in *" $$task "*) \
 			learned="$$learned sac_variable_impedance_tuned_$$task sac_variable_impedance_on_tuned_$$task";; esac; \
 		$(VENV)/bin/fsmm leaderboard --suite $$task/stress_screen --entries $(RIVAL_ENTRIES) $$learned robust_force_fig4_7 \

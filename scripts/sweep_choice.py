@@ -3,7 +3,9 @@
 ``record``: from a finished sweep's experiment folder, write every trial's point, validation score and
 CPU time (the process's, where the trial recorded it; else its wall time) to ``results/rivals/sweeps/<sweep>.json`` (atomically) and the best trial's agent config (the
 leaderboard's rule on the sweep's validation suite) to ``configs/agents/<agent>.yaml``, then print the
-``fsmm train`` commands of its seeds. ``entry``: after those seeds are trained into
+``fsmm train`` commands of its seeds; where the best trial's agent config is the one the search started
+from (its ``agent_config``), the record names that config and nothing new is written or trained: that
+config's shipped seeds and entry are the searched row. ``entry``: after those seeds are trained into
 ``agents/models/<agent>/seed<S>``, write its entry: ``configs/entries/residual_<agent>.yaml`` for a residual
 agent, ``configs/entries/<agent>.yaml`` for a variable-impedance one (its baseline from the seeds' ``meta.json``). Usage::
 
@@ -21,7 +23,7 @@ import yaml
 
 from fsmm_gym.agents.sweep import trial_label, trial_scores
 from fsmm_gym.agents.sweep_config import load_sweep
-from fsmm_gym.config import config_path
+from fsmm_gym.config import config_path, resolve_config
 from fsmm_gym.io import atomic_write_json, atomic_write_text
 
 SEEDS = (0, 1, 2)
@@ -54,8 +56,16 @@ def record(sweep: str, agent: str, experiments: Path) -> None:
            "trials": trials, "chosen": best,
            "cpu_minutes": sum(t["cpu_time_s"] or t["wall_time_s"] for t in trials) / 60.0,
            "agent_config": f"configs/agents/{agent}.yaml"}
-    atomic_write_json(Path("results/rivals/sweeps") / f"{spec.name}.json", out)
     text = (folder / "trials" / best["trial"] / "agent_config.yaml").read_text()
+    shipped = resolve_config(str(yaml.safe_load(spec.text)["agent_config"]), "agents")
+    if yaml.safe_load(text) == yaml.safe_load(shipped.read_text()):  # the search chose the settings it started from
+        out["agent_config"] = shipped.resolve().relative_to(config_path().resolve().parent).as_posix()
+        out["chosen_is_the_shipped_config"] = True
+        atomic_write_json(Path("results/rivals/sweeps") / f"{spec.name}.json", out)
+        print(f"chosen {best['trial']} {best['point']}: the settings of {out['agent_config']}, whose seeds and entry "
+              f"are then the searched row (nothing to train); search {out['cpu_minutes']:.1f} CPU-min")
+        return
+    atomic_write_json(Path("results/rivals/sweeps") / f"{spec.name}.json", out)
     header = (f"# Issue 19: the choice of the hyperparameter search configs/sweeps/{spec.name}.yaml (20 settings, seed 0,\n"
               f"# {spec.timesteps} steps each, selected on the task's validation suite): {best['trial']}, "
               f"{_point_text(best['point'])};\n"

@@ -185,7 +185,8 @@ def test_a_sweep_over_a_tuned_law_loads_and_a_base_that_is_no_law_is_refused(tmp
     from fsmm_gym.agents.sweep_config import load_sweep
     from fsmm_gym.errors import ConfigFileError
 
-    for task in ("force_tracking", "layered_wall", "degraded_sensing"):  # issue 19's searches of the residual PPO
+    for task in ("force_tracking", "layered_wall", "degraded_sensing", "contact_acquisition", "base_shaker",
+                 "surface_follow"):  # issue 19's searches of the residual PPO
         spec = load_sweep(ROOT / "configs" / "sweeps" / f"ppo_integral_{task}.yaml")
         assert spec.base == f"robust_force_tuned_{task}" and len(spec.points) == 20 and spec.seeds == (0,)
         assert "residual_scale: 32.0" in spec.trial_config_text(spec.points[4])
