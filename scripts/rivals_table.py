@@ -45,10 +45,10 @@ def rows_of(path: Path) -> dict[str, dict]:
 
 
 def failures(row: dict | None) -> int | None:
-    """Unstable member-episodes of a stress row (episodes x members x (1 - stability rate))."""
+    """Unstable member-episodes of a stress row (its ``episodes`` count every member's: episodes x (1 - stability rate))."""
     if row is None:
         return None
-    return round(row["episodes"] * row["members"] * (1.0 - row["stability_rate"]))
+    return round(row["episodes"] * (1.0 - row["stability_rate"]))
 
 
 def extra_failures(folder: Path, entry: str) -> int | None:
@@ -97,8 +97,7 @@ def main() -> None:
             cell = {k: row[k] for k in ("entry", "stability_rate", "stability_ci_low", "stability_ci_high",
                                         "iqm_force_error_rel", "iqm_ci_low", "iqm_ci_high")}
             cell["stress_failures"] = failures(stress.get(row["entry"]))
-            cell["stress_member_episodes"] = (stress[row["entry"]]["episodes"] * stress[row["entry"]]["members"]
-                                              if row["entry"] in stress else None)
+            cell["stress_member_episodes"] = stress[row["entry"]]["episodes"] if row["entry"] in stress else None
             cell["cpu_minutes"] = cpu_minutes(row["entry"], searches) if label.startswith("learned") else None
             cell["stress_extra_failures"] = extra_failures(stress_path.parent, row["entry"]) if row["entry"] != TUNED \
                 else None

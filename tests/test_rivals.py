@@ -78,3 +78,26 @@ def test_bad_per_task_overrides_are_refused_by_field(tmp_path, per_task, field):
     with pytest.raises(ConfigFileError) as err:
         load_entry(path)
     assert err.value.field == field
+
+
+def test_the_rivals_tables_stress_counts_are_the_stress_screens_episodes():
+    """results/rivals/rivals.json (scripts/rivals_table.py): each row's stress-screen failures and
+    member-episodes are the unstable and all records of its entry in the task's stress episodes.csv
+    (a row of several members counts each member's episodes once)."""
+    import csv
+    import json
+    from pathlib import Path
+
+    from fsmm_gym.evaluation.suites import task_slug
+
+    results = Path(__file__).resolve().parents[1] / "results" / "rivals"
+    table = json.loads((results / "rivals.json").read_text())
+    for env_id, task in table.items():
+        with (results / "stress" / task_slug(env_id) / "episodes.csv").open(newline="") as f:
+            records = list(csv.DictReader(f))
+        for cell in task["rows"].values():
+            if cell["stress_member_episodes"] is None:
+                continue
+            mine = [r for r in records if r["entry"] == cell["entry"]]
+            assert cell["stress_member_episodes"] == len(mine) > 0, (env_id, cell["entry"])
+            assert cell["stress_failures"] == sum(r["stable"] != "True" for r in mine), (env_id, cell["entry"])
