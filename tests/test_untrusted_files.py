@@ -25,10 +25,11 @@ import pytest
 import fsmm_gym  # noqa: F401  (registers the envs)
 from fsmm_gym.errors import ConfigFileError, ModelMismatchError
 from fsmm_gym.evaluation import model_files, suites
-from fsmm_gym.evaluation.entries import load_entry, load_sb3_model, model_path
+from fsmm_gym.evaluation.entries import load_actor, load_entry, load_sb3_model, model_path, shipped_entries
 from fsmm_gym.evaluation.suites import MAX_SUITE_EPISODES, load_suite
 
 sb3 = pytest.importorskip("stable_baselines3")
+torch = pytest.importorskip("torch")
 
 ENV_ID = "FSMMContact-v0"
 
@@ -128,6 +129,66 @@ def test_shipped_models_load_safely_and_act_as_sb3s_plain_load(entry):
     np.testing.assert_allclose(safe.predict(obs, deterministic=True)[0], plain.predict(obs, deterministic=True)[0],
                                atol=1e-6)
     assert safe.policy_kwargs == plain.policy_kwargs
+    assert getattr(safe.policy, "ortho_init", None) == getattr(plain.policy, "ortho_init", None)
+    plain_weights = plain.policy.state_dict()  # built without PPO's init, still every tensor the file's
+    assert all(torch.equal(t, plain_weights[k]) for k, t in safe.policy.state_dict().items())
+
+
+def test_every_shipped_models_actor_read_from_its_weights_is_the_loaded_models():
+    """MLPActor.from_file (the weights alone, as the leaderboard loads them) gives every layer, activation,
+    squash and bound of MLPActor.from_sb3 of SB3's loaded model, bit for bit."""
+    from fsmm_gym.evaluation.policies import MLPActor
+    from fsmm_gym.evaluation.suite_run import _training_env_id
+
+    checked = 0
+    for name in shipped_entries():
+        e = load_entry(name)
+        for model in e.models if e.kind == "sb3" else ():
+            env_id = _training_env_id(model) or ENV_ID
+            env = e.for_task(env_id).make_env(env_id)
+            fast, full = MLPActor.from_file(e.algo, model_path(model), env), MLPActor.from_sb3(load_sb3_model(e.algo, model_path(model), env))
+            env.close()
+            assert (fast.squash, len(fast.layers)) == (full.squash, len(full.layers)), model
+            for (w, b, act), (w_full, b_full, act_full) in zip(fast.layers, full.layers):
+                assert np.array_equal(w, w_full) and np.array_equal(b, b_full) and act == act_full, model
+            assert np.array_equal(fast.low, full.low) and np.array_equal(fast.high, full.high)
+            checked += 1
+    assert checked >= 60
+
+
+def test_an_actor_without_its_weights_is_refused(tmp_path, tiny_sac, env):
+    from fsmm_gym.evaluation.policies import MLPActor
+
+    with zipfile.ZipFile(tiny_sac) as z:
+        files = {name: z.read(name) for name in z.namelist() if name != "policy.pth"}
+    broken = tmp_path / "no_weights.zip"
+    with zipfile.ZipFile(broken, "w") as z:
+        for name, content in files.items():
+            z.writestr(name, content)
+    with pytest.raises(ModelMismatchError, match="no_weights.zip.*weights cannot be read"):
+        MLPActor.from_file("sac", broken, env)
+    marker = tmp_path / "pwned"  # and no code of the file runs on this path either
+    with pytest.warns(RuntimeWarning, match="lr_schedule"):
+        MLPActor.from_file("sac", _rewrite(tiny_sac, tmp_path / "evil.zip", {"lr_schedule": _serialized(marker)}), env)
+    assert not marker.exists()
+
+
+def test_an_actor_is_loaded_once_per_version_of_its_file(tmp_path):
+    e = load_entry("residual_ppo_robust_force")
+    env = e.make_env(ENV_ID)
+    path = tmp_path / "model.zip"
+    path.write_bytes(model_path(e.models[0]).read_bytes())
+    first = load_actor(e.algo, path, env)
+    assert load_actor(e.algo, path, e.make_env(ENV_ID)) is first  # another env with the same spaces
+    other = model_path(e.models[1]).read_bytes()
+    path.write_bytes(other)
+    os.utime(path, ns=(path.stat().st_atime_ns, path.stat().st_mtime_ns + 1_000_000))
+    second = load_actor(e.algo, path, env)
+    assert second is not first
+    obs = np.random.default_rng(2).normal(0.0, 1.0, (8, *env.observation_space.shape)).astype(np.float32)
+    assert not np.array_equal(second.predict(obs)[0], first.predict(obs)[0])
+    with pytest.raises(ModelMismatchError, match="missing.zip"):
+        load_actor(e.algo, tmp_path / "missing.zip", env)
     env.close()
 
 

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-import time
 from contextlib import AbstractContextManager, nullcontext
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -59,10 +58,11 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from fsmm_gym.evaluation.entries import load_entry, load_sb3_model, model_path, shipped_entries
+    from fsmm_gym.evaluation.entries import load_actor, load_entry, model_path, shipped_entries
     from fsmm_gym.evaluation.leaderboard import build_leaderboard
     from fsmm_gym.evaluation.runner import default_workers
     from fsmm_gym.evaluation.suites import load_suite
+    from fsmm_gym.evaluation.work import process_start
     from fsmm_gym.preflight import SB3_MODULES, check_writable_dir, require_extra
 
     if args.address is not None and args.backend != "ray":
@@ -91,7 +91,7 @@ def run(args: argparse.Namespace) -> int:
         if entry.kind == "sb3":
             env = entry.make_env(suite.env_id)
             for m in entry.models:
-                load_sb3_model(entry.algo or "", model_path(m), env)
+                load_actor(entry.algo or "", model_path(m), env)  # loaded once: the preflight reuses it
             env.close()
     check_writable_dir(args.out)
     if args.videos:
@@ -99,10 +99,9 @@ def run(args: argparse.Namespace) -> int:
 
         check_video_output(suite.env_id)
     workers = args.workers if args.workers is not None else default_workers()
-    t0 = time.perf_counter()
     with _backend_session(args.backend, args.address, workers):  # joins or starts Ray before any episode runs
         text = build_leaderboard(entries, suite, Path(args.out), workers, progress=not args.no_progress,
-                                 plots_on=not args.no_plots, started=t0, videos_on=args.videos,
+                                 plots_on=not args.no_plots, started=process_start(), videos_on=args.videos,
                                  backend=args.backend, address=args.address)
     print(text)
     return 0

@@ -131,7 +131,7 @@ class Entry:
         if self.kind == "policy":
             return policy_factory(str(self.policy))(env, **self.policy_kwargs)
         index = self.members.index(member)
-        actor = MLPActor.from_sb3(load_sb3_model(self.algo or "", model_path(self.models[index]), env))
+        actor = load_actor(self.algo or "", model_path(self.models[index]), env)
         if not self.vecnormalize:
             return actor
         stats = read_vecnormalize(model_path(self.vecnormalize[index]), int(env.observation_space.shape[0]))
@@ -281,6 +281,43 @@ def load_sb3_model(algo: str, path: Path, env: gym.Env):
     if algo not in SB3_ALGOS:
         raise ModelMismatchError(f"{path}: unknown algo {algo!r}; expected one of {SB3_ALGOS}")
     return load_sb3_zip(getattr(sb3, algo.upper()), path, env)
+
+
+def load_actor(algo: str, path: Path, env: gym.Env) -> MLPActor:
+    """The deterministic actor (``MLPActor``) of the model at ``path`` for ``env``'s spaces, loaded once
+    per process for each version of the file (its path, size and modification time) and pair of
+    spaces: the preflight, the CLI's check and every piece of a member's episodes in a worker share it
+    (the actor is read-only)."""
+    try:
+        stat = path.stat()
+    except OSError:  # missing or unreadable: the loading names it (ModelMismatchError)
+        return _actor_of_file(algo, path, env)
+    key = (algo, str(path.resolve()), stat.st_size, stat.st_mtime_ns,
+           _space_key(env.observation_space), _space_key(env.action_space))
+    actor = _ACTORS.get(key)
+    if actor is None:
+        actor = _actor_of_file(algo, path, env)
+        if len(_ACTORS) >= _MAX_ACTORS:
+            _ACTORS.pop(next(iter(_ACTORS)))  # the oldest
+        _ACTORS[key] = actor
+    return actor
+
+
+def _actor_of_file(algo: str, path: Path, env: gym.Env) -> MLPActor:
+    if algo not in SB3_ALGOS:
+        raise ModelMismatchError(f"{path}: unknown algo {algo!r}; expected one of {SB3_ALGOS}")
+    return MLPActor.from_file(algo, path, env)
+
+
+_MAX_ACTORS = 128  # the shipped entries have ~60 models
+_ACTORS: dict[tuple, MLPActor] = {}  # load_actor's, per process
+
+
+def _space_key(space: gym.Space) -> tuple:
+    """What identifies a Box space: shape, dtype and bounds (gymnasium's spaces are not hashable)."""
+    low, high = getattr(space, "low", None), getattr(space, "high", None)
+    return (type(space).__name__, getattr(space, "shape", None), str(getattr(space, "dtype", None)),
+            None if low is None else low.tobytes(), None if high is None else high.tobytes())
 
 
 def load_entry(name_or_path: str | Path) -> Entry:

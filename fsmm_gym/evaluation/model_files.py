@@ -29,7 +29,9 @@ one (leaderboard entries and their preflight, ``fsmm train --resume``) like this
 * **Weights as tensors.** SB3 (2.9) reads the ``.pth`` members with
   ``torch.load(weights_only=True)`` into the architecture built from the decoded
   ``policy_kwargs`` and the env's spaces; a tensor of another shape is a
-  ``ModelMismatchError`` naming it (torch's ``size mismatch for <tensor>``).
+  ``ModelMismatchError`` naming it (torch's ``size mismatch for <tensor>``). A model loaded
+  without an env (to act, not to train on) is built without PPO's orthogonal initialization,
+  whose weights the saved ones replace anyway (its QR decompositions were most of a load).
 """
 
 from __future__ import annotations
@@ -201,6 +203,54 @@ def saved_spaces_mismatch(path: Path, env: Any) -> str | None:
     return _spaces_mismatch(path, _data(path, _data_json(path, read_model_zip(path))), env)
 
 
+# where each algorithm's MlpPolicy keeps its deterministic actor: hidden layers, output layer, default activation
+_ACTOR_LAYERS = {"PPO": ("mlp_extractor.policy_net", "action_net", "Tanh"), "SAC": ("actor.latent_pi", "actor.mu", "ReLU")}
+
+
+def load_actor_layers(sb3_class: type, path: Path, env: Any) -> tuple[list[tuple[np.ndarray, np.ndarray, str]], Any]:
+    """The deterministic actor of an SB3 PPO or SAC model file, read from its weights without building
+    the model (no optimizer, no critic; ~7x faster than ``load_sb3_zip``): ``(layers, action_space)``,
+    each layer ``(weight (out, in), bias (out,), activation name)``, input first, the last one linear.
+
+    The file is checked as ``load_sb3_zip`` checks it (sizes, spaces, policy class, no code run) and
+    ``policy.pth`` is read with ``torch.load(weights_only=True)``; the hidden layers are those of the
+    state dict and take ``policy_kwargs["activation_fn"]`` (SB3's default where none is saved).
+
+    Raises:
+        ModelMismatchError: Naming ``path``: as ``load_sb3_zip``, or the actor is not an MLP of
+            ReLU or Tanh layers on the flattened observation, or its shapes do not fit ``env``.
+    """
+    import torch
+
+    if sb3_class.__name__ not in _ACTOR_LAYERS:
+        raise ModelMismatchError(f"{path}: only SB3 SAC and PPO MLP actors can be evaluated, not {sb3_class.__name__}")
+    raw = read_model_zip(path)
+    custom = safe_custom_objects(sb3_class, path, _data_json(path, raw), env)
+    kwargs = custom.get("policy_kwargs") or {}
+    hidden, head, default_activation = _ACTOR_LAYERS[sb3_class.__name__]
+    extractor = kwargs.get("features_extractor_class")
+    if extractor is not None and getattr(extractor, "__name__", None) != "FlattenExtractor":
+        raise ModelMismatchError(f"{path}: feature extractor {extractor} is not supported (FlattenExtractor only)")
+    activation = getattr(kwargs.get("activation_fn"), "__name__", default_activation)
+    if activation not in ("ReLU", "Tanh"):
+        raise ModelMismatchError(f"{path}: activation {activation} is not supported (ReLU or Tanh)")
+    try:
+        with zipfile.ZipFile(io.BytesIO(raw)) as archive:
+            state = torch.load(io.BytesIO(archive.read("policy.pth")), map_location="cpu", weights_only=True)
+        indices = sorted({int(k[len(hidden) + 1:].split(".")[0]) for k in state if k.startswith(hidden + ".")})
+        layers = [(state[f"{hidden}.{i}.weight"].numpy(), state[f"{hidden}.{i}.bias"].numpy(), activation)
+                  for i in indices]
+        layers.append((state[f"{head}.weight"].numpy(), state[f"{head}.bias"].numpy(), "identity"))
+    except Exception as exc:  # a missing member or tensor, a foreign pickle: torch and zipfile raise many types
+        raise ModelMismatchError(f"{path}: its actor's weights cannot be read ({type(exc).__name__}: {exc})") from None
+    sizes = [int(np.prod(env.observation_space.shape))] + [w.shape[0] for w, _, _ in layers]
+    if any(w.shape != (out, inp) or b.shape != (out,) for (w, b, _), inp, out in zip(layers, sizes, sizes[1:])) \
+            or sizes[-1] != int(np.prod(env.action_space.shape)):
+        raise ModelMismatchError(f"{path}: the actor's layers {[tuple(w.shape) for w, _, _ in layers]} do not "
+                                 f"map the env's {env.observation_space.shape} observation to its {env.action_space.shape} action")
+    return layers, custom["action_space"]
+
+
 def load_sb3_zip(sb3_class: type, path: Path, env: Any, *, attach_env: bool = False, device: str = "cpu",
                  **load_kwargs: Any) -> Any:
     """Load an SB3 model file for ``env``'s spaces without unpickling code (module docstring).
@@ -219,9 +269,16 @@ def load_sb3_zip(sb3_class: type, path: Path, env: Any, *, attach_env: bool = Fa
     """
     raw = read_model_zip(path)
     custom = safe_custom_objects(sb3_class, path, _data_json(path, raw), env)
+    saved_kwargs = custom.get("policy_kwargs")
+    skip_init = not attach_env and isinstance(saved_kwargs, dict) and saved_kwargs.get("ortho_init") is True
+    if skip_init:  # the saved weights replace the initial ones: skip PPO's orthogonal init (QR decompositions)
+        custom["policy_kwargs"] = {**saved_kwargs, "ortho_init": False}
     try:
-        return sb3_class.load(io.BytesIO(raw), env=env if attach_env else None, device=device,
-                              custom_objects=custom, **load_kwargs)
+        model = sb3_class.load(io.BytesIO(raw), env=env if attach_env else None, device=device,
+                               custom_objects=custom, **load_kwargs)
     except Exception as exc:  # SB3 and torch raise many types for foreign or corrupt files
         raise ModelMismatchError(f"{path}: cannot be loaded as a {sb3_class.__name__} model "
                                  f"({type(exc).__name__}: {exc})") from None
+    if skip_init:  # the model says what it was trained with, as if built with it
+        model.policy_kwargs, model.policy.ortho_init = saved_kwargs, True
+    return model

@@ -14,6 +14,7 @@ clipped to the action space), with ReLU or tanh activations.
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
@@ -21,6 +22,7 @@ import numpy as np
 from numba import njit
 
 from fsmm_gym.errors import ModelMismatchError
+from fsmm_gym.evaluation.model_files import load_actor_layers
 from fsmm_gym.evaluation.vecnormalize_files import ObservationStats
 
 ACT_IDENTITY, ACT_RELU, ACT_TANH = 0, 1, 2
@@ -103,6 +105,17 @@ class MLPActor:
             else:
                 raise ModelMismatchError(f"{type(model).__name__}: actor layer {module} is not supported")
         return cls(layers, squash, model.action_space)
+
+    @classmethod
+    def from_file(cls, algo: str, path: Path, env: Any) -> "MLPActor":
+        """The actor of an SB3 SAC or PPO model file for ``env``'s spaces, read from its weights
+        (``fsmm_gym.evaluation.model_files.load_actor_layers``: the same layers as ``from_sb3`` of the
+        loaded model, without building it)."""
+        import stable_baselines3 as sb3
+
+        layers, action_space = load_actor_layers(getattr(sb3, algo.upper()), path, env)
+        codes = {"identity": ACT_IDENTITY, "ReLU": ACT_RELU, "Tanh": ACT_TANH}
+        return cls([(w, b, codes[a]) for w, b, a in layers], algo.lower() == "sac", action_space)
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
         """SB3-style ``predict``: deterministic actions for one observation or a batch."""

@@ -5,7 +5,9 @@ The ideal of a run is the physics it computed at the speed of raw MuJoCo spread 
 the physics steps those of the episodes the run computed (cached ones are not counted): every
 control tick of an episode (its record's ``control_ticks``) times the physics steps per tick of
 the suite's env. ``RunWork.summary`` sets the run's wall time against it (issue 17's target: the
-episodes' wall time at most 1.3x the ideal). A second figure times ``mj_step`` called from
+run's wall time at most 1.3x the ideal); ``fsmm leaderboard`` times the run from its process's
+start (``process_start``: the imports, the entries' checks and model loads before the first episode
+included), a task of ``--task`` from the task's start. A second figure times ``mj_step`` called from
 compiled code (as the batched core calls it, ``fsmm_gym.sim.physics.raw_steps``, with MuJoCo's
 profiling timers paused: ``fsmm_gym.sim.native.MujocoTimersPaused``) in ``workers``
 processes at once: on this project's 2-core machines a second process gains about 1.3x, not 2x,
@@ -14,6 +16,7 @@ so that ideal is the one a run can approach.
 
 from __future__ import annotations
 
+import os
 import statistics
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -25,6 +28,22 @@ import mujoco
 
 RAW_STEPS_TIMED = 20_000  # raw mj_step calls per timing (about 60 ms)
 PARALLEL_TIMING_MIN_STEPS = 10_000_000  # physics steps (~30 s of work) from which a run times the second ideal
+
+
+def process_start() -> float:
+    """The ``time.perf_counter()`` reading at this process's start (on Linux, from ``/proc``, to 10 ms; elsewhere
+    the reading now): a run timed from it includes the interpreter's start, the imports and the checks before
+    its first episode."""
+    now = time.perf_counter()
+    try:
+        with open("/proc/self/stat") as f:
+            start_ticks = int(f.read().rsplit(")", 1)[1].split()[19])  # field 22: starttime, clock ticks after boot
+        with open("/proc/uptime") as f:
+            uptime_s = float(f.read().split()[0])
+        age_s = uptime_s - start_ticks / os.sysconf("SC_CLK_TCK")
+    except (OSError, ValueError, IndexError):
+        return now
+    return now - max(age_s, 0.0)
 
 
 def raw_mj_step_times(model: mujoco.MjModel) -> list[float]:
