@@ -49,7 +49,7 @@ OTHER_TASKS := contact_acquisition base_shaker surface_follow
 # (configs/sweeps/ppo_integral_<task>.yaml) chose other settings than the shipped ones (on contact acquisition it
 # chose those: the shipped row is the searched one), the searched variable-impedance SAC where its search ran
 # (configs/sweeps/sac_variable_impedance_<task>.yaml), there with its choice also on the task's tuned law
-PPO_SEARCHED_TASKS := $(GATED_TASKS)
+PPO_SEARCHED_TASKS := $(GATED_TASKS) base_shaker surface_follow
 VI_SEARCHED_TASKS := force_tracking
 RIVAL_ENTRIES := robust_force_tuned robust_position_tuned accel_feedback_tuned pi_robust_force_tuned adaptive_robust_force
 

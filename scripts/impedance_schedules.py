@@ -95,8 +95,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--entry", default="sac_variable_impedance_robust_force", help="entry name or YAML path")
     parser.add_argument("--env-id", default="FSMMContact-v0", help="the env the entry runs on")
     parser.add_argument("--out", type=Path, default=Path("results/variable_impedance"), help="output folder")
+    parser.add_argument("--walls", type=float, nargs="+", default=list(WALLS_N_PER_M), metavar="N_PER_M",
+                        help="wall stiffnesses, N/m, one episode each (default: %(default)s)")
     args = parser.parse_args(argv)
-    data = schedules(load_entry(args.entry), args.env_id)
+    data = schedules(load_entry(args.entry), args.env_id, tuple(args.walls))
     atomic_write_json(args.out / "schedules.json", data)
     plot_schedules(data, args.out / "schedules.png")
     print(f"wrote {args.out}/schedules.json and schedules.png")

@@ -165,7 +165,7 @@ def test_a_records_row_is_what_its_law_does_on_the_training_episodes():
 
 
 SEARCHED_ROWS = [*((f"ppo_integral_{task}", f"residual_ppo_integral_tuned_{task}")
-                   for task in ("force_tracking", "layered_wall", "degraded_sensing")),
+                   for task in ("force_tracking", "layered_wall", "degraded_sensing", "base_shaker", "surface_follow")),
                  # the search chose the shipped settings: the shipped row is the searched one
                  ("ppo_integral_contact_acquisition", "residual_ppo_integral_contact_acquisition"),
                  ("sac_variable_impedance_force_tracking", "sac_variable_impedance_tuned_force_tracking")]
