@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import dataclasses
 import math
 import sys
 import time
@@ -81,8 +82,6 @@ def entry(c_static: float, tau_lead_s: float):
     from fsmm_gym.evaluation.entries import load_entry
 
     base = load_entry("robust_force_tuned").for_task(ENV_ID)
-    import dataclasses
-
     return dataclasses.replace(base, name=f"feedforward_c{c_static:g}_tau{tau_lead_s:g}", kind="policy",
                                policy=f"{Path(__file__).resolve()}:make",
                                policy_kwargs={"c_static": c_static, "tau_lead_s": tau_lead_s},

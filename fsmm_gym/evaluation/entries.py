@@ -276,11 +276,15 @@ def model_path(path: str) -> Path:
 def load_sb3_model(algo: str, path: Path, env: gym.Env):
     """Load a stable-baselines3 model for ``env``'s spaces without unpickling code from the file
     (``fsmm_gym.evaluation.model_files``: size caps, spaces checked, weights as tensors only)."""
+    _check_algo(algo, path)
     import stable_baselines3 as sb3
 
+    return load_sb3_zip(getattr(sb3, algo.upper()), path, env)
+
+
+def _check_algo(algo: str, path: Path) -> None:
     if algo not in SB3_ALGOS:
         raise ModelMismatchError(f"{path}: unknown algo {algo!r}; expected one of {SB3_ALGOS}")
-    return load_sb3_zip(getattr(sb3, algo.upper()), path, env)
 
 
 def load_actor(algo: str, path: Path, env: gym.Env) -> MLPActor:
@@ -304,8 +308,7 @@ def load_actor(algo: str, path: Path, env: gym.Env) -> MLPActor:
 
 
 def _actor_of_file(algo: str, path: Path, env: gym.Env) -> MLPActor:
-    if algo not in SB3_ALGOS:
-        raise ModelMismatchError(f"{path}: unknown algo {algo!r}; expected one of {SB3_ALGOS}")
+    _check_algo(algo, path)
     return MLPActor.from_file(algo, path, env)
 
 

@@ -29,9 +29,9 @@ one (leaderboard entries and their preflight, ``fsmm train --resume``) like this
 * **Weights as tensors.** SB3 (2.9) reads the ``.pth`` members with
   ``torch.load(weights_only=True)`` into the architecture built from the decoded
   ``policy_kwargs`` and the env's spaces; a tensor of another shape is a
-  ``ModelMismatchError`` naming it (torch's ``size mismatch for <tensor>``). A model loaded
-  without an env (to act, not to train on) is built without PPO's orthogonal initialization,
-  whose weights the saved ones replace anyway (its QR decompositions were most of a load).
+  ``ModelMismatchError`` naming it (torch's ``size mismatch for <tensor>``). To act, only the
+  actor's tensors are needed: ``load_actor_layers`` reads them with the same checks and builds
+  no SB3 model.
 """
 
 from __future__ import annotations
@@ -203,14 +203,18 @@ def saved_spaces_mismatch(path: Path, env: Any) -> str | None:
     return _spaces_mismatch(path, _data(path, _data_json(path, read_model_zip(path))), env)
 
 
-# where each algorithm's MlpPolicy keeps its deterministic actor: hidden layers, output layer, default activation
-_ACTOR_LAYERS = {"PPO": ("mlp_extractor.policy_net", "action_net", "Tanh"), "SAC": ("actor.latent_pi", "actor.mu", "ReLU")}
+# where each algorithm's MlpPolicy keeps its deterministic actor: hidden layers, output layer, default activation,
+# whether the output is squashed by tanh (SAC) rather than clipped (PPO)
+_ACTOR_LAYERS = {"PPO": ("mlp_extractor.policy_net", "action_net", "Tanh", False),
+                 "SAC": ("actor.latent_pi", "actor.mu", "ReLU", True)}
 
 
-def load_actor_layers(sb3_class: type, path: Path, env: Any) -> tuple[list[tuple[np.ndarray, np.ndarray, str]], Any]:
+def load_actor_layers(sb3_class: type, path: Path,
+                      env: Any) -> tuple[list[tuple[np.ndarray, np.ndarray, str]], bool, Any]:
     """The deterministic actor of an SB3 PPO or SAC model file, read from its weights without building
-    the model (no optimizer, no critic; ~7x faster than ``load_sb3_zip``): ``(layers, action_space)``,
-    each layer ``(weight (out, in), bias (out,), activation name)``, input first, the last one linear.
+    the model (no optimizer, no critic; ~7x faster than ``load_sb3_zip``): ``(layers, squash, action_space)``,
+    each layer ``(weight (out, in), bias (out,), activation name)``, input first, the last one linear;
+    ``squash``: the output goes through tanh (SAC) rather than a clip (PPO).
 
     The file is checked as ``load_sb3_zip`` checks it (sizes, spaces, policy class, no code run) and
     ``policy.pth`` is read with ``torch.load(weights_only=True)``; the hidden layers are those of the
@@ -227,7 +231,7 @@ def load_actor_layers(sb3_class: type, path: Path, env: Any) -> tuple[list[tuple
     raw = read_model_zip(path)
     custom = safe_custom_objects(sb3_class, path, _data_json(path, raw), env)
     kwargs = custom.get("policy_kwargs") or {}
-    hidden, head, default_activation = _ACTOR_LAYERS[sb3_class.__name__]
+    hidden, head, default_activation, squash = _ACTOR_LAYERS[sb3_class.__name__]
     extractor = kwargs.get("features_extractor_class")
     if extractor is not None and getattr(extractor, "__name__", None) != "FlattenExtractor":
         raise ModelMismatchError(f"{path}: feature extractor {extractor} is not supported (FlattenExtractor only)")
@@ -248,7 +252,7 @@ def load_actor_layers(sb3_class: type, path: Path, env: Any) -> tuple[list[tuple
             or sizes[-1] != int(np.prod(env.action_space.shape)):
         raise ModelMismatchError(f"{path}: the actor's layers {[tuple(w.shape) for w, _, _ in layers]} do not "
                                  f"map the env's {env.observation_space.shape} observation to its {env.action_space.shape} action")
-    return layers, custom["action_space"]
+    return layers, squash, custom["action_space"]
 
 
 def load_sb3_zip(sb3_class: type, path: Path, env: Any, *, attach_env: bool = False, device: str = "cpu",
@@ -269,16 +273,9 @@ def load_sb3_zip(sb3_class: type, path: Path, env: Any, *, attach_env: bool = Fa
     """
     raw = read_model_zip(path)
     custom = safe_custom_objects(sb3_class, path, _data_json(path, raw), env)
-    saved_kwargs = custom.get("policy_kwargs")
-    skip_init = not attach_env and isinstance(saved_kwargs, dict) and saved_kwargs.get("ortho_init") is True
-    if skip_init:  # the saved weights replace the initial ones: skip PPO's orthogonal init (QR decompositions)
-        custom["policy_kwargs"] = {**saved_kwargs, "ortho_init": False}
     try:
-        model = sb3_class.load(io.BytesIO(raw), env=env if attach_env else None, device=device,
-                               custom_objects=custom, **load_kwargs)
+        return sb3_class.load(io.BytesIO(raw), env=env if attach_env else None, device=device,
+                              custom_objects=custom, **load_kwargs)
     except Exception as exc:  # SB3 and torch raise many types for foreign or corrupt files
         raise ModelMismatchError(f"{path}: cannot be loaded as a {sb3_class.__name__} model "
                                  f"({type(exc).__name__}: {exc})") from None
-    if skip_init:  # the model says what it was trained with, as if built with it
-        model.policy_kwargs, model.policy.ortho_init = saved_kwargs, True
-    return model

@@ -113,9 +113,9 @@ class MLPActor:
         loaded model, without building it)."""
         import stable_baselines3 as sb3
 
-        layers, action_space = load_actor_layers(getattr(sb3, algo.upper()), path, env)
+        layers, squash, action_space = load_actor_layers(getattr(sb3, algo.upper()), path, env)
         codes = {"identity": ACT_IDENTITY, "ReLU": ACT_RELU, "Tanh": ACT_TANH}
-        return cls([(w, b, codes[a]) for w, b, a in layers], algo.lower() == "sac", action_space)
+        return cls([(w, b, codes[a]) for w, b, a in layers], squash, action_space)
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
         """SB3-style ``predict``: deterministic actions for one observation or a batch."""
