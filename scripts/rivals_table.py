@@ -14,7 +14,9 @@ entry's training CPU-minutes (its seeds' CPU time, or their wall time where a ru
 hyperparameter search where it had one: ``results/rivals/sweeps``); the oracle (privileged) apart.
 A learned entry *wins* a task where its IQM is at least 25% below every analytical rival's with CIs
 that do not overlap, and it has no *extra* failure on the stress screen: no member-episode where it
-fails and the tuned law is stable (0 in n bounds the extra rate below about 3/n).
+fails and the tuned law is stable (0 in n bounds the extra rate below about 3/n). Beside that count each
+row shows its other side (held where the tuned law fails), the exact upper bound on the extra rate and the
+exact McNemar test of the two: the verdict uses the count alone, as the issue states it.
 The six tasks of the suite (``fsmm_gym.identity.TASK_ENV_IDS``) are all in the table; the ones the
 adaptation-gap gate does not admit (``GATED_TASKS``) are marked so: there the tuned law is close to
 the oracle, so the table shows whether a learned row gains anything where the gate says there is
@@ -26,6 +28,8 @@ from __future__ import annotations
 import csv
 import json
 from pathlib import Path
+
+from scipy import stats
 
 from fsmm_gym import identity
 from fsmm_gym.evaluation.entries import load_entry
@@ -51,15 +55,27 @@ def failures(row: dict | None) -> int | None:
     return round(row["episodes"] * (1.0 - row["stability_rate"]))
 
 
-def extra_failures(folder: Path, entry: str) -> int | None:
-    """Member-episodes of the stress screen where ``entry`` fails and the tuned law (``TUNED``) is stable."""
+def paired_stress(folder: Path, entry: str) -> dict[str, float | int] | None:
+    """``entry`` against the tuned law (``TUNED``) on the same stress-screen episodes (each member-episode paired
+    with the tuned law's episode of its seed): ``extra`` member-episodes where it fails and the tuned law is
+    stable, ``fewer`` where it is stable and the tuned law fails, of ``paired`` in all; ``extra_rate_upper``,
+    the exact one-sided 95% upper bound on the rate of extra failures (Clopper-Pearson; 0 in n gives about
+    3/n); ``mcnemar_p``, the exact two-sided McNemar test of ``extra`` against ``fewer`` (a difference of
+    failure rates, which extra failures alone do not measure: a rival that changes the dynamics at all
+    moves some episodes near the instability detectors' thresholds both ways)."""
     path = folder / "episodes.csv"
     if not path.exists():
         return None
     with path.open(newline="") as f:
         records = list(csv.DictReader(f))
-    tuned_ok = {r["seed"] for r in records if r["entry"] == TUNED and r["stable"] == "True"}
-    return sum(1 for r in records if r["entry"] == entry and r["stable"] != "True" and r["seed"] in tuned_ok)
+    tuned_stable = {r["seed"]: r["stable"] == "True" for r in records if r["entry"] == TUNED}
+    mine = [(r["stable"] == "True", tuned_stable[r["seed"]]) for r in records if r["entry"] == entry]
+    extra = sum(1 for ok, base_ok in mine if base_ok and not ok)
+    fewer = sum(1 for ok, base_ok in mine if ok and not base_ok)
+    n = len(mine)
+    upper = 1.0 if extra == n else float(stats.beta.ppf(0.95, extra + 1, n - extra))
+    p = 1.0 if extra + fewer == 0 else float(stats.binomtest(extra, extra + fewer, 0.5).pvalue)
+    return {"extra": extra, "fewer": fewer, "paired": n, "extra_rate_upper": upper, "mcnemar_p": p}
 
 
 def cpu_minutes(entry_name: str, searches: list[dict]) -> float:
@@ -99,12 +115,14 @@ def main() -> None:
             cell["stress_failures"] = failures(stress.get(row["entry"]))
             cell["stress_member_episodes"] = stress[row["entry"]]["episodes"] if row["entry"] in stress else None
             cell["cpu_minutes"] = cpu_minutes(row["entry"], searches) if label.startswith("learned") else None
-            cell["stress_extra_failures"] = extra_failures(stress_path.parent, row["entry"]) if row["entry"] != TUNED \
-                else None
+            paired = paired_stress(stress_path.parent, row["entry"]) if row["entry"] != TUNED else None
+            cell["stress_paired"] = paired
+            cell["stress_extra_failures"] = None if paired is None else paired["extra"]
             task["rows"][label] = cell
             fails = "—" if cell["stress_failures"] is None else f"{cell['stress_failures']} / {cell['stress_member_episodes']}"
-            if cell["stress_extra_failures"] is not None:
-                fails += f" ({cell['stress_extra_failures']} where the tuned law holds)"
+            if paired is not None:
+                fails += (f" ({paired['extra']} where the tuned law holds, {paired['fewer']} held where it fails; "
+                          f"extra rate ≤ {100 * paired['extra_rate_upper']:.2g}%, McNemar p {paired['mcnemar_p']:.2g})")
             cpu = "" if cell["cpu_minutes"] is None else f"{cell['cpu_minutes']:.1f}"
             lines.append(f"| {slug} | {label} | {cell['stability_rate']:.3f} [{cell['stability_ci_low']:.2f}, "
                          f"{cell['stability_ci_high']:.2f}] | {cell['iqm_force_error_rel']:.3f} "

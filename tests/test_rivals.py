@@ -101,3 +101,46 @@ def test_the_rivals_tables_stress_counts_are_the_stress_screens_episodes():
             mine = [r for r in records if r["entry"] == cell["entry"]]
             assert cell["stress_member_episodes"] == len(mine) > 0, (env_id, cell["entry"])
             assert cell["stress_failures"] == sum(r["stable"] != "True" for r in mine), (env_id, cell["entry"])
+
+
+def test_the_rivals_tables_paired_stress_counts_and_bounds():
+    """Each row's paired stress figures (scripts/rivals_table.py) recounted from the stress episodes: extra
+    (fails where the tuned law holds) and fewer (holds where it fails), member-episode by member-episode;
+    the upper bound on the extra rate is the exact one-sided 95% Clopper-Pearson bound (for 0 in n it is
+    1 - 0.05^(1/n), about 3/n) and McNemar's p the two-sided binomial tail of extra against fewer."""
+    import csv
+    import json
+    import math
+    from pathlib import Path
+
+    from fsmm_gym.evaluation.suites import task_slug
+
+    results = Path(__file__).resolve().parents[1] / "results" / "rivals"
+    table = json.loads((results / "rivals.json").read_text())
+    checked = 0
+    for env_id, task in table.items():
+        with (results / "stress" / task_slug(env_id) / "episodes.csv").open(newline="") as f:
+            records = list(csv.DictReader(f))
+        tuned = {r["seed"]: r["stable"] == "True" for r in records if r["entry"] == "robust_force_tuned"}
+        for cell in task["rows"].values():
+            paired = cell.get("stress_paired")
+            if paired is None:
+                continue
+            mine = [r for r in records if r["entry"] == cell["entry"]]
+            extra = sum(tuned[r["seed"]] and r["stable"] != "True" for r in mine)
+            fewer = sum(not tuned[r["seed"]] and r["stable"] == "True" for r in mine)
+            assert (paired["extra"], paired["fewer"], paired["paired"]) == (extra, fewer, len(mine))
+            assert cell["stress_extra_failures"] == extra
+            n, k = len(mine), extra
+            # the bound u solves P(X <= k | n, u) = 0.05
+            u = paired["extra_rate_upper"]
+            tail = sum(math.exp(math.lgamma(n + 1) - math.lgamma(i + 1) - math.lgamma(n - i + 1)
+                                + i * math.log(u) + (n - i) * math.log1p(-u)) for i in range(k + 1))
+            assert tail == pytest.approx(0.05, rel=1e-6)
+            m = extra + fewer
+            two_sided = 1.0 if m == 0 else min(1.0, 2 * float(sum(math.comb(m, i) for i in range(min(extra, fewer) + 1))
+                                                                / 2 ** m))
+            assert paired["mcnemar_p"] == pytest.approx(two_sided, rel=1e-9, abs=1e-300)
+            checked += 1
+    assert checked > 30
+    assert 1 - 0.05 ** (1 / 1000) == pytest.approx(3 / 1000, rel=0.01)  # the issue's "0 in n: below about 3/n"
