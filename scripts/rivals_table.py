@@ -78,6 +78,14 @@ def paired_stress(folder: Path, entry: str) -> dict[str, float | int] | None:
     return {"extra": extra, "fewer": fewer, "paired": n, "extra_rate_upper": upper, "mcnemar_p": p}
 
 
+def win_bar(rivals: list[dict]) -> dict[str, float]:
+    """What a learned row's IQM must reach to win against ``rivals`` (each with ``iqm_force_error_rel`` and
+    ``iqm_ci_low``): at most ``1 - WIN_MARGIN`` times the lowest rival IQM, and the top of its CI below the
+    lowest rival CI's bottom."""
+    return {"iqm_at_most": (1 - WIN_MARGIN) * min(r["iqm_force_error_rel"] for r in rivals),
+            "ci_high_below": min(r["iqm_ci_low"] for r in rivals)}
+
+
 def cpu_minutes(entry_name: str, searches: list[dict]) -> float:
     """Training CPU-minutes of an entry's seeds plus its hyperparameter search's, if it had one
     (of ``searches``, the records ``results/rivals/sweeps/*.json``, one whose ``agent_config`` trained these
@@ -128,11 +136,11 @@ def main() -> None:
                          f"{cell['stability_ci_high']:.2f}] | {cell['iqm_force_error_rel']:.3f} "
                          f"[{cell['iqm_ci_low']:.3f}, {cell['iqm_ci_high']:.3f}] | {fails} | {cpu} |")
         rivals = [task["rows"][label] for label in RIVALS]
+        task["bar"] = bar = win_bar(rivals)
         verdicts = {}
         for r in learned:
             mine = task["rows"][f"learned: {r['entry']}"]
-            beats = all(mine["iqm_force_error_rel"] <= (1 - WIN_MARGIN) * x["iqm_force_error_rel"]
-                        and mine["iqm_ci_high"] < x["iqm_ci_low"] for x in rivals)
+            beats = mine["iqm_force_error_rel"] <= bar["iqm_at_most"] and mine["iqm_ci_high"] < bar["ci_high_below"]
             stress_ok = mine["stress_extra_failures"] == 0  # issue 19: 0 extra instability on the stress screen
             verdicts[r["entry"]] = "wins" if beats and stress_ok else "better on error, not on stress" if beats \
                 else "does not win"
@@ -143,6 +151,11 @@ def main() -> None:
         lines.append(f"| {slug} | oracle (privileged: true parameters) | {o['stability_rate']:.3f} [{o['stability_ci_low']:.2f}, "
                      f"{o['stability_ci_high']:.2f}] | {o['iqm_force_error_rel']:.3f} [{o['iqm_ci_low']:.3f}, "
                      f"{o['iqm_ci_high']:.3f}] | | |")
+        bar["oracle_clears_it"] = (o["iqm_force_error_rel"] <= bar["iqm_at_most"]
+                                   and o["iqm_ci_high"] < bar["ci_high_below"])
+        lines.append(f"| {slug} | to win | IQM ≤ {bar['iqm_at_most']:.3g} with its CI's top < {bar['ci_high_below']:.3g}, "
+                     f"no extra stress failure (the oracle's IQM and CI {'would' if bar['oracle_clears_it'] else 'would not'}"
+                     f" clear it) | | | |")
         lines.append(f"| {slug} | **verdict**{'' if gated else ' (not admitted by the gate)'} | {task['verdict']} | | | |")
         out[env_id] = task
     wins = [task_slug(e) for e, t in out.items() if t["learned_wins"]]

@@ -144,3 +144,30 @@ def test_the_rivals_tables_paired_stress_counts_and_bounds():
             checked += 1
     assert checked > 30
     assert 1 - 0.05 ** (1 / 1000) == pytest.approx(3 / 1000, rel=0.01)  # the issue's "0 in n: below about 3/n"
+
+
+def test_the_rivals_tables_bar_and_verdicts_follow_the_rule():
+    """Per task, the bar a learned row must clear (scripts/rivals_table.py) is recomputed from the table's rival
+    rows: IQM at most 0.75 x the lowest rival IQM, the top of its CI below the lowest rival CI's bottom; a
+    learned row's verdict is "wins" exactly when it clears both with 0 extra stress failures."""
+    import json
+    from pathlib import Path
+
+    rivals = ("tuned fixed", "tuned position-based", "tuned D(s)", "tuned PI", "adaptive")
+    table = json.loads((Path(__file__).resolve().parents[1] / "results" / "rivals" / "rivals.json").read_text())
+    assert set(table) == {"FSMMForceTracking-v0", "FSMMContactAcquisition-v0", "FSMMBaseShaker-v0",
+                          "FSMMLayeredWall-v0", "FSMMSurfaceFollow-v0", "FSMMDegradedSensing-v0"}
+    for env_id, task in table.items():
+        rows = [task["rows"][label] for label in rivals]
+        bar = task["bar"]
+        assert bar["iqm_at_most"] == pytest.approx(0.75 * min(r["iqm_force_error_rel"] for r in rows), rel=1e-12)
+        assert bar["ci_high_below"] == min(r["iqm_ci_low"] for r in rows)
+        o = task["oracle"]
+        assert bar["oracle_clears_it"] == (o["iqm_force_error_rel"] <= bar["iqm_at_most"]
+                                           and o["iqm_ci_high"] < bar["ci_high_below"])
+        for name, verdict in task["learned"].items():
+            mine = task["rows"][f"learned: {name}"]
+            clears = mine["iqm_force_error_rel"] <= bar["iqm_at_most"] and mine["iqm_ci_high"] < bar["ci_high_below"]
+            expected = ("wins" if mine["stress_extra_failures"] == 0 else "better on error, not on stress") if clears \
+                else "does not win"
+            assert verdict == expected, (env_id, name)
