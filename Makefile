@@ -50,6 +50,9 @@ OTHER_TASKS := contact_acquisition base_shaker surface_follow
 # chose those: the shipped row is the searched one), the searched variable-impedance SAC where its search ran
 # (configs/sweeps/sac_variable_impedance_<task>.yaml), there with its choice also on the task's tuned law
 PPO_SEARCHED_TASKS := $(GATED_TASKS) base_shaker surface_follow
+# the residual PPO searched again with its training reward's vibration weight as an axis
+# (configs/sweeps/ppo_integral_force_reward_<task>.yaml): residual_ppo_integral_force_reward_tuned_<task>
+FORCE_REWARD_TASKS := base_shaker
 VI_SEARCHED_TASKS := force_tracking
 RIVAL_ENTRIES := robust_force_tuned robust_position_tuned accel_feedback_tuned pi_robust_force_tuned adaptive_robust_force
 
@@ -63,6 +66,8 @@ leaderboard: install
 	for task in $(GATED_TASKS) $(OTHER_TASKS); do \
 		learned="residual_ppo_integral_$$task sac_variable_impedance_$$task"; \
 		case " $(PPO_SEARCHED_TASKS) " in *" $$task "*) learned="$$learned residual_ppo_integral_tuned_$$task";; esac; \
+		case " $(FORCE_REWARD_TASKS) " in *" $$task "*) \
+			learned="$$learned residual_ppo_integral_force_reward_tuned_$$task";; esac; \
 		case " $(VI_SEARCHED_TASKS) " in *" $$task "*) \
 			learned="$$learned sac_variable_impedance_tuned_$$task sac_variable_impedance_on_tuned_$$task";; esac; \
 		$(VENV)/bin/fsmm leaderboard --suite $$task/stress_screen --entries $(RIVAL_ENTRIES) $$learned robust_force_fig4_7 \

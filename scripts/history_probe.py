@@ -18,7 +18,7 @@ reward does help. Without its base-acceleration term (``--reward-weights 0 0``),
 residual, the PPO's standard IQM is 0.078 with no memory (stable on 53 of 53). With 8 frames it is
 0.106 and 0.082 (two seeds). Hence ``configs/sweeps/ppo_integral_force_reward_base_shaker.yaml``.
 
-Usage: ``python scripts/history_probe.py --stack 8 [--residual-scale 2] [--reward-weights 0 0] [--seed 0]
+Usage: ``python scripts/history_probe.py [--task base_shaker] --stack 8 [--residual-scale 2] [--reward-weights 0 0] [--seed 0]
 [--out results/rivals/history]``.
 """
 
@@ -34,9 +34,7 @@ import numpy as np
 import fsmm_gym  # noqa: F401  (registers the envs)
 from fsmm_gym.errors import InvalidParameterError
 
-ENV_ID = "FSMMBaseShaker-v0"
-AGENT_CONFIG = "ppo_integral_tuned_base_shaker"
-BASELINE = "robust_force_tuned_base_shaker"
+TASK = "base_shaker"  # the default --task: FSMMBaseShaker-v0, its searched PPO config and its tuned law
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -62,14 +60,14 @@ class StackedPolicy:
         return (action[0] if obs.ndim == 1 else action), stack
 
 
-def score(policy: Any, suite: str, env_kwargs: dict[str, Any]) -> dict[str, float]:
+def score(env_id: str, policy: Any, suite: str, env_kwargs: dict[str, Any]) -> dict[str, float]:
     from fsmm_gym.evaluation.aggregate import iqm
     from fsmm_gym.evaluation.metrics import episode_metrics
     from fsmm_gym.evaluation.rollout import lockstep_rollouts
     from fsmm_gym.evaluation.suites import load_suite
 
-    episodes = load_suite(suite, task=ENV_ID).episodes
-    metrics = [episode_metrics(trace) for _, trace in lockstep_rollouts(ENV_ID, env_kwargs, episodes, policy)]
+    episodes = load_suite(suite, task=env_id).episodes
+    metrics = [episode_metrics(trace) for _, trace in lockstep_rollouts(env_id, env_kwargs, episodes, policy)]
     errors = np.array([m.force_error_rel for m in metrics])
     return {"episodes": len(metrics), "stability_rate": float(np.mean([m.stable for m in metrics])),
             "iqm_force_error_rel": float(iqm(errors)), "errors": errors.tolist(),
@@ -87,6 +85,8 @@ def main(argv: list[str] | None = None) -> int:
     from fsmm_gym.io import atomic_write_json
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--task", default=TASK, help="a task slug: its ppo_integral_tuned_<task> config and tuned law "
+                        f"(default {TASK})")
     parser.add_argument("--stack", type=int, default=8, help="observations stacked (default 8: 80 ms)")
     parser.add_argument("--residual-scale", type=float, default=None, help="N (default: the agent config's)")
     parser.add_argument("--seed", type=int, default=0)
@@ -95,7 +95,9 @@ def main(argv: list[str] | None = None) -> int:
                         help="the training reward's vibration_weight and effort_weight (default: the env's)")
     parser.add_argument("--out", type=Path, default=ROOT / "results" / "rivals" / "history")
     args = parser.parse_args(argv)
-    cfg = load_agent_config(config_path("agents", f"{AGENT_CONFIG}.yaml"), "ppo")
+    agent_config, baseline = f"ppo_integral_tuned_{args.task}", f"robust_force_tuned_{args.task}"
+    cfg = load_agent_config(config_path("agents", f"{agent_config}.yaml"), "ppo")
+    env_id = cfg.env_id
     cfg.apply_torch_settings()
     env_kwargs = dict(cfg.env_kwargs)
     if args.residual_scale is not None:
@@ -105,15 +107,15 @@ def main(argv: list[str] | None = None) -> int:
         train_kwargs["vibration_weight"], train_kwargs["effort_weight"] = args.reward_weights
     timesteps = args.timesteps or cfg.n_timesteps
     t0 = time.process_time()
-    env = VecFrameStack(make_vec_env(ENV_ID, BASELINE, train_kwargs, cfg.n_envs), args.stack)
+    env = VecFrameStack(make_vec_env(env_id, baseline, train_kwargs, cfg.n_envs), args.stack)
     model = PPO(cfg.policy, env, seed=args.seed, device="cpu", **cfg.sb3_kwargs())
-    eval_kwargs = {**env_kwargs, "controller": load_baseline(BASELINE)}
+    eval_kwargs = {**env_kwargs, "controller": load_baseline(baseline)}
     candidates, best = [], None
     done = 0
     while done < timesteps:
         model.learn(min(cfg.eval_freq, timesteps - done), reset_num_timesteps=False)
         done = model.num_timesteps
-        s = score(StackedPolicy(model, args.stack), cfg.eval_suite, eval_kwargs)
+        s = score(env_id, StackedPolicy(model, args.stack), cfg.eval_suite, eval_kwargs)
         candidates.append({"step": done, "stability_rate": s["stability_rate"], "iqm_force_error_rel": s["iqm_force_error_rel"]})
         print(f"step {done}: validation stability {s['stability_rate']:.3f}, IQM {s['iqm_force_error_rel']:.4f}", flush=True)
         key = (-s["stability_rate"], s["iqm_force_error_rel"])
@@ -121,14 +123,14 @@ def main(argv: list[str] | None = None) -> int:
             best = (key, done, [p.detach().clone() for p in model.policy.parameters()])
     for p, saved in zip(model.policy.parameters(), best[2]):
         p.data.copy_(saved)
-    standard = score(StackedPolicy(model, args.stack), "standard", eval_kwargs)
-    out = {"env_id": ENV_ID, "agent_config": f"configs/agents/{AGENT_CONFIG}.yaml", "base": BASELINE,
+    standard = score(env_id, StackedPolicy(model, args.stack), "standard", eval_kwargs)
+    out = {"env_id": env_id, "agent_config": f"configs/agents/{agent_config}.yaml", "base": baseline,
            "stack": args.stack, "residual_scale_n": env_kwargs["residual_scale"], "seed": args.seed,
            "reward_weights": None if args.reward_weights is None else
            {"vibration_weight": args.reward_weights[0], "effort_weight": args.reward_weights[1]},
            "timesteps": done, "candidates": candidates, "selected_step": best[1], "standard": standard,
            "cpu_minutes": (time.process_time() - t0) / 60.0}
-    name = f"stack{args.stack}_res{env_kwargs['residual_scale']:g}_seed{args.seed}" + (
+    name = ("" if args.task == TASK else f"{args.task}_") + f"stack{args.stack}_res{env_kwargs['residual_scale']:g}_seed{args.seed}" + (
         "" if args.reward_weights is None else "_w{:g}_{:g}".format(*args.reward_weights))
     atomic_write_json(args.out / f"{name}.json", out)
     model.save(args.out / f"{name}.zip")  # the selected model, to look at again

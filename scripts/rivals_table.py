@@ -29,6 +29,7 @@ import csv
 import json
 from pathlib import Path
 
+import yaml
 from scipy import stats
 
 from fsmm_gym import identity
@@ -89,7 +90,7 @@ def win_bar(rivals: list[dict]) -> dict[str, float]:
 def cpu_minutes(entry_name: str, searches: list[dict]) -> float:
     """Training CPU-minutes of an entry's seeds plus its hyperparameter search's, if it had one
     (of ``searches``, the records ``results/rivals/sweeps/*.json``, one whose ``agent_config`` trained these
-    models: ``scripts/sweep_choice.py``).
+    models: ``scripts/sweep_choice.py``), and the search whose choice that search started from, if any.
     A seed counts its process's CPU time where its run recorded it (``cpu_time_s``), else its wall time
     (one core each; runs that shared the cores with other work count more than they used)."""
     entry = load_entry(entry_name)
@@ -97,8 +98,15 @@ def cpu_minutes(entry_name: str, searches: list[dict]) -> float:
     for model in entry.models:
         meta = json.loads((Path("agents") / Path(model).parent / "meta.json").read_text())
         total += meta.get("cpu_time_s", meta["wall_time_s"])
-        configs.add(Path(meta["config_file"]).name)
-    return total / 60.0 + sum(s["cpu_minutes"] for s in searches if Path(s["agent_config"]).name in configs)
+        configs.add(Path(meta["config_file"]).stem)
+    counted: list[dict] = []
+    while True:  # a search that started from another search's choice counts that one too
+        more = [s for s in searches if Path(s["agent_config"]).stem in configs and s not in counted]
+        if not more:
+            break
+        counted += more
+        configs |= {str(yaml.safe_load(Path(s["config"]).read_text())["agent_config"]) for s in more}
+    return total / 60.0 + sum(s["cpu_minutes"] for s in counted)
 
 
 def main() -> None:
