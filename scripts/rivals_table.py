@@ -26,6 +26,7 @@ little to gain. Usage: ``python scripts/rivals_table.py``.
 from __future__ import annotations
 
 import csv
+import functools
 import json
 from pathlib import Path
 
@@ -56,6 +57,15 @@ def failures(row: dict | None) -> int | None:
     return round(row["episodes"] * (1.0 - row["stability_rate"]))
 
 
+@functools.lru_cache(maxsize=None)
+def stress_records(path: Path) -> tuple[dict, ...] | None:
+    """A stress screen's episode records (read once per run of this script), or None where it has not run."""
+    if not path.exists():
+        return None
+    with path.open(newline="") as f:
+        return tuple(csv.DictReader(f))
+
+
 def paired_stress(folder: Path, entry: str) -> dict[str, float | int] | None:
     """``entry`` against the tuned law (``TUNED``) on the same stress-screen episodes (each member-episode paired
     with the tuned law's episode of its seed): ``extra`` member-episodes where it fails and the tuned law is
@@ -64,11 +74,9 @@ def paired_stress(folder: Path, entry: str) -> dict[str, float | int] | None:
     3/n); ``mcnemar_p``, the exact two-sided McNemar test of ``extra`` against ``fewer`` (a difference of
     failure rates, which extra failures alone do not measure: a rival that changes the dynamics at all
     moves some episodes near the instability detectors' thresholds both ways)."""
-    path = folder / "episodes.csv"
-    if not path.exists():
+    records = stress_records(folder / "episodes.csv")
+    if records is None:
         return None
-    with path.open(newline="") as f:
-        records = list(csv.DictReader(f))
     tuned_stable = {r["seed"]: r["stable"] == "True" for r in records if r["entry"] == TUNED}
     mine = [(r["stable"] == "True", tuned_stable[r["seed"]]) for r in records if r["entry"] == entry]
     extra = sum(1 for ok, base_ok in mine if base_ok and not ok)
