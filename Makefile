@@ -53,6 +53,9 @@ PPO_SEARCHED_TASKS := $(GATED_TASKS) base_shaker surface_follow
 # the residual PPO searched again with its training reward's vibration weight as an axis
 # (configs/sweeps/ppo_integral_force_reward_<task>.yaml): residual_ppo_integral_force_reward_tuned_<task>
 FORCE_REWARD_TASKS := base_shaker
+# that row with its residual low-passed, the corner chosen on a design set of stress episodes
+# (scripts/lowpass_choice.py): residual_ppo_integral_force_reward_lowpass_tuned_<task>
+LOWPASS_TASKS := base_shaker
 VI_SEARCHED_TASKS := force_tracking
 RIVAL_ENTRIES := robust_force_tuned robust_position_tuned accel_feedback_tuned pi_robust_force_tuned adaptive_robust_force
 
@@ -68,6 +71,8 @@ leaderboard: install
 		case " $(PPO_SEARCHED_TASKS) " in *" $$task "*) learned="$$learned residual_ppo_integral_tuned_$$task";; esac; \
 		case " $(FORCE_REWARD_TASKS) " in *" $$task "*) \
 			learned="$$learned residual_ppo_integral_force_reward_tuned_$$task";; esac; \
+		case " $(LOWPASS_TASKS) " in *" $$task "*) \
+			learned="$$learned residual_ppo_integral_force_reward_lowpass_tuned_$$task";; esac; \
 		case " $(VI_SEARCHED_TASKS) " in *" $$task "*) \
 			learned="$$learned sac_variable_impedance_tuned_$$task sac_variable_impedance_on_tuned_$$task";; esac; \
 		$(VENV)/bin/fsmm leaderboard --suite $$task/stress_screen --entries $(RIVAL_ENTRIES) $$learned robust_force_fig4_7 \

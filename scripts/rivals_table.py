@@ -98,7 +98,8 @@ def win_bar(rivals: list[dict]) -> dict[str, float]:
 def cpu_minutes(entry_name: str, searches: list[dict]) -> float:
     """Training CPU-minutes of an entry's seeds plus its hyperparameter search's, if it had one
     (of ``searches``, the records ``results/rivals/sweeps/*.json``, one whose ``agent_config`` trained these
-    models: ``scripts/sweep_choice.py``), and the search whose choice that search started from, if any.
+    models: ``scripts/sweep_choice.py``; or ``results/rivals/lowpass/*.json``, ``scripts/lowpass_choice.py``), and the
+    search whose choice that search started from (its config's ``agent_config``, or its record's ``started_from``), if any.
     A seed counts its process's CPU time where its run recorded it (``cpu_time_s``), else its wall time
     (one core each; runs that shared the cores with other work count more than they used)."""
     entry = load_entry(entry_name)
@@ -113,13 +114,15 @@ def cpu_minutes(entry_name: str, searches: list[dict]) -> float:
         if not more:
             break
         counted += more
-        configs |= {str(yaml.safe_load(Path(s["config"]).read_text())["agent_config"]) for s in more}
+        configs |= {str(s["started_from"]) if "started_from" in s else
+                    str(yaml.safe_load(Path(s["config"]).read_text())["agent_config"]) for s in more}
     return total / 60.0 + sum(s["cpu_minutes"] for s in counted)
 
 
 def main() -> None:
     out = {}
-    searches = [json.loads(p.read_text()) for p in sorted((RESULTS / "rivals" / "sweeps").glob("*.json"))]
+    searches = [json.loads(p.read_text()) for folder in ("sweeps", "lowpass")
+                for p in sorted((RESULTS / "rivals" / folder).glob("*.json"))]
     lines = ["| task | row | stable [95% CI] | IQM rel. error [95% CI] | stress-screen failures (member-episodes) | "
              "training CPU-min (search included) |",
              "|---|---|---|---|---|---|"]
