@@ -40,6 +40,8 @@ from rivals_table import TUNED, paired_stress, rows_of
 ROOT = Path(__file__).resolve().parents[1]
 FSMM = str(Path(sys.executable).with_name("fsmm"))
 P_MIN = 0.05  # -, a corner is eligible unless McNemar rejects "no more failures than the tuned law" at this level
+RULE = (f"eligible: exact McNemar p >= {P_MIN} (or extra <= fewer) against {TUNED} on the design set; "
+        "choice: the eligible {what} with the lowest design-set IQM")
 TASK, AGENT = "base_shaker", "ppo_integral_force_reward_tuned_base_shaker"
 SHIPPED = "ppo_integral_force_reward_lowpass_tuned_base_shaker"  # the chosen corner's agent config, trained with seeds 0-2
 
@@ -94,6 +96,34 @@ def board(suite: str | Path, entries: dict[str, Path], out: Path) -> None:
                    stdout=subprocess.DEVNULL)
 
 
+def design_scores(design: Path, entries: dict[str, Path], models: dict[str, Path],
+                  runs: Path) -> tuple[dict, dict[str, dict]]:
+    """Run the tuned law and ``entries`` (label: entry file of one seed's model, whose folder is ``models[label]``) on the
+    design set and the task's ``standard`` suite; return the tuned law's design-set scores and each candidate's
+    validation pick, training CPU-minutes, design-set scores paired with the tuned law's, standard scores and eligibility."""
+    board(design, entries, runs / "design")
+    board(f"{TASK}/standard", entries, runs / "standard")
+    design_rows, standard_rows = rows_of(runs / "design" / "leaderboard.json"), rows_of(runs / "standard" / "leaderboard.json")
+    scored = {}
+    for label, entry_file in entries.items():
+        name = yaml.safe_load(entry_file.read_text())["name"]
+        meta = json.loads((models[label] / "meta.json").read_text())
+        paired = paired_stress(runs / "design", name)
+        scored[label] = {
+            "validation_pick": meta["model_selection"], "training_cpu_minutes": meta["cpu_time_s"] / 60.0,
+            "design": {"stability_rate": design_rows[name]["stability_rate"],
+                       "iqm_force_error_rel": design_rows[name]["iqm_force_error_rel"], **paired},
+            "standard": {k: standard_rows[name][k] for k in ("stability_rate", "iqm_force_error_rel", "iqm_ci_low", "iqm_ci_high")},
+            "eligible": paired["mcnemar_p"] >= P_MIN or paired["extra"] <= paired["fewer"]}
+    return {k: design_rows[TUNED][k] for k in ("stability_rate", "iqm_force_error_rel")}, scored
+
+
+def choose(candidates: list[dict]) -> dict | None:
+    """``RULE``: the eligible candidate with the lowest design-set IQM (None if none is eligible)."""
+    eligible = [c for c in candidates if c["eligible"]]
+    return min(eligible, key=lambda c: c["design"]["iqm_force_error_rel"]) if eligible else None
+
+
 def spectra(entry_file: Path, design: Path, episodes_csv: Path, n: int) -> list[dict]:
     """Wall stiffness and the three strongest frequencies of the final-window oscillation residual of the first
     ``n`` design-set episodes where ``entry_file``'s row fails and the tuned law holds."""
@@ -135,23 +165,9 @@ def main(argv: list[str] | None = None) -> int:
     design = design_suite(TASK, args.design_part, args.runs)
     runs_by_corner = corner_runs(AGENT, args.corners, args.runs)
     entries = entry_files(AGENT, runs_by_corner, baseline, args.runs)
-    board(design, entries, args.runs / "design")
-    board(f"{TASK}/standard", entries, args.runs / "standard")
-    design_rows, standard_rows = rows_of(args.runs / "design" / "leaderboard.json"), rows_of(args.runs / "standard" / "leaderboard.json")
-    corners = []
-    for label, run in runs_by_corner.items():
-        name = f"probe_lowpass_{label}_{TASK}"
-        meta = json.loads((run["model"] / "meta.json").read_text())
-        paired = paired_stress(args.runs / "design", name)
-        corners.append({
-            "corner_hz": run["corner_hz"], "validation_pick": meta["model_selection"],
-            "training_cpu_minutes": meta["cpu_time_s"] / 60.0,
-            "design": {"stability_rate": design_rows[name]["stability_rate"],
-                       "iqm_force_error_rel": design_rows[name]["iqm_force_error_rel"], **paired},
-            "standard": {k: standard_rows[name][k] for k in ("stability_rate", "iqm_force_error_rel", "iqm_ci_low", "iqm_ci_high")},
-            "eligible": paired["mcnemar_p"] >= P_MIN or paired["extra"] <= paired["fewer"]})
-    eligible = [c for c in corners if c["eligible"]]
-    choice = min(eligible, key=lambda c: c["design"]["iqm_force_error_rel"]) if eligible else None
+    tuned_design, scored = design_scores(design, entries, {k: r["model"] for k, r in runs_by_corner.items()}, args.runs)
+    corners = [{"corner_hz": runs_by_corner[label]["corner_hz"], **c} for label, c in scored.items()]
+    choice = choose(corners)
     if choice is not None:
         shipped = yaml.safe_load(config_path("agents", f"{SHIPPED}.yaml").read_text())
         if shipped != runs_by_corner[_hz(choice["corner_hz"])]["config"]:
@@ -159,37 +175,57 @@ def main(argv: list[str] | None = None) -> int:
     record = {
         "task": TASK, "started_from": AGENT, "agent_config": f"configs/agents/{SHIPPED}.yaml", "base": baseline,
         "cpu_minutes": sum(c["training_cpu_minutes"] for c in corners if c["corner_hz"] is not None),  # the parent's is its own
-        "design_set": f"configs/suites/{TASK}/stress.yaml, part {args.design_part} (seeds disjoint from the stress screen)",
-        "rule": f"eligible: exact McNemar p >= {P_MIN} (or extra <= fewer) against {TUNED} on the design set; "
-                "choice: the eligible corner with the lowest design-set IQM",
-        "tuned_law_design": {k: design_rows[TUNED][k] for k in ("stability_rate", "iqm_force_error_rel")},
+        "design_set": design_set_text(args.design_part), "rule": RULE.format(what="corner"),
+        "tuned_law_design": tuned_design,
         "corners": corners, "choice_hz": None if choice is None else choice["corner_hz"],
         "unfiltered_failure_spectra": spectra(entries["none"], design, args.runs / "design" / "episodes.csv", args.spectra)
         if args.spectra else [],
         "command": "python scripts/lowpass_choice.py " + " ".join(argv if argv is not None else sys.argv[1:])}
-    args.out.mkdir(parents=True, exist_ok=True)
-    atomic_write_json(args.out / f"{TASK}.json", record)
-    atomic_write_text(args.out / f"{TASK}.md", markdown(record))
-    print(markdown(record))
+    write_record(args.out, TASK, record, markdown(record))
     return 0
+
+
+def design_set_text(part: str) -> str:
+    return f"configs/suites/{TASK}/stress.yaml, part {part} (seeds disjoint from the stress screen)"
+
+
+def write_record(folder: Path, stem: str, record: dict, text: str) -> None:
+    """``<stem>.json`` and ``.md`` under ``folder``, atomically; the table printed."""
+    folder.mkdir(parents=True, exist_ok=True)
+    atomic_write_json(folder / f"{stem}.json", record)
+    atomic_write_text(folder / f"{stem}.md", text)
+    print(text)
 
 
 def _hz(corner: float | None) -> str:
     return "none" if corner is None else f"{corner:g}"
 
 
+CELLS = ("validation pick (stable, IQM)", "design stable", "design IQM", "extra / fewer vs tuned", "McNemar p",
+         "standard stable", "standard IQM [95% CI]", "eligible")
+
+
+def candidate_cells(c: dict) -> str:
+    """A candidate's ``CELLS`` as a Markdown row's tail."""
+    v, d, s = c["validation_pick"], c["design"], c["standard"]
+    return (f"{v['stability_rate']:.3f}, {v['iqm_force_error_rel']:.4f} | {d['stability_rate']:.3f} | "
+            f"{d['iqm_force_error_rel']:.4f} | {d['extra']} / {d['fewer']} | {d['mcnemar_p']:.2g} | "
+            f"{s['stability_rate']:.3f} | {s['iqm_force_error_rel']:.3f} [{s['iqm_ci_low']:.3f}, {s['iqm_ci_high']:.3f}] | "
+            f"{'yes' if c['eligible'] else 'no'} |")
+
+
+def table_head(title: str, record: dict, first: list[str]) -> list[str]:
+    """A record's title, design set, rule and tuned-law line, and the head of its table (``first`` columns, then ``CELLS``)."""
+    tuned = record["tuned_law_design"]
+    columns = [*first, *CELLS]
+    return [f"# {title}", "", f"Design set: {record['design_set']}. Rule: {record['rule']}. The tuned law ({TUNED}) on it: "
+            f"stable {tuned['stability_rate']:.3f}, IQM {tuned['iqm_force_error_rel']:.3f}.", "",
+            "| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
+
+
 def markdown(record: dict) -> str:
-    lines = [f"# Residual low-pass on {record['task']} (scripts/lowpass_choice.py)", "",
-             f"Design set: {record['design_set']}. Rule: {record['rule']}. The tuned law on it: stable "
-             f"{record['tuned_law_design']['stability_rate']:.3f}, IQM {record['tuned_law_design']['iqm_force_error_rel']:.3f}.", "",
-             "| corner Hz | validation pick (stable, IQM) | design stable | design IQM | extra / fewer vs tuned | McNemar p "
-             "| standard stable | standard IQM [95% CI] | eligible |", "|---|---|---|---|---|---|---|---|---|"]
-    for c in record["corners"]:
-        v, d, s = c["validation_pick"], c["design"], c["standard"]
-        lines.append(f"| {_hz(c['corner_hz'])} | {v['stability_rate']:.3f}, "
-                     f"{v['iqm_force_error_rel']:.4f} | {d['stability_rate']:.3f} | {d['iqm_force_error_rel']:.4f} | "
-                     f"{d['extra']} / {d['fewer']} | {d['mcnemar_p']:.2g} | {s['stability_rate']:.3f} | "
-                     f"{s['iqm_force_error_rel']:.3f} [{s['iqm_ci_low']:.3f}, {s['iqm_ci_high']:.3f}] | {'yes' if c['eligible'] else 'no'} |")
+    lines = table_head(f"Residual low-pass on {record['task']} (scripts/lowpass_choice.py)", record, ["corner Hz"])
+    lines += [f"| {_hz(c['corner_hz'])} | {candidate_cells(c)}" for c in record["corners"]]
     lines += ["", f"Choice: {_hz(record['choice_hz'])} Hz.", ""]
     if record["unfiltered_failure_spectra"]:
         lines += ["The unfiltered row's failures where the tuned law holds (re-simulated):", "",

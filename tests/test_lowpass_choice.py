@@ -1,4 +1,5 @@
-"""Issue 19, round nine: the low-passed learned row runs what scripts/lowpass_choice.py chose, by its stated rule."""
+"""Issue 19, round nine: the low-passed learned row runs what scripts/lowpass_choice.py chose, by its stated rule,
+and scripts/design_reselect.py ranks a search's trials by the same rule."""
 
 from __future__ import annotations
 
@@ -24,17 +25,29 @@ def record() -> dict:
     return json.loads(RECORD.read_text())
 
 
-def test_the_choice_follows_the_rule_from_the_recorded_counts(record):
-    """McNemar's p is recomputed from each corner's extra / fewer; eligible and the choice follow from them."""
-    for corner in record["corners"]:
-        d = corner["design"]
+def _chosen_by_the_rule(candidates: list[dict]) -> dict:
+    """McNemar's p recomputed from each candidate's extra / fewer; eligibility and the choice from them."""
+    for c in candidates:
+        d = c["design"]
         p = 1.0 if d["extra"] + d["fewer"] == 0 else stats.binomtest(d["extra"], d["extra"] + d["fewer"], 0.5).pvalue
         assert d["mcnemar_p"] == pytest.approx(p, rel=1e-9)
-        assert corner["eligible"] == (p >= lowpass_choice.P_MIN or d["extra"] <= d["fewer"])
+        assert c["eligible"] == (p >= lowpass_choice.P_MIN or d["extra"] <= d["fewer"])
         assert d["paired"] == 1000
-    eligible = [c for c in record["corners"] if c["eligible"]]
-    assert record["choice_hz"] == min(eligible, key=lambda c: c["design"]["iqm_force_error_rel"])["corner_hz"]
+    return min((c for c in candidates if c["eligible"]), key=lambda c: c["design"]["iqm_force_error_rel"])
+
+
+def test_the_choice_follows_the_rule_from_the_recorded_counts(record):
+    assert record["choice_hz"] == _chosen_by_the_rule(record["corners"])["corner_hz"]
     assert any(c["corner_hz"] is None for c in record["corners"])  # the unfiltered row is a candidate too
+
+
+def test_the_reward_searchs_reselection_follows_the_same_rule_over_all_its_trials():
+    """scripts/design_reselect.py: every trial of the search ranked on the design set, by the same rule."""
+    reselect = json.loads((ROOT / "results" / "rivals" / "design" / "ppo_integral_force_reward_base_shaker.json").read_text())
+    search = json.loads((ROOT / "results" / "rivals" / "sweeps" / "ppo_integral_force_reward_base_shaker.json").read_text())
+    assert sorted(t["trial"] for t in reselect["trials"]) == sorted(t["trial"] for t in search["trials"])
+    assert reselect["search_choice"] == search["chosen"]["trial"]
+    assert reselect["design_choice"] == _chosen_by_the_rule(reselect["trials"])["trial"]
 
 
 def test_the_shipped_config_entry_and_models_are_the_choice(record):
