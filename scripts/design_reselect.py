@@ -8,6 +8,9 @@ disjoint from the stress screen's): eligible where the failures where the tuned 
 significantly more than the other way (exact McNemar p >= 0.05), then the lowest design-set IQM. It trains
 nothing and ships nothing; its record compares that choice with the search's.
 
+It needs the search's trial folders (``fsmm sweep``'s ``--out``, ``runs/sweeps`` by default), which are not
+committed: on a fresh clone, run the search first.
+
 Usage: ``python scripts/design_reselect.py --sweep ppo_integral_force_reward_base_shaker``; boards go to
 ``runs/design_reselect/<sweep>/``, the record to ``results/rivals/design/<sweep>.json`` and ``.md``.
 """
@@ -41,6 +44,9 @@ def main(argv: list[str] | None = None) -> int:
     for trial in search["trials"]:
         label = trial["trial"]
         models[label] = args.experiments / args.sweep / "trials" / label / "model"
+        if not (models[label] / "model.zip").exists():  # trial folders are not committed
+            raise SystemExit(f"{models[label] / 'model.zip'} is missing: run the search first "
+                             f"(fsmm sweep --config configs/sweeps/{args.sweep}.yaml --out {args.experiments})")
         cfg = yaml.safe_load((args.experiments / args.sweep / "trials" / label / "agent_config.yaml").read_text())
         if cfg["env_id"] != "FSMMBaseShaker-v0":
             raise SystemExit(f"{args.sweep}: the design set is {TASK}'s, the search's env is {cfg['env_id']}")
