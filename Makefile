@@ -48,7 +48,7 @@ OTHER_TASKS := contact_acquisition base_shaker surface_follow
 # residual PPO and variable-impedance SAC on every task, the searched residual PPO where its search
 # (configs/sweeps/ppo_integral_<task>.yaml) chose other settings than the shipped ones (on contact acquisition it
 # chose those: the shipped row is the searched one), the searched variable-impedance SAC where its search ran
-# (configs/sweeps/sac_variable_impedance_<task>.yaml), there with its choice also on the task's tuned law
+# (configs/sweeps/sac_variable_impedance_<task>.yaml), and that choice on the task's tuned law where it was trained
 PPO_SEARCHED_TASKS := $(GATED_TASKS) base_shaker surface_follow
 # the residual PPO searched again with its training reward's vibration weight as an axis
 # (configs/sweeps/ppo_integral_force_reward_<task>.yaml): residual_ppo_integral_force_reward_tuned_<task>
@@ -57,6 +57,8 @@ FORCE_REWARD_TASKS := base_shaker
 # (scripts/lowpass_choice.py): residual_ppo_integral_force_reward_lowpass_tuned_<task>
 LOWPASS_TASKS := base_shaker
 VI_SEARCHED_TASKS := force_tracking
+# the searched variable-impedance SAC's choice also scheduling the task's tuned law: sac_variable_impedance_on_tuned_<task>
+VI_ON_TUNED_TASKS := force_tracking
 RIVAL_ENTRIES := robust_force_tuned robust_position_tuned accel_feedback_tuned pi_robust_force_tuned adaptive_robust_force
 
 # FSMMContact-v0's leaderboard, the suite's (every task; docs/suite.md), the adaptation-gap gate
@@ -74,7 +76,9 @@ leaderboard: install
 		case " $(LOWPASS_TASKS) " in *" $$task "*) \
 			learned="$$learned residual_ppo_integral_force_reward_lowpass_tuned_$$task";; esac; \
 		case " $(VI_SEARCHED_TASKS) " in *" $$task "*) \
-			learned="$$learned sac_variable_impedance_tuned_$$task sac_variable_impedance_on_tuned_$$task";; esac; \
+			learned="$$learned sac_variable_impedance_tuned_$$task";; esac; \
+		case " $(VI_ON_TUNED_TASKS) " in *" $$task "*) \
+			learned="$$learned sac_variable_impedance_on_tuned_$$task";; esac; \
 		$(VENV)/bin/fsmm leaderboard --suite $$task/stress_screen --entries $(RIVAL_ENTRIES) $$learned robust_force_fig4_7 \
 			--out results/rivals/stress/$$task --no-plots || exit 1; done
 	$(PY) scripts/oracle_rows.py
