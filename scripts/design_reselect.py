@@ -24,8 +24,8 @@ from pathlib import Path
 
 import yaml
 
-from lowpass_choice import (RULE, TASK, _yaml, candidate_cells, choose, design_scores, design_set_text, design_suite,
-                            table_head, write_record)
+from lowpass_choice import (RULE, TASK, candidate_cells, choose, design_scores, design_set_text, design_suite, table_head,
+                            write_record, write_yaml)
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -50,7 +50,7 @@ def main(argv: list[str] | None = None) -> int:
         cfg = yaml.safe_load((args.experiments / args.sweep / "trials" / label / "agent_config.yaml").read_text())
         if cfg["env_id"] != "FSMMBaseShaker-v0":
             raise SystemExit(f"{args.sweep}: the design set is {TASK}'s, the search's env is {cfg['env_id']}")
-        entries[label] = _yaml(runs / f"entry_{label}.yaml", {
+        entries[label] = write_yaml(runs / f"entry_{label}.yaml", {
             "name": f"reselect_{label.replace('-', '_')}_{TASK}", "kind": "sb3", "algo": search["algo"],
             "baseline": search["base"], "models": [str(models[label] / "model.zip")], "env_kwargs": cfg["env_kwargs"],
             "description": f"trial {label} of {args.sweep} (scripts/design_reselect.py)"})

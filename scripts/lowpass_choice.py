@@ -46,7 +46,8 @@ TASK, AGENT = "base_shaker", "ppo_integral_force_reward_tuned_base_shaker"
 SHIPPED = "ppo_integral_force_reward_lowpass_tuned_base_shaker"  # the chosen corner's agent config, trained with seeds 0-2
 
 
-def _yaml(path: Path, data: dict) -> Path:
+def write_yaml(path: Path, data: dict) -> Path:
+    """``data`` as YAML at ``path`` (atomically, its folder made); returns ``path``."""
     path.parent.mkdir(parents=True, exist_ok=True)
     atomic_write_text(path, yaml.safe_dump(data, sort_keys=False))
     return path
@@ -55,7 +56,7 @@ def _yaml(path: Path, data: dict) -> Path:
 def design_suite(task: str, part: str, runs: Path) -> Path:
     """The design set: one part of the task's stress suite, as a suite file of its own."""
     stress = yaml.safe_load(config_path("suites", f"{task}/stress.yaml").read_text())
-    return _yaml(runs / "design.yaml", {
+    return write_yaml(runs / "design.yaml", {
         "name": "design", "env_id": stress["env_id"], "parts": {part: stress["parts"][part]},
         "description": f"The {part} part of {task}'s stress suite (its seeds; disjoint from the stress screen's)."})
 
@@ -72,7 +73,7 @@ def corner_runs(agent: str, corners: list[float], runs: Path) -> dict[str, dict]
         run = out[label]
         if (run["model"] / "model.zip").exists():
             return
-        cfg_file = _yaml(runs / f"lp{label}.yaml", run["config"])
+        cfg_file = write_yaml(runs / f"lp{label}.yaml", run["config"])
         subprocess.run([FSMM, "train", "--algo", base["algo"], "--base", f"{TUNED}_{TASK}",
                         "--seed", "0", "--config", str(cfg_file), "--out", str(run["model"]),
                         "--runs-dir", str(runs / f"scratch_lp{label}"), "--no-progress"], check=True)
@@ -83,7 +84,7 @@ def corner_runs(agent: str, corners: list[float], runs: Path) -> dict[str, dict]
 
 
 def entry_files(agent: str, runs_by_corner: dict[str, dict], baseline: str, runs: Path) -> dict[str, Path]:
-    return {label: _yaml(runs / f"entry_lp{label}.yaml", {
+    return {label: write_yaml(runs / f"entry_lp{label}.yaml", {
         "name": f"probe_lowpass_{label}_{TASK}", "kind": "sb3", "algo": run["config"]["algo"], "baseline": baseline,
         "models": [str(run["model"] / "model.zip")], "env_kwargs": run["config"]["env_kwargs"],
         "description": f"{agent}, residual low-pass {label} Hz, seed 0 (scripts/lowpass_choice.py)"})
