@@ -1,7 +1,9 @@
-"""Where the residual enters and the energy tank on it (issue 12 ablations), against independent
-calculations: the tank's work accounting, the DC gain of Q⁻¹, named errors."""
+"""Where the residual enters, the energy tank and the low-pass on it (issue 12 ablations), against independent
+calculations: the tank's work accounting, the DC gain of Q⁻¹, a first-order lag's step response, named errors."""
 
 from __future__ import annotations
+
+import math
 
 import gymnasium as gym
 import numpy as np
@@ -31,6 +33,26 @@ def test_a_dissipating_residual_refills_the_tank_up_to_its_capacity():
     level = tank_step(1.0, 1e-3, 0.5, r, v, 1)
     assert level == pytest.approx(0.5 + 5.0 * 0.1 * 1e-3) and r[0] == 5.0
     assert tank_step(1.0, 1.0, 0.99, r, v, 1) == 1.0
+
+
+@pytest.mark.parametrize("corner_hz", [20.0, 40.0, 80.0])
+def test_the_residual_low_pass_is_a_first_order_lag_at_its_corner(corner_hz):
+    """``residual_lowpass_hz`` (round nine's base-shaker row): a held action reaches the applied force as the continuous
+    first-order lag 1/(1 + s/(2π f_c)) does, 1 - exp(-2π f_c t) at the end of each 10 ms step, and decays
+    as exp(-2π f_c t) once the action is 0 (no inner law: the command is the applied residual)."""
+    held = gym.make("FSMMContact-v0", sensor_noise=False)
+    held.reset(seed=0)
+    action = np.array([0.6, -0.3], np.float32)
+    full = np.array(held.step(action)[4]["commanded_force"])  # applied as held, at once
+    env = gym.make("FSMMContact-v0", sensor_noise=False, residual_lowpass_hz=corner_hz)
+    env.reset(seed=0)
+    step_s = env.unwrapped.dt  # the agent step, s (10 control ticks)
+    for k in range(1, 4):
+        applied = np.array(env.step(action)[4]["commanded_force"])
+        np.testing.assert_allclose(applied, full * -math.expm1(-2 * math.pi * corner_hz * k * step_s), rtol=1e-9)
+    for k in range(1, 3):
+        decayed = np.array(env.step(np.zeros(2, np.float32))[4]["commanded_force"])
+        np.testing.assert_allclose(decayed, applied * math.exp(-2 * math.pi * corner_hz * k * step_s), rtol=1e-9)
 
 
 def _rollout(action, steps=300, **kwargs):
