@@ -1,8 +1,10 @@
 # Issue 19, round nine: the residual PPO of ppo_integral_force_reward_tuned_base_shaker.yaml (the base shaker's reward search's
 # choice: vibration weight 0, 16 N residual) with its residual low-passed at 40 Hz (first order, at the 1 kHz control rate,
-# between the action held over the 10 ms agent step and the force added to the tuned law). Why: that row's stress-screen
-# failures where the tuned law holds are a sustained 80-250 Hz force ripple on walls stiffer than it trained on (1e6-3e6 N/m):
-# the 100 Hz steps of a 16 N residual ring the arm's contact mode there. The corner was chosen by
+# between the action held over the 10 ms agent step and the force added to the tuned law). Why: that row's stress
+# failures where the tuned law holds are mostly a sustained force ripple at 100 +- f and 200 +- f Hz (the shaker's f) on
+# walls stiffer than it trained on (1e6-3e6 N/m): the zero-order hold's images of its 16 N residual (docs/rivals.md,
+# round nine; this header was reworded after the seeds trained, so their meta.json's config_sha256 is the first
+# wording's). The corner was chosen by
 # scripts/lowpass_choice.py from {none, 20, 40, 80} Hz (one seed each, selected on validation as every row) on a design set,
 # the stress suite's wide_base part (seeds 35,300,000+, disjoint from the stress screen's): of the corners whose failures
 # where the tuned law holds are not significantly more than the other way (exact McNemar p >= 0.05), the lowest IQM
