@@ -35,7 +35,7 @@ import yaml
 
 from fsmm_gym.config import config_path
 from fsmm_gym.io import atomic_write_json, atomic_write_text
-from rivals_table import TUNED, paired_stress, rows_of
+from rivals_table import TUNED, paired_stress, rows_of, stress_records
 
 ROOT = Path(__file__).resolve().parents[1]
 FSMM = str(Path(sys.executable).with_name("fsmm"))
@@ -128,15 +128,13 @@ def choose(candidates: list[dict]) -> dict | None:
 def spectra(entry_file: Path, design: Path, episodes_csv: Path, n: int) -> list[dict]:
     """Wall stiffness and the three strongest frequencies of the final-window oscillation residual of the first
     ``n`` design-set episodes where ``entry_file``'s row fails and the tuned law holds."""
-    import csv
-
     from fsmm_gym.evaluation.entries import load_entry
     from fsmm_gym.evaluation.members import Task, run_member
     from fsmm_gym.evaluation.metrics import FINAL_WINDOW_S, oscillation_residual
     from fsmm_gym.evaluation.suites import load_suite
 
     entry = load_entry(entry_file)
-    rows = list(csv.DictReader(episodes_csv.open(newline="")))
+    rows = stress_records(episodes_csv)
     tuned = {r["seed"]: r["stable"] == "True" for r in rows if r["entry"] == TUNED}
     extra = [int(r["index"]) for r in rows if r["entry"] == entry.name and r["stable"] == "False" and tuned[r["seed"]]]
     suite = load_suite(design)
