@@ -3,8 +3,8 @@
 ``fsmm sweep`` ranks its trials on the task's ``validation`` suite, 26 episodes from the training
 distribution, where most trials score 26 of 26 and the IQM decides. This script ranks the same trial
 models (one seed each, their checkpoints picked on ``validation`` during training, as shipped) by the rule of
-``scripts/lowpass_choice.py`` on its design set (the base shaker's stress suite's ``wide_base`` part, seeds
-disjoint from the stress screen's): eligible where the failures where the tuned law holds are not
+``scripts/lowpass_choice.py`` on a design set of the search's task (its stress suite's ``wide_base`` part, seeds
+disjoint from the stress screen's; round nine's was the base shaker's): eligible where the failures where the tuned law holds are not
 significantly more than the other way (exact McNemar p >= 0.05), then the lowest design-set IQM. It trains
 nothing and ships nothing; its record compares that choice with the search's.
 
@@ -24,7 +24,9 @@ from pathlib import Path
 
 import yaml
 
-from lowpass_choice import (RULE, TASK, candidate_cells, choose, design_scores, design_set_text, design_suite, table_head,
+from fsmm_gym.evaluation.suites import task_slug
+
+from lowpass_choice import (RULE, candidate_cells, choose, design_scores, design_set_text, design_suite, table_head,
                             write_record, write_yaml)
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -33,13 +35,13 @@ ROOT = Path(__file__).resolve().parents[1]
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sweep", required=True, help="a finished search: results/rivals/sweeps/<sweep>.json")
-    parser.add_argument("--design-part", default="wide_base", help=f"the part of {TASK}'s stress suite (default wide_base)")
+    parser.add_argument("--design-part", default="wide_base", help="the part of the task's stress suite (default wide_base)")
     parser.add_argument("--experiments", type=Path, default=ROOT / "runs" / "sweeps", help="the searches' trial folders")
     parser.add_argument("--out", type=Path, default=ROOT / "results" / "rivals" / "design")
     args = parser.parse_args(argv)
     search = json.loads((ROOT / "results" / "rivals" / "sweeps" / f"{args.sweep}.json").read_text())
     runs = ROOT / "runs" / "design_reselect" / args.sweep
-    design = design_suite(TASK, args.design_part, runs)
+    task = None
     entries, models = {}, {}
     for trial in search["trials"]:
         label = trial["trial"]
@@ -48,20 +50,22 @@ def main(argv: list[str] | None = None) -> int:
             raise SystemExit(f"{models[label] / 'model.zip'} is missing: run the search first "
                              f"(fsmm sweep --config configs/sweeps/{args.sweep}.yaml --out {args.experiments})")
         cfg = yaml.safe_load((args.experiments / args.sweep / "trials" / label / "agent_config.yaml").read_text())
-        if cfg["env_id"] != "FSMMBaseShaker-v0":
-            raise SystemExit(f"{args.sweep}: the design set is {TASK}'s, the search's env is {cfg['env_id']}")
+        if task not in (None, task_slug(cfg["env_id"])):
+            raise SystemExit(f"{args.sweep}: trial {label} trained on {cfg['env_id']}, the others on {task}")
+        task = task_slug(cfg["env_id"])
         entries[label] = write_yaml(runs / f"entry_{label}.yaml", {
-            "name": f"reselect_{label.replace('-', '_')}_{TASK}", "kind": "sb3", "algo": search["algo"],
-            "baseline": search["base"], "models": [str(models[label] / "model.zip")], "env_kwargs": cfg["env_kwargs"],
+            "name": f"reselect_{label.replace('-', '_')}_{task}", "kind": "sb3", "algo": search["algo"],
+            "baseline": json.loads((models[label] / "meta.json").read_text())["baseline"], "models": [str(models[label] / "model.zip")], "env_kwargs": cfg["env_kwargs"],
             "description": f"trial {label} of {args.sweep} (scripts/design_reselect.py)"})
-    tuned_design, scored = design_scores(design, entries, models, runs)
+    design = design_suite(task, args.design_part, runs)
+    tuned_design, scored = design_scores(task, design, entries, models, runs)
     point = {t["trial"]: t["point"] for t in search["trials"]}
     trials = [{"trial": label, "point": point[label], **c} for label, c in scored.items()]
     choice = choose(trials)
     record = {
-        "sweep": args.sweep, "search_choice": search["chosen"]["trial"],
+        "sweep": args.sweep, "task": task, "search_choice": search["chosen"]["trial"],
         "design_choice": None if choice is None else choice["trial"],
-        "design_set": design_set_text(args.design_part), "rule": RULE.format(what="trial"),
+        "design_set": design_set_text(task, args.design_part), "rule": RULE.format(what="trial"),
         "tuned_law_design": tuned_design, "trials": trials,
         "command": "python scripts/design_reselect.py " + " ".join(argv if argv is not None else sys.argv[1:])}
     write_record(args.out, args.sweep, record, markdown(record))

@@ -97,13 +97,13 @@ def board(suite: str | Path, entries: dict[str, Path], out: Path) -> None:
                    stdout=subprocess.DEVNULL)
 
 
-def design_scores(design: Path, entries: dict[str, Path], models: dict[str, Path],
+def design_scores(task: str, design: Path, entries: dict[str, Path], models: dict[str, Path],
                   runs: Path) -> tuple[dict, dict[str, dict]]:
     """Run the tuned law and ``entries`` (label: entry file of one seed's model, whose folder is ``models[label]``) on the
-    design set and the task's ``standard`` suite; return the tuned law's design-set scores and each candidate's
+    design set and ``task``'s ``standard`` suite; return the tuned law's design-set scores and each candidate's
     validation pick, training CPU-minutes, design-set scores paired with the tuned law's, standard scores and eligibility."""
     board(design, entries, runs / "design")
-    board(f"{TASK}/standard", entries, runs / "standard")
+    board(f"{task}/standard", entries, runs / "standard")
     design_rows, standard_rows = rows_of(runs / "design" / "leaderboard.json"), rows_of(runs / "standard" / "leaderboard.json")
     scored = {}
     for label, entry_file in entries.items():
@@ -164,7 +164,7 @@ def main(argv: list[str] | None = None) -> int:
     design = design_suite(TASK, args.design_part, args.runs)
     runs_by_corner = corner_runs(AGENT, args.corners, args.runs)
     entries = entry_files(AGENT, runs_by_corner, baseline, args.runs)
-    tuned_design, scored = design_scores(design, entries, {k: r["model"] for k, r in runs_by_corner.items()}, args.runs)
+    tuned_design, scored = design_scores(TASK, design, entries, {k: r["model"] for k, r in runs_by_corner.items()}, args.runs)
     corners = [{"corner_hz": runs_by_corner[label]["corner_hz"], **c} for label, c in scored.items()]
     choice = choose(corners)
     if choice is not None:
@@ -174,7 +174,7 @@ def main(argv: list[str] | None = None) -> int:
     record = {
         "task": TASK, "started_from": AGENT, "agent_config": f"configs/agents/{SHIPPED}.yaml", "base": baseline,
         "cpu_minutes": sum(c["training_cpu_minutes"] for c in corners if c["corner_hz"] is not None),  # the parent's is its own
-        "design_set": design_set_text(args.design_part), "rule": RULE.format(what="corner"),
+        "design_set": design_set_text(TASK, args.design_part), "rule": RULE.format(what="corner"),
         "tuned_law_design": tuned_design,
         "corners": corners, "choice_hz": None if choice is None else choice["corner_hz"],
         "unfiltered_failure_spectra": spectra(entries["none"], design, args.runs / "design" / "episodes.csv", args.spectra)
@@ -184,8 +184,8 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-def design_set_text(part: str) -> str:
-    return f"configs/suites/{TASK}/stress.yaml, part {part} (seeds disjoint from the stress screen)"
+def design_set_text(task: str, part: str) -> str:
+    return f"configs/suites/{task}/stress.yaml, part {part} (seeds disjoint from the stress screen)"
 
 
 def write_record(folder: Path, stem: str, record: dict, text: str) -> None:
