@@ -25,15 +25,16 @@ def record() -> dict:
     return json.loads(RECORD.read_text())
 
 
-def _chosen_by_the_rule(candidates: list[dict]) -> dict:
-    """McNemar's p recomputed from each candidate's extra / fewer; eligibility and the choice from them."""
+def _chosen_by_the_rule(candidates: list[dict]) -> dict | None:
+    """McNemar's p recomputed from each candidate's extra / fewer; eligibility and the choice from them (None: none
+    eligible)."""
     for c in candidates:
         d = c["design"]
         p = 1.0 if d["extra"] + d["fewer"] == 0 else stats.binomtest(d["extra"], d["extra"] + d["fewer"], 0.5).pvalue
         assert d["mcnemar_p"] == pytest.approx(p, rel=1e-9)
         assert c["eligible"] == (p >= lowpass_choice.P_MIN or d["extra"] <= d["fewer"])
         assert d["paired"] == 1000
-    return min((c for c in candidates if c["eligible"]), key=lambda c: c["design"]["iqm_force_error_rel"])
+    return min((c for c in candidates if c["eligible"]), key=lambda c: c["design"]["iqm_force_error_rel"], default=None)
 
 
 def test_the_choice_follows_the_rule_from_the_recorded_counts(record):
@@ -41,13 +42,23 @@ def test_the_choice_follows_the_rule_from_the_recorded_counts(record):
     assert any(c["corner_hz"] is None for c in record["corners"])  # the unfiltered row is a candidate too
 
 
-def test_the_reward_searchs_reselection_follows_the_same_rule_over_all_its_trials():
+DESIGN_RECORDS = sorted((ROOT / "results" / "rivals" / "design").glob("*.json"))
+
+
+def test_the_base_shakers_reward_search_has_its_reselection():
+    assert ROOT / "results" / "rivals" / "design" / "ppo_integral_force_reward_base_shaker.json" in DESIGN_RECORDS
+
+
+@pytest.mark.parametrize("path", DESIGN_RECORDS, ids=[p.stem for p in DESIGN_RECORDS])
+def test_each_reselection_follows_the_same_rule_over_all_its_searchs_trials(path):
     """scripts/design_reselect.py: every trial of the search ranked on the design set, by the same rule."""
-    reselect = json.loads((ROOT / "results" / "rivals" / "design" / "ppo_integral_force_reward_base_shaker.json").read_text())
-    search = json.loads((ROOT / "results" / "rivals" / "sweeps" / "ppo_integral_force_reward_base_shaker.json").read_text())
+    reselect = json.loads(path.read_text())
+    search = json.loads((ROOT / "results" / "rivals" / "sweeps" / f"{reselect['sweep']}.json").read_text())
+    assert path.stem == reselect["sweep"]
     assert sorted(t["trial"] for t in reselect["trials"]) == sorted(t["trial"] for t in search["trials"])
     assert reselect["search_choice"] == search["chosen"]["trial"]
-    assert reselect["design_choice"] == _chosen_by_the_rule(reselect["trials"])["trial"]
+    choice = _chosen_by_the_rule(reselect["trials"])
+    assert reselect["design_choice"] == (None if choice is None else choice["trial"])
 
 
 def test_the_shipped_config_entry_and_models_are_the_choice(record):
