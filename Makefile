@@ -56,7 +56,7 @@ FORCE_REWARD_TASKS := base_shaker
 # that row with its residual low-passed, the corner chosen on a design set of stress episodes
 # (scripts/lowpass_choice.py): residual_ppo_integral_force_reward_lowpass_tuned_<task>
 LOWPASS_TASKS := base_shaker
-VI_SEARCHED_TASKS := force_tracking layered_wall
+VI_SEARCHED_TASKS := force_tracking layered_wall degraded_sensing
 # the searched variable-impedance SAC's choice also scheduling the task's tuned law: sac_variable_impedance_on_tuned_<task>
 VI_ON_TUNED_TASKS := force_tracking
 RIVAL_ENTRIES := robust_force_tuned robust_position_tuned accel_feedback_tuned pi_robust_force_tuned adaptive_robust_force
