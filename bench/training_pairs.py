@@ -1,0 +1,57 @@
+"""PPO training throughput of two trees, alternated in pairs of processes (issue 17's before/after figure).
+
+On a noisy 2-core host a single run's steps/s moves by more than a change's effect, so a claim
+compares two trees measured in turn: each pair runs ``bench/training_throughput.py``'s ``steps_per_s``
+for ``ppo_vec.yaml`` (8 envs in the batched core, the median of ``--repeats`` × ``--steps`` env steps)
+in a fresh process of the *before* tree's venv, then of the *after* tree's. It prints each pair and
+the ratio of the medians. Each tree needs its own ``.venv`` (``make install`` in it; for an older
+commit, ``git worktree add /tmp/before <commit> && make -C /tmp/before install``).
+
+Usage: ``python bench/training_pairs.py --before /tmp/before [--after .] [--pairs 5]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import subprocess
+from pathlib import Path
+
+PROBE = ("import sys; sys.path.insert(0, 'bench'); from training_throughput import steps_per_s; "
+         "print(steps_per_s('ppo_vec.yaml', 'ppo', {steps}, {repeats}))")
+
+
+def tree_steps_per_s(tree: Path, steps: int, repeats: int) -> float:
+    """PPO steps/s through the vector env, measured by ``tree``'s own code in a fresh process of its venv."""
+    python = tree / ".venv" / "bin" / "python"
+    if not python.is_file():
+        raise SystemExit(f"{python} is missing: run `make install` in {tree}")
+    out = subprocess.run([str(python), "-c", PROBE.format(steps=steps, repeats=repeats)], cwd=tree, check=True,
+                         capture_output=True, text=True).stdout
+    return float(out.strip().splitlines()[-1])
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--before", type=Path, required=True, help="the tree before the change (with its .venv)")
+    parser.add_argument("--after", type=Path, default=Path(__file__).resolve().parents[1], help="default: this tree")
+    parser.add_argument("--pairs", type=int, default=5)
+    parser.add_argument("--steps", type=int, default=8192, help="env steps per timed learn call")
+    parser.add_argument("--repeats", type=int, default=5, help="timed learn calls per process (their median)")
+    args = parser.parse_args(argv)
+    if args.pairs < 1 or args.steps < 1 or args.repeats < 1:
+        raise SystemExit("--pairs, --steps and --repeats must be positive")
+    before, after = [], []
+    for i in range(args.pairs):
+        before.append(tree_steps_per_s(args.before.resolve(), args.steps, args.repeats))
+        after.append(tree_steps_per_s(args.after.resolve(), args.steps, args.repeats))
+        print(f"pair {i + 1}: before {before[-1]:.0f}, after {after[-1]:.0f} steps/s ({after[-1] / before[-1]:.2f}x)")
+    ratios = [a / b for a, b in zip(after, before)]
+    print(f"medians: before {statistics.median(before):.0f}, after {statistics.median(after):.0f} steps/s: "
+          f"{statistics.median(after) / statistics.median(before):.2f}x (pairs {min(ratios):.2f}-{max(ratios):.2f}x, "
+          f"median {statistics.median(ratios):.2f}x)")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
