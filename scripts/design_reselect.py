@@ -25,9 +25,9 @@ from pathlib import Path
 import yaml
 
 from fsmm_gym.evaluation.suites import task_slug
-
 from lowpass_choice import (RULE, candidate_cells, choose, design_scores, design_set_text, design_suite, table_head,
                             write_record, write_yaml)
+from sweep_choice import point_text
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -75,7 +75,7 @@ def main(argv: list[str] | None = None) -> int:
 def markdown(record: dict) -> str:
     lines = table_head(f"{record['sweep']}'s trials on a design set (scripts/design_reselect.py)", record, ["trial", "point"])
     for t in sorted(record["trials"], key=lambda t: t["design"]["iqm_force_error_rel"]):
-        point = ", ".join(f"{k.split('.')[-1]} {x:g}" for k, x in t["point"].items())
+        point = point_text({k.split(".")[-1]: x for k, x in t["point"].items()})
         lines.append(f"| {t['trial']} | {point} | {candidate_cells(t)}")
     lines += ["", f"The search chose {record['search_choice']} (validation); the design set's rule chooses "
                   f"{record['design_choice'] or 'none'}.", ""]

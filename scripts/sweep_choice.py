@@ -30,7 +30,7 @@ SEEDS = (0, 1, 2)
 SCRIPT = "scripts/sweep_choice.py"
 
 
-def _point_text(point: dict) -> str:
+def point_text(point: dict) -> str:
     """A search point as ``key value, ...`` (numbers as %g, a mapping such as impedance bounds as its items)."""
     def text(v):
         return ", ".join(f"{k} {text(x)}" for k, x in v.items()) if isinstance(v, dict) else f"{v:g}"
@@ -68,7 +68,7 @@ def record(sweep: str, agent: str, experiments: Path) -> None:
     atomic_write_json(Path("results/rivals/sweeps") / f"{spec.name}.json", out)
     header = (f"# Issue 19: the choice of the hyperparameter search configs/sweeps/{spec.name}.yaml (20 settings, seed 0,\n"
               f"# {spec.timesteps} steps each, selected on the task's validation suite): {best['trial']}, "
-              f"{_point_text(best['point'])};\n"
+              f"{point_text(best['point'])};\n"
               f"# validation stability {best['stability_rate']:.3f}, IQM rel. error {best['iqm_force_error_rel']:.4f} "
               f"(results/rivals/sweeps/{spec.name}.json). Written by {SCRIPT}.\n")
     atomic_write_text(config_path("agents", f"{agent}.yaml"), header + text)
@@ -101,7 +101,7 @@ def entry(sweep: str, agent: str) -> None:
             + yaml.safe_dump({"name": name, "kind": "sb3", "algo": spec.algo, "baseline": baseline, "models": models,
                               "env_kwargs": env_kwargs,
                               "description": f"{what[0].upper()}{what[1:]} on {env_id}, hyperparameters searched "
-                                             f"({_point_text(chosen)}; "
+                                             f"({point_text(chosen)}; "
                                              f"3 seeds, {spec.timesteps // 1000}k steps each)"}, sort_keys=False))
     atomic_write_text(config_path("entries", f"{name}.yaml"), text)
     print(f"wrote configs/entries/{name}.yaml")
