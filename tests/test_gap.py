@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from fsmm_gym.cli import main
+from fsmm_gym.config import config_path
 from fsmm_gym.errors import ConfigFileError
 from fsmm_gym.evaluation.aggregate import iqm
 from fsmm_gym.evaluation.gap_config import check_stability, load_gap_config
@@ -108,6 +109,19 @@ def test_the_shipped_grid_is_valid_and_predicted_stable():
     assert 12 <= len(config.candidates) <= 24 and {"robust_force_fig4_7", "robust_force_soft_setpoint"} <= {
         c.name for c in config.candidates}
     assert set(check_stability(config)) == {c.name for c in config.candidates}
+
+
+def test_the_gates_record_names_a_shipped_reference_config_the_same_in_every_checkout(tmp_path):
+    """The grid's reference file beside it is loaded from this checkout's absolute path and recorded by its path under
+    configs/ (results/gap/gap.json is committed); a file outside the shipped configs is recorded as loaded."""
+    config = load_gap_config("grid")
+    shipped = str(config_path("gap", "pi_soft_setpoint.yaml").resolve())
+    assert shipped in config.reference_entries
+    assert config.to_dict()["reference_entries"] == ["robust_force_soft_setpoint", "configs/gap/pi_soft_setpoint.yaml"]
+    (tmp_path / "pi_soft_setpoint.yaml").write_text(config_path("gap", "pi_soft_setpoint.yaml").read_text())
+    (tmp_path / "grid.yaml").write_text(config_path("gap", "grid.yaml").read_text())
+    elsewhere = load_gap_config(tmp_path / "grid.yaml")
+    assert elsewhere.to_dict()["reference_entries"][1] == str((tmp_path / "pi_soft_setpoint.yaml").resolve())
 
 
 @pytest.mark.parametrize("edit, field, message", [

@@ -94,7 +94,7 @@ class GapConfig:
         return {"name": self.name, "description": self.description, "source": self.source, "grid": self.grid,
                 "candidates": [{"name": c.name, **c.parameters} for c in self.candidates],
                 "protocol": vars(self.protocol), "gate": vars(self.gate),
-                "reference_entries": list(self.reference_entries), "stability_check": self.stability_check}
+                "reference_entries": [_shown(r) for r in self.reference_entries], "stability_check": self.stability_check}
 
 
 def _number(value: Any, src: str, where: str, *, positive: bool = True) -> float:
@@ -221,6 +221,18 @@ def load_gap_config(name_or_path: str | Path = "grid") -> GapConfig:
 
 def _source(path: Path) -> str:
     return f"configs/gap/{path.name}" if path.parent == config_path("gap") else str(path)
+
+
+def _shown(reference: str) -> str:
+    """A reference entry as the gate's record shows it: a shipped config file by its path under ``configs/`` (the
+    same in every checkout), anything else as given."""
+    path = Path(reference)
+    if path.is_absolute():
+        try:
+            return f"configs/{path.relative_to(config_path().resolve()).as_posix()}"
+        except ValueError:
+            pass
+    return reference
 
 
 def _protocol(data: Any, src: str) -> Protocol:
