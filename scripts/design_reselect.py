@@ -55,7 +55,8 @@ def main(argv: list[str] | None = None) -> int:
         task = task_slug(cfg["env_id"])
         entries[label] = write_yaml(runs / f"entry_{label}.yaml", {
             "name": f"reselect_{label.replace('-', '_')}_{task}", "kind": "sb3", "algo": search["algo"],
-            "baseline": json.loads((models[label] / "meta.json").read_text())["baseline"], "models": [str(models[label] / "model.zip")], "env_kwargs": cfg["env_kwargs"],
+            "baseline": json.loads((models[label] / "meta.json").read_text())["baseline"],
+            "models": [str(models[label] / "model.zip")], "env_kwargs": cfg["env_kwargs"],
             "description": f"trial {label} of {args.sweep} (scripts/design_reselect.py)"})
     design = design_suite(task, args.design_part, runs)
     tuned_design, scored = design_scores(task, design, entries, models, runs)

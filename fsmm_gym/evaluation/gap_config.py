@@ -215,24 +215,17 @@ def load_gap_config(name_or_path: str | Path = "grid") -> GapConfig:
             raise ConfigFileError(src, "reference_entries", f"entry name {n!r} is taken (by another reference, or "
                                                             "the arms 'fixed' and 'oracle')")
     references = tuple(r for _, r in named)
-    return GapConfig(name, str(data.get("description", "")), _source(path), tuple(candidates), protocol, gate,
+    return GapConfig(name, str(data.get("description", "")), _shown(path), tuple(candidates), protocol, gate,
                      references, parse_stability_check(data.get("stability_check"), src), grid)
 
 
-def _source(path: Path) -> str:
-    return f"configs/gap/{path.name}" if path.parent == config_path("gap") else str(path)
-
-
-def _shown(reference: str) -> str:
-    """A reference entry as the gate's record shows it: a shipped config file by its path under ``configs/`` (the
-    same in every checkout), anything else as given."""
-    path = Path(reference)
-    if path.is_absolute():
-        try:
-            return f"configs/{path.relative_to(config_path().resolve()).as_posix()}"
-        except ValueError:
-            pass
-    return reference
+def _shown(file: str | Path) -> str:
+    """A config file as the gate's record shows it (its grid's ``source``, a reference entry): a shipped one by its path
+    under ``configs/`` (the same in every checkout), anything else as given."""
+    path, shipped = Path(file), config_path().resolve()
+    if path.is_absolute() and path.resolve().is_relative_to(shipped):
+        return f"configs/{path.resolve().relative_to(shipped).as_posix()}"
+    return str(file)
 
 
 def _protocol(data: Any, src: str) -> Protocol:
