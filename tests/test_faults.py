@@ -24,7 +24,7 @@ def _kill_when(cmd: list[str], cwd: Path, ready, timeout_s: float = 60) -> None:
         while not ready():
             assert proc.poll() is None, f"ended before it could be killed: {proc.stderr.read().decode()}"
             assert time.monotonic() < deadline, "nothing to kill it after"
-            time.sleep(0.05)
+            time.sleep(0.005)
         proc.send_signal(signal.SIGKILL)
         proc.wait(timeout=30)
     finally:
@@ -100,6 +100,8 @@ def test_killed_and_resumed_training_matches_a_run_stopped_at_the_same_checkpoin
     ``config.yaml`` and ``eval_history.json``. ``meta.json`` differs in wall and CPU times and paths only.
     """
     pytest.importorskip("stable_baselines3")
+    from fsmm_gym.agents.artifacts import checkpoint_problem, checkpoint_steps
+
     cfg = tmp_path / "ppo_tiny.yaml"
     cfg.write_text(PPO_TINY)
 
@@ -108,19 +110,24 @@ def test_killed_and_resumed_training_matches_a_run_stopped_at_the_same_checkpoin
                 "--timesteps", str(steps), "--seed", "3", "--config", str(cfg), "--runs-dir", f"{name}_run",
                 "--out", f"{name}_model", "--checkpoint-freq", "128", "--eval-freq", "0", "--no-progress", *extra]
 
-    first = tmp_path / "killed_run" / "checkpoints" / "rl_model_128_steps.zip"
-    _kill_when(cmd("killed", 512), tmp_path, first.exists)
-    assert not (tmp_path / "killed_model").exists()
-    subprocess.run(cmd("killed", 512, "--resume"), cwd=tmp_path, check=True, capture_output=True)
-    subprocess.run(cmd("stopped", 128), cwd=tmp_path, check=True, capture_output=True)
-    subprocess.run(cmd("stopped", 512, "--resume"), cwd=tmp_path, check=True, capture_output=True)
     killed, stopped = tmp_path / "killed_run", tmp_path / "stopped_run"
+    _kill_when(cmd("killed", 512), tmp_path, (killed / "checkpoints" / "rl_model_128_steps.zip").exists)
+    assert not (tmp_path / "killed_model").exists()
+    # on a fast CPU the kill can land after a later checkpoint: the resume starts from the last whole one, and the
+    # clean stop is made there
+    resumed_from = max(s for s in checkpoint_steps(killed / "checkpoints")
+                       if checkpoint_problem(killed / "checkpoints", s) is None)
+    assert resumed_from < 512
+    subprocess.run(cmd("killed", 512, "--resume"), cwd=tmp_path, check=True, capture_output=True)
+    subprocess.run(cmd("stopped", resumed_from), cwd=tmp_path, check=True, capture_output=True)
+    subprocess.run(cmd("stopped", 512, "--resume"), cwd=tmp_path, check=True, capture_output=True)
     for step in (128, 256, 384, 512):
         name = f"checkpoints/rl_model_{step}_steps.zip"
         a, b = _sb3_parts(killed / name), _sb3_parts(stopped / name)
-        if step == 128:  # written by sessions asked for 512 and 128 steps: their budgets differ
-            assert (a["data"].pop("_total_timesteps"), b["data"].pop("_total_timesteps")) == (512, 128)
-            assert (a["data"].pop("_current_progress_remaining"), b["data"].pop("_current_progress_remaining")) == (0.75, 0.0)
+        if step <= resumed_from:  # written by sessions asked for 512 and resumed_from steps: their budgets differ
+            assert (a["data"].pop("_total_timesteps"), b["data"].pop("_total_timesteps")) == (512, resumed_from)
+            assert (a["data"].pop("_current_progress_remaining"), b["data"].pop("_current_progress_remaining")) == (
+                1.0 - step / 512, 1.0 - step / resumed_from)
         assert a == b, name
     assert _sb3_parts(tmp_path / "killed_model" / "model.zip") == _sb3_parts(tmp_path / "stopped_model" / "model.zip")
     for name in ("config.yaml", "eval_history.json"):
