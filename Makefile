@@ -56,6 +56,9 @@ FORCE_REWARD_TASKS := base_shaker
 # that row with its residual low-passed, the corner chosen on a design set of stress episodes
 # (scripts/lowpass_choice.py): residual_ppo_integral_force_reward_lowpass_tuned_<task>
 LOWPASS_TASKS := base_shaker
+# that row (unfiltered) under a residual supervisor, the threshold chosen on the same design set
+# (scripts/supervisor_choice.py): residual_ppo_integral_force_reward_supervised_tuned_<task>
+SUPERVISED_TASKS := base_shaker
 VI_SEARCHED_TASKS := force_tracking layered_wall degraded_sensing
 # the searched variable-impedance SAC's choice also scheduling the task's tuned law: sac_variable_impedance_on_tuned_<task>
 VI_ON_TUNED_TASKS := force_tracking
@@ -75,6 +78,8 @@ leaderboard: install
 			learned="$$learned residual_ppo_integral_force_reward_tuned_$$task";; esac; \
 		case " $(LOWPASS_TASKS) " in *" $$task "*) \
 			learned="$$learned residual_ppo_integral_force_reward_lowpass_tuned_$$task";; esac; \
+		case " $(SUPERVISED_TASKS) " in *" $$task "*) \
+			learned="$$learned residual_ppo_integral_force_reward_supervised_tuned_$$task";; esac; \
 		case " $(VI_SEARCHED_TASKS) " in *" $$task "*) \
 			learned="$$learned sac_variable_impedance_tuned_$$task";; esac; \
 		case " $(VI_ON_TUNED_TASKS) " in *" $$task "*) \

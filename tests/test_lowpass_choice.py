@@ -1,5 +1,6 @@
-"""Issue 19, round nine: the low-passed learned row runs what scripts/lowpass_choice.py chose, by its stated rule,
-and scripts/design_reselect.py ranks a search's trials by the same rule."""
+"""Issue 19, rounds nine and eleven: the low-passed learned row runs what scripts/lowpass_choice.py chose, and the
+supervised one what scripts/supervisor_choice.py chose, by their stated rule; scripts/design_reselect.py ranks a
+search's trials by the same rule."""
 
 from __future__ import annotations
 
@@ -18,6 +19,7 @@ import lowpass_choice  # noqa: E402
 import rivals_table  # noqa: E402
 
 RECORD = ROOT / "results" / "rivals" / "lowpass" / "base_shaker.json"
+SUPERVISOR_RECORD = ROOT / "results" / "rivals" / "supervisor" / "base_shaker.json"
 
 
 @pytest.fixture(scope="module")
@@ -82,3 +84,18 @@ def test_the_row_counts_the_probe_and_its_parents_searches_in_cpu_minutes(record
     parent_seeds = sum(json.loads((ROOT / "agents" / "models" / lowpass_choice.AGENT / f"seed{s}" / "meta.json").read_text())
                        ["cpu_time_s"] for s in range(3)) / 60.0
     assert mine == pytest.approx(parent - parent_seeds + record["cpu_minutes"] + seeds, rel=1e-9)
+
+
+def test_the_supervised_row_runs_its_parents_models_with_the_threshold_the_rule_chose():
+    import supervisor_choice
+
+    record = json.loads(SUPERVISOR_RECORD.read_text())
+    assert record["choice_threshold_n"] == _chosen_by_the_rule(record["candidates"])["threshold_n"]
+    assert any(c["threshold_n"] is None for c in record["candidates"])  # the unsupervised row is a candidate too
+    parent = yaml.safe_load((ROOT / "configs" / "entries" / f"{supervisor_choice.PARENT}.yaml").read_text())
+    entry = yaml.safe_load((ROOT / record["entry"]).read_text())
+    assert entry["models"] == parent["models"] and entry["baseline"] == parent["baseline"]
+    assert entry["env_kwargs"] == {**parent["env_kwargs"], "residual_supervisor": {"threshold_n": record["choice_threshold_n"]}}
+    searches = [json.loads(p.read_text()) for folder in ("sweeps", "lowpass")
+                for p in sorted((ROOT / "results" / "rivals" / folder).glob("*.json"))]
+    assert rivals_table.cpu_minutes(entry["name"], searches) == rivals_table.cpu_minutes(parent["name"], searches)

@@ -32,6 +32,7 @@ from fsmm_gym.control.law import (FORCE_BASED, L_PRE_LAG, L_VARIABLE, N_LAW, N_L
 from fsmm_gym.tasks.models import ContactModel
 from fsmm_gym.sim.native import MJ_STEP, N_POINTERS, MujocoTimersPaused
 from fsmm_gym.control.observation import PRIVILEGED_SIZE, encode_row
+from fsmm_gym.control.supervisor import N_SUPERVISOR_STATE, ResidualSupervisor, reset_supervisor
 from fsmm_gym.sim.physics import N_STATE, N_WALL, W_HAS_EXTERNAL, W_PATCH_Y0, ContactPhysics
 from fsmm_gym.sim.sensors import MAX_FORCE_DELAY_TICKS, SensorSuite, measure
 from fsmm_gym.tasks.base import (CH_BASE_FORCE, CH_FORCE_DELAY, CH_FORCE_LOWPASS, CH_TIP_FORCE, CHANNELS,
@@ -46,6 +47,7 @@ STEP_TERMS = (*REWARD_TERMS, "cost", *COST_TERMS)  # in the order of fsmm_gym.ta
 INFO_KEYS = ("time_s", "target_force", "contact_force", "measured_force", "penetration", "base_acceleration",
              "in_contact", "diverged", "action_clipped", "actuator_saturation_fraction", "commanded_force", *STEP_TERMS)
 IMPEDANCE_INFO_KEYS = ("desired_damping", "desired_stiffness")  # the applied (b_d, k_d), variable impedance only
+SUPERVISOR_INFO_KEY = "residual_supervisor_gate"  # with a residual supervisor only: 1 open, 0 switched off
 RESIDUAL_ENTRIES = ("after_law", "before_lag_inverse")
 MAX_TICKS_PER_STEP = 100_000  # control ticks in one agent step (bounds memory and time per call)
 MAX_SUBSTEPS = 1_000  # physics steps per control tick
@@ -177,10 +179,12 @@ class StepResult:
         return (self.out[:, O_TICKS] - self.out[:, O_DIVERGED]).astype(np.int64)
 
 
-def info_layout(task_dim: int, variable_impedance: bool) -> tuple[tuple[str, int, int, type], ...]:
+def info_layout(task_dim: int, variable_impedance: bool,
+                supervised: bool = False) -> tuple[tuple[str, int, int, type], ...]:
     """Where each info key sits in a kernel info row: ``(key, column, width, type)``, width 0 for a
     scalar of that Python type, else a vector of ``width`` floats; in the order of ``INFO_KEYS``
-    (then ``IMPEDANCE_INFO_KEYS`` in the variable-impedance mode)."""
+    (then ``IMPEDANCE_INFO_KEYS`` in the variable-impedance mode, or ``SUPERVISOR_INFO_KEY`` with a
+    residual supervisor, in the same column)."""
     d = task_dim
     layout = (("time_s", I_TIME, 0, float), ("target_force", I_TARGET, 0, float), ("contact_force", I_CONTACT, 0, float),
               ("measured_force", I_MEASURED, 0, float), ("penetration", I_PENETRATION, 0, float),
@@ -191,6 +195,8 @@ def info_layout(task_dim: int, variable_impedance: bool) -> tuple[tuple[str, int
               *((name, I_TERMS + i, 0, float) for i, name in enumerate(STEP_TERMS)))
     if variable_impedance:
         layout += tuple((name, I_BASE_ACCELERATION + 2 * d + i, 0, float) for i, name in enumerate(IMPEDANCE_INFO_KEYS))
+    elif supervised:
+        layout += ((SUPERVISOR_INFO_KEY, I_BASE_ACCELERATION + 2 * d, 0, float),)
     return layout
 
 
@@ -219,6 +225,9 @@ class CoreOptions:
             ``"before_lag_inverse"`` (added in front of a force-based law's ``Q⁻¹``).
         residual_energy_tank_j: Capacity of an energy tank on the residual, J
             (``fsmm_gym.control.passivity``; its level is observed); None: no tank.
+        residual_supervisor: A mapping of ``fsmm_gym.control.supervisor.ResidualSupervisor`` fields
+            (``threshold_n`` required): the residual is switched off for the rest of the episode once
+            the measured normal force rings above the threshold; None: no supervisor.
     """
 
     task: Callable[..., Any] | None = None
@@ -233,6 +242,7 @@ class CoreOptions:
     impedance_bounds: Mapping[str, Any] | None = None
     residual_entry: str = "after_law"
     residual_energy_tank_j: float | None = None
+    residual_supervisor: Mapping[str, Any] | None = None
 
     def __post_init__(self) -> None:
         put = object.__setattr__
@@ -252,6 +262,8 @@ class CoreOptions:
                 "applies to action_mode='variable_impedance' only")
         if self.action_mode == "variable_impedance":
             ImpedanceBounds.from_mapping(self.impedance_bounds)  # its own checks, named
+        if self.residual_supervisor is not None:
+            ResidualSupervisor.from_mapping(self.residual_supervisor)
 
 
 class BatchedCore:
@@ -312,6 +324,10 @@ class BatchedCore:
         self.action_scale = 1.0 if variable else self.residual_scale if law is not None else self.max_command_force
         self._check_residual_options(law, variable, residual_entry, residual_energy_tank_j)
         self.residual_entry, self.residual_energy_tank_j = residual_entry, residual_energy_tank_j
+        supervisor = self._checked_supervisor(o.residual_supervisor, law, variable)
+        self.supervisor_constants = (supervisor.constants(timing.control_dt) if supervisor is not None
+                                     else np.zeros(0))
+        self.supervisor = np.zeros((B, N_SUPERVISOR_STATE))  # each slot's supervisor state
         tank = residual_energy_tank_j is not None
         self.tank_constants = np.array([residual_energy_tank_j or 0.0, timing.control_dt])
         n_privileged = PRIVILEGED_SIZE if self.privileged_observation else 0
@@ -365,14 +381,14 @@ class BatchedCore:
             obs_consts=self.obs_constants, scale=float(self.action_scale), residual_alpha=float(self.residual_alpha),
             integral_dt=float(self.integral_dt), impedance_consts=self.impedance_constants,
             impedance_at=int(self.impedance_at), tank_consts=self.tank_constants, tank_at=int(self.tank_at),
-            control_dt=float(timing.control_dt))
+            supervisor_consts=self.supervisor_constants, control_dt=float(timing.control_dt))
         self._tables = SlotTables(self.pointers, self.walls, self.states, self.meas, self.stds, self.law_state,
                                   self.task_model, self.ticks, self.residual, self.commands, self.tail, self.obs,
-                                  self.measured_force)
+                                  self.measured_force, self.supervisor)
         self._outputs = StepOutputs(np.zeros((B, N_OUT)), np.empty((B, info_width(d))), self.trace_force,
                                     self.trace_accel, self.trace_sat, self.trace_tangential, self.trace_tip,
                                     np.zeros(B, np.bool_))
-        self._info_layout = info_layout(d, variable)
+        self._info_layout = info_layout(d, variable, supervisor is not None)
         # slot_infos' plan: the float scalars picked at once, the other scalars converted, the vectors sliced
         scalars = [(key, col) for key, col, width, kind in self._info_layout if not width and kind is float]
         self._info_columns = (
@@ -428,6 +444,17 @@ class BatchedCore:
             if variable or law is None or entry != "after_law":
                 raise InvalidParameterError("residual_energy_tank_j", tank_j, "applies to a residual added after a "
                                             "controller's law (it needs the law's task-space velocity)")
+
+    @staticmethod
+    def _checked_supervisor(values: Mapping[str, Any] | None, law: ImpedanceLaw | None,
+                            variable: bool) -> ResidualSupervisor | None:
+        if values is None:
+            return None
+        supervisor = ResidualSupervisor.from_mapping(values)
+        if variable or law is None:
+            raise InvalidParameterError("residual_supervisor", dict(values), "applies to residual actions on a "
+                                        "controller's law (the law alone is what it falls back to)")
+        return supervisor
 
     def release(self) -> None:
         """Hand this core's physics slots to the next core built in this process (building a slot's
@@ -492,6 +519,7 @@ class BatchedCore:
         encode_row(self.obs_constants, d, self.meas[b], self.tail[b], self.obs[b, :self._constants.obs_width])
         self._observe_task(np.array([b]))
         self.measured_force[b] = -self.meas[b, 2 * d]
+        reset_supervisor(self.supervisor[b], self.meas[b, 2 * d])
         return p
 
     def _slot_schedule(self, b: int, tick: int) -> np.ndarray:

@@ -32,6 +32,7 @@ from fsmm_gym.control.law import L_PRE_LAG, N_LAW_WORK, S_BD, S_KD, law_command,
 from fsmm_gym.sim.native import P_QACC, P_QPOS, f64_view
 from fsmm_gym.control.observation import FORCE_SCALE_N, INTEGRAL_LIMIT_S, encode_row
 from fsmm_gym.control.passivity import tank_step
+from fsmm_gym.control.supervisor import G_GATE, supervisor_tick
 from fsmm_gym.sim.physics import (MODEL_1D, S_FORCE, S_PENETRATION, S_TANGENTIAL, S_TIP_X, S_TIP_Y, W_BASE_FX,
                                   W_DAMPING, W_STIFFNESS, W_TIP_FX, W_X, W_X_NOMINAL, advance, schedule_wall)
 from fsmm_gym.sim.sensors import measure
@@ -82,6 +83,7 @@ class StepConstants(NamedTuple):
     impedance_at: int  # where the tail holds the applied impedance (-1: residual mode)
     tank_consts: np.ndarray  # (capacity J, control dt s) of the energy tank
     tank_at: int  # where the tail holds the tank level (-1: no tank)
+    supervisor_consts: np.ndarray  # fsmm_gym.control.supervisor (empty: no residual supervisor)
     control_dt: float  # s
 
 
@@ -101,6 +103,7 @@ class SlotTables(NamedTuple):
     tail: np.ndarray  # (B, tail) the observation's extra entries
     obs: np.ndarray  # (B, obs size) float32
     measured_force: np.ndarray  # (B,) F/T along the wall normal at the last observation, N
+    supervisor: np.ndarray  # (B, N_SUPERVISOR_STATE) fsmm_gym.control.supervisor
 
 
 class StepInputs(NamedTuple):
@@ -197,6 +200,8 @@ def write_info(c, t, x, y, b):
         row[I_BASE_ACCELERATION + i], row[I_BASE_ACCELERATION + n + i] = qacc[i], t.commands[b, i]
     if c.impedance_at >= 0:
         row[I_BASE_ACCELERATION + 2 * n], row[I_BASE_ACCELERATION + 2 * n + 1] = t.law_state[b, S_BD], t.law_state[b, S_KD]
+    elif c.supervisor_consts.shape[0] > 0:
+        row[I_BASE_ACCELERATION + 2 * n] = t.supervisor[b, G_GATE]
 
 
 @njit(cache=True)
@@ -214,7 +219,9 @@ def advance_batch(mj_step, c, t, x, y):
     ``tail[b, impedance_at:impedance_at + 2]``. With ``L_PRE_LAG`` set in the law's parameters the
     residual enters in front of the law's ``Q⁻¹`` instead of after the law; with ``c.tank_at >= 0``
     an energy tank of ``c.tank_consts = (capacity J, control dt s)`` (``fsmm_gym.control.passivity``)
-    scales it, its level kept and observed at ``tail[b, tank_at]``. ``y.out[b]`` must be zero at the
+    scales it, its level kept and observed at ``tail[b, tank_at]``. With ``c.supervisor_consts`` not
+    empty a residual supervisor (``fsmm_gym.control.supervisor``) reads each tick's F/T normal force and
+    its gate ``t.supervisor[b]`` scales the residual from the next tick on. ``y.out[b]`` must be zero at the
     start of the step; the observation (``t.obs[b]``) and ``t.measured_force[b]`` (F/T along the
     wall normal, N) are updated unless the slot diverged (its last finite observation stays).
     ``t.tail[b]`` holds the observation's extra entries (the privileged block, the applied
@@ -230,6 +237,7 @@ def advance_batch(mj_step, c, t, x, y):
     wall_moves = sc[CH_WALL_STIFFNESS] or sc[CH_WALL_DAMPING] or sc[CH_WALL_POSITION]
     external = sc[CH_BASE_FORCE] or sc[CH_TIP_FORCE]
     sensed = sc[CH_FORCE_BIAS] or sc[CH_FORCE_DELAY] or sc[CH_FORCE_LOWPASS]
+    supervised = c.supervisor_consts.shape[0] > 0
     last_offset = x.schedule.shape[1] - n_ticks
     for b in range(t.pointers.shape[0]):
         x.offsets[b] = t.ticks[b] - x.schedule_start[b]  # the core refreshed the rows of every active slot
@@ -256,6 +264,9 @@ def advance_batch(mj_step, c, t, x, y):
             if c.impedance_at < 0:  # this tick's residual force (low-passed)
                 for i in range(n):
                     rr[i] = push[i] if alpha == 0.0 else resid[i] + alpha * (push[i] - resid[i])
+                if supervised:
+                    for i in range(n):
+                        rr[i] *= t.supervisor[b, G_GATE]
             if c.has_law:
                 law_command(lp, ls, tm, n, m, cmd, rr, work)
             if c.impedance_at >= 0:  # the action moves the law's impedance; no force is added
@@ -304,6 +315,8 @@ def advance_batch(mj_step, c, t, x, y):
             measure(n, c.sensor_consts, t.stds[b], qpos[n:], ft, qacc, s[COL_TARGET], noise[k], effects, m)
             if sc[CH_SETPOINT]:
                 m[c.setpoint_at] = s[COL_SETPOINT]
+            if supervised:
+                supervisor_tick(c.supervisor_consts, t.supervisor[b], m[2 * n], t.ticks[b])
             if c.integral_dt > 0.0:
                 j = tail.shape[0] - 1
                 e = tail[j] + (m[4 * n] + m[2 * n]) / FORCE_SCALE_N * c.integral_dt  # F* - (-F/T_x)

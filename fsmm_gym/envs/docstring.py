@@ -79,7 +79,10 @@ COMMON_SECTIONS = """
     ``residual_lowpass_hz`` (None), ``residual_entry`` (``"after_law"``; ``"before_lag_inverse"``
     adds the residual in front of a robust force-based law's ``Q⁻¹``), ``residual_energy_tank_j``
     (None; a capacity in J puts an energy tank on the residual, ``fsmm_gym.control.passivity``, whose
-    level ``E/E_max`` is appended to the observation), ``action_mode`` (``"residual"``;
+    level ``E/E_max`` is appended to the observation), ``residual_supervisor`` (None; a mapping of
+    ``fsmm_gym.control.supervisor.ResidualSupervisor`` fields, ``threshold_n`` required, switches the
+    residual off for the rest of the episode once the measured normal force rings above it;
+    ``info["residual_supervisor_gate"]``), ``action_mode`` (``"residual"``;
     ``"variable_impedance"`` above), ``impedance_bounds`` (None: the defaults; a mapping of
     ``fsmm_gym.control.impedance.ImpedanceBounds`` fields), ``force_error_integral_observation`` (False: True appends
     ``∫ (F* - F_measured)/50 N dt``, s, clipped to ±2), ``task`` (None: ``fsmm_gym.tasks.force_step.ContactTask``; a subclass or
