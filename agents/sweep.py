@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import logging
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -100,8 +101,11 @@ def run_sweep(spec: SweepSpec, out: str | Path, progress: bool = True) -> list[T
         RunStateError: The folder holds another sweep. KeyboardInterrupt: the run was
         interrupted (Tune saved its state; run again to resume). FSMMError: a trial failed.
     """
+    import ray
     from ray import tune
 
+    if not ray.is_initialized():  # a Ray of its own: Tune's default would join another process's latest one
+        ray.init(address="local", include_dashboard=False, logging_level=logging.WARNING)
     experiment = (Path(out) / spec.name).resolve()
     stored = experiment / "sweep.yaml"
     if stored.exists() and stored.read_text() != spec.text:

@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import os
 import signal
+import socket
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -28,7 +30,7 @@ WALL_TIME_LINE = "Wall time of this run:"  # the one output line that embeds wal
 @pytest.fixture(scope="module")
 def local_ray():
     """A local Ray with 2 CPUs for the module; the commands reuse it (ray_session leaves it running)."""
-    ray.init(num_cpus=2, include_dashboard=False, logging_level="WARNING")
+    ray.init(address="local", num_cpus=2, include_dashboard=False, logging_level="WARNING")
     yield ray.get_runtime_context().gcs_address
     ray.shutdown()
 
@@ -86,6 +88,33 @@ def test_ray_backend_writes_the_same_files_as_the_process_backend_and_resumes(lo
     assert {p: p.stat().st_mtime_ns for p in kept} == kept  # cached episodes were read, not recomputed
     assert len(ran) == 1
     assert output_files(tmp_path / "ray") == expected
+
+
+def test_a_local_session_starts_a_ray_of_its_own_beside_a_running_cluster(tmp_path):
+    """With a cluster started by ``ray start`` on this machine, ``ray.init()`` without an address joins it (and
+    refuses ``num_cpus`` there); a session without ``--address`` (and ``fsmm sweep``) starts a Ray of its own."""
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    current = Path(tempfile.gettempdir()) / "ray" / "ray_current_cluster"  # where ray start names its cluster
+    head = subprocess.Popen([str(Path(sys.executable).with_name("ray")), "start", "--head", "--num-cpus=1",
+                             f"--port={port}", "--include-dashboard=false", "--block"], start_new_session=True,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.monotonic() + 120
+        while not (current.exists() and current.read_text().strip().endswith(f":{port}")):
+            assert time.monotonic() < deadline and head.poll() is None, "ray start did not come up"
+            time.sleep(0.5)
+        code = ("import ray\nfrom fsmm_gym.evaluation.ray_backend import ray_session\n"
+                "with ray_session(None, 1):\n    print(ray.get_runtime_context().gcs_address)\n")
+        out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+        assert out.returncode == 0, out.stderr[-2000:]
+        assert not out.stdout.strip().splitlines()[-1].endswith(f":{port}")
+    finally:
+        os.killpg(head.pid, signal.SIGTERM)
+        head.wait(timeout=60)
+        if current.exists() and current.read_text().strip().endswith(f":{port}"):
+            current.unlink()  # as ray stop does: no later ray.init() looks for the stopped cluster
 
 
 def test_a_member_whose_worker_dies_is_retried(local_ray, tmp_path, monkeypatch):

@@ -62,7 +62,8 @@ def check_address(address: str) -> None:
 
 @contextmanager
 def ray_session(address: str | None, workers: int) -> Iterator[None]:
-    """Connect to Ray for the block: join ``address``, or start a local Ray with ``workers`` CPUs.
+    """Connect to Ray for the block: join ``address``, or start a local Ray with ``workers`` CPUs (its own,
+    even where another process runs a Ray on this machine).
 
     A Ray already initialized in this process is used as it is (and left running; a given
     ``address`` is still checked); one started or joined here is shut down at the end of
@@ -83,7 +84,9 @@ def ray_session(address: str | None, workers: int) -> Iterator[None]:
         yield
         return
     if address is None:
-        ray.init(num_cpus=max(1, workers), include_dashboard=False, logging_level=logging.WARNING)
+        # "local": a Ray of its own, not the latest one another process started on this machine (ray.init's
+        # default would join that one, and refuse num_cpus there)
+        ray.init(address="local", num_cpus=max(1, workers), include_dashboard=False, logging_level=logging.WARNING)
     else:
         try:
             ray.init(address=address, logging_level=logging.WARNING)
