@@ -25,7 +25,8 @@ from pathlib import Path
 
 from fsmm_gym.control.supervisor import ResidualSupervisor
 from fsmm_gym.evaluation.entries import load_entry, model_path
-from lowpass_choice import RULE, choose, design_scores, design_set_text, design_suite, write_record, write_yaml
+from lowpass_choice import (RULE, candidate_cells, choose, design_scores, design_set_text, design_suite, table_head,
+                            write_record, write_yaml)
 from rivals_table import TUNED
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -50,22 +51,17 @@ def entry_files(parent: str, thresholds: list[float], runs: Path) -> dict[str, P
 
 
 def markdown(record: dict) -> str:
-    lines = [f"# Residual supervisor on {record['task']} (scripts/supervisor_choice.py)", "",
-             f"Parent row: `{record['parent']}`, seed 0; supervisor settings other than the threshold: "
-             f"{record['supervisor_defaults']}. Design set: {record['design_set']}. Rule: {record['rule']}. "
-             f"The tuned law ({TUNED}) on it: stable {record['tuned_law_design']['stability_rate']:.3f}, "
-             f"IQM {record['tuned_law_design']['iqm_force_error_rel']:.3f}.", "",
-             "| threshold N | design stable | design IQM | extra / fewer vs tuned | McNemar p | standard stable | "
-             "standard IQM [95% CI] | eligible |", "|---|---|---|---|---|---|---|---|"]
-    for c in record["candidates"]:
-        d, s = c["design"], c["standard"]
-        lines.append(f"| {c['threshold_n'] if c['threshold_n'] is not None else 'none'} | {d['stability_rate']:.3f} | "
-                     f"{d['iqm_force_error_rel']:.4f} | {d['extra']} / {d['fewer']} | {d['mcnemar_p']:.2g} | "
-                     f"{s['stability_rate']:.3f} | {s['iqm_force_error_rel']:.3f} [{s['iqm_ci_low']:.3f}, "
-                     f"{s['iqm_ci_high']:.3f}] | {'yes' if c['eligible'] else 'no'} |")
+    lines = table_head(f"Residual supervisor on {record['task']} (scripts/supervisor_choice.py)", record, ["threshold N"])
+    lines[2] = (f"Parent row: `{record['parent']}`, seed 0 (its validation pick is every candidate's); supervisor settings "
+                f"other than the threshold: {record['supervisor_defaults']}. " + lines[2])
+    lines += [f"| {_threshold(c['threshold_n'])} | {candidate_cells(c)}" for c in record["candidates"]]
     choice = record["choice_threshold_n"]
     lines += ["", f"Choice: {'none eligible' if choice is None else f'{choice:g} N'}.", ""]
     return "\n".join(lines)
+
+
+def _threshold(value: float | None) -> str:
+    return "none" if value is None else f"{value:g}"
 
 
 def main(argv: list[str] | None = None) -> int:
