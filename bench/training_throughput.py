@@ -16,6 +16,8 @@ import argparse
 import statistics
 import time
 
+from stable_baselines3.common.logger import Logger
+
 from fsmm_gym.agents.config import load_agent_config, sb3_class
 from fsmm_gym.agents.envs import make_env, make_vec_env
 from fsmm_gym.config import config_path
@@ -32,6 +34,7 @@ def steps_per_s(config: str, algo: str, steps: int, repeats: int) -> float:
     if algo == "sac":
         kwargs["learning_starts"] = 0
     model = sb3_class(algo)(cfg.policy, env, seed=0, device="cpu", **kwargs)
+    model.set_logger(Logger(None, []))  # no output: without it every learn() makes an empty /tmp/SB3-<time> folder
     model.learn(min(steps, 2048))
     rates = []
     for _ in range(repeats):

@@ -76,6 +76,7 @@ def score(env_id: str, policy: Any, suite: str, env_kwargs: dict[str, Any]) -> d
 
 def main(argv: list[str] | None = None) -> int:
     from stable_baselines3 import PPO
+    from stable_baselines3.common.logger import Logger
     from stable_baselines3.common.vec_env import VecFrameStack
 
     from fsmm_gym.agents.config import load_agent_config
@@ -109,6 +110,7 @@ def main(argv: list[str] | None = None) -> int:
     t0 = time.process_time()
     env = VecFrameStack(make_vec_env(env_id, baseline, train_kwargs, cfg.n_envs), args.stack)
     model = PPO(cfg.policy, env, seed=args.seed, device="cpu", **cfg.sb3_kwargs())
+    model.set_logger(Logger(None, []))  # no output: without it every learn() makes an empty /tmp/SB3-<time> folder
     eval_kwargs = {**env_kwargs, "controller": load_baseline(baseline)}
     candidates, best = [], None
     done = 0
