@@ -59,7 +59,7 @@ LOWPASS_TASKS := base_shaker
 # that row (unfiltered) under a residual supervisor, the threshold chosen on the same design set
 # (scripts/supervisor_choice.py): residual_ppo_integral_force_reward_supervised_tuned_<task>
 SUPERVISED_TASKS := base_shaker
-VI_SEARCHED_TASKS := force_tracking layered_wall degraded_sensing contact_acquisition surface_follow
+VI_SEARCHED_TASKS := $(GATED_TASKS) $(OTHER_TASKS)
 # the searched variable-impedance SAC's choice also scheduling the task's tuned law: sac_variable_impedance_on_tuned_<task>
 VI_ON_TUNED_TASKS := force_tracking
 RIVAL_ENTRIES := robust_force_tuned robust_position_tuned accel_feedback_tuned pi_robust_force_tuned adaptive_robust_force

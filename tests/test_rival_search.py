@@ -170,7 +170,7 @@ SEARCHED_ROWS = [*((f"ppo_integral_{task}", f"residual_ppo_integral_tuned_{task}
                  ("ppo_integral_contact_acquisition", "residual_ppo_integral_contact_acquisition"),
                  *((f"sac_variable_impedance_{task}", f"sac_variable_impedance_tuned_{task}")
                    for task in ("force_tracking", "layered_wall", "degraded_sensing", "contact_acquisition",
-                                "surface_follow")),
+                                "surface_follow", "base_shaker")),
                  # the second search of the residual PPO, over its training reward's vibration weight
                  ("ppo_integral_force_reward_base_shaker", "residual_ppo_integral_force_reward_tuned_base_shaker")]
 

@@ -1,0 +1,35 @@
+# Issue 19: the choice of the hyperparameter search configs/sweeps/sac_variable_impedance_base_shaker.yaml (20 settings, seed 0,
+# 100000 steps each, selected on the task's validation suite): p008-seed0, hyperparams.learning_rate 0.0003, env_kwargs.impedance_bounds max_damping_rate 1000;
+# validation stability 0.962, IQM rel. error 0.1508 (results/rivals/sweeps/sac_variable_impedance_base_shaker.json). Written by scripts/sweep_choice.py.
+algo: sac
+env_id: FSMMBaseShaker-v0
+env_kwargs:
+  action_mode: variable_impedance
+  effort_weight: 0.0
+  impedance_bounds:
+    max_damping_rate: 1000.0
+n_envs: 8
+n_timesteps: 100000
+eval_suite: validation
+eval_freq: 10000
+checkpoint_freq: 10000
+keep_checkpoints: 2
+torch_threads: 1
+policy: MlpPolicy
+policy_kwargs:
+  net_arch:
+  - 64
+  - 64
+  activation_fn: relu
+hyperparams:
+  learning_rate: 0.0003
+  buffer_size: 100000
+  learning_starts: 1500
+  batch_size: 256
+  tau: 0.005
+  gamma: 0.98
+  train_freq: 4
+  gradient_steps: 16
+  ent_coef: auto_0.1
+  target_entropy: auto
+  use_sde: false
