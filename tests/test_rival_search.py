@@ -21,7 +21,7 @@ from fsmm_gym.evaluation.entries import load_entry
 from fsmm_gym.evaluation.gap_config import load_gap_config
 from fsmm_gym.evaluation.gap_run import Arm, Job, episode_specs, run_job
 from fsmm_gym.evaluation.rival_search import controller_name, law_settings, load_searches, rank_key
-from fsmm_gym.evaluation.suites import task_slug
+from fsmm_gym.evaluation.suites import BASE_TASK, task_ids, task_slug
 
 ROOT = Path(__file__).resolve().parents[1]
 LAW_SEARCHES = ("robust_position_tuned", "accel_feedback_tuned")
@@ -168,9 +168,9 @@ SEARCHED_ROWS = [*((f"ppo_integral_{task}", f"residual_ppo_integral_tuned_{task}
                    for task in ("force_tracking", "layered_wall", "degraded_sensing", "base_shaker", "surface_follow")),
                  # the search chose the shipped settings: the shipped row is the searched one
                  ("ppo_integral_contact_acquisition", "residual_ppo_integral_contact_acquisition"),
+                 # the variable-impedance SAC's search ran on every task of the suite
                  *((f"sac_variable_impedance_{task}", f"sac_variable_impedance_tuned_{task}")
-                   for task in ("force_tracking", "layered_wall", "degraded_sensing", "contact_acquisition",
-                                "surface_follow", "base_shaker")),
+                   for task in (task_slug(env_id) for env_id in task_ids() if env_id != BASE_TASK)),
                  # the second search of the residual PPO, over its training reward's vibration weight
                  ("ppo_integral_force_reward_base_shaker", "residual_ppo_integral_force_reward_tuned_base_shaker")]
 
