@@ -4,10 +4,14 @@ On a noisy 2-core host a single run's steps/s moves by more than a change's effe
 compares two trees measured in turn: each pair runs ``bench/training_throughput.py``'s ``steps_per_s``
 for ``ppo_vec.yaml`` (8 envs in the batched core, the median of ``--repeats`` × ``--steps`` env steps)
 in a fresh process of the *before* tree's venv, then of the *after* tree's. It prints each pair and
-the ratio of the medians. Each tree needs its own ``.venv`` (``make install`` in it; for an older
+the ratio of the medians. With ``--bound`` each pair also runs, in the *after* tree, what no env-side
+work can pass (``training_throughput.bound_steps_per_s``: SB3 on a free env plus the physics alone,
+timed in turn with the training env in one process): its ``headroom`` (the most an env-side change
+could still gain) times the pair's after/before ratio is the bound's ratio to *before*. Each tree
+needs its own ``.venv`` (``make install`` in it; for an older
 commit, ``git worktree add /tmp/before <commit> && make -C /tmp/before install``).
 
-Usage: ``python bench/training_pairs.py --before /tmp/before [--after .] [--pairs 5]``
+Usage: ``python bench/training_pairs.py --before /tmp/before [--after .] [--pairs 5] [--bound]``
 """
 
 from __future__ import annotations
@@ -19,14 +23,17 @@ from pathlib import Path
 
 PROBE = ("import sys; sys.path.insert(0, 'bench'); from training_throughput import steps_per_s; "
          "print(steps_per_s('ppo_vec.yaml', 'ppo', {steps}, {repeats}))")
+BOUND_PROBE = ("import sys; sys.path.insert(0, 'bench'); from training_throughput import bound_steps_per_s; "
+               "print(bound_steps_per_s('ppo_vec.yaml', 'ppo', {steps}, {repeats})['headroom'])")
 
 
-def tree_steps_per_s(tree: Path, steps: int, repeats: int) -> float:
-    """PPO steps/s through the vector env, measured by ``tree``'s own code in a fresh process of its venv."""
+def tree_steps_per_s(tree: Path, steps: int, repeats: int, probe: str = PROBE) -> float:
+    """PPO steps/s through the vector env (or ``probe``'s figure, the headroom), measured by ``tree``'s own code in a
+    fresh process of its venv."""
     python = tree / ".venv" / "bin" / "python"
     if not python.is_file():
         raise SystemExit(f"{python} is missing: run `make install` in {tree}")
-    out = subprocess.run([str(python), "-c", PROBE.format(steps=steps, repeats=repeats)], cwd=tree, check=True,
+    out = subprocess.run([str(python), "-c", probe.format(steps=steps, repeats=repeats)], cwd=tree, check=True,
                          capture_output=True, text=True).stdout
     return float(out.strip().splitlines()[-1])
 
@@ -38,19 +45,31 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--pairs", type=int, default=5)
     parser.add_argument("--steps", type=int, default=8192, help="env steps per timed learn call")
     parser.add_argument("--repeats", type=int, default=5, help="timed learn calls per process (their median)")
+    parser.add_argument("--bound", action="store_true", help="also measure what no env-side work can pass")
     args = parser.parse_args(argv)
     if args.pairs < 1 or args.steps < 1 or args.repeats < 1:
         raise SystemExit("--pairs, --steps and --repeats must be positive")
-    before, after = [], []
+    before, after, bound = [], [], []
     for i in range(args.pairs):
         before.append(tree_steps_per_s(args.before.resolve(), args.steps, args.repeats))
         after.append(tree_steps_per_s(args.after.resolve(), args.steps, args.repeats))
-        print(f"pair {i + 1}: before {before[-1]:.0f}, after {after[-1]:.0f} steps/s ({after[-1] / before[-1]:.2f}x)")
-    ratios = [a / b for a, b in zip(after, before)]
-    print(f"medians: before {statistics.median(before):.0f}, after {statistics.median(after):.0f} steps/s: "
-          f"{statistics.median(after) / statistics.median(before):.2f}x (pairs {min(ratios):.2f}-{max(ratios):.2f}x, "
-          f"median {statistics.median(ratios):.2f}x)")
+        line = f"pair {i + 1}: before {before[-1]:.0f}, after {after[-1]:.0f} steps/s ({after[-1] / before[-1]:.2f}x)"
+        if args.bound:
+            headroom = tree_steps_per_s(args.after.resolve(), args.steps, args.repeats, BOUND_PROBE)
+            bound.append(after[-1] * headroom)
+            line += f"; headroom {headroom:.2f}x: bound {bound[-1] / before[-1]:.2f}x before"
+        print(line, flush=True)
+    print(_medians("after", after, before))
+    if bound:
+        print(_medians("bound", bound, before))
     return 0
+
+
+def _medians(name: str, values: list[float], before: list[float]) -> str:
+    ratios = [a / b for a, b in zip(values, before)]
+    return (f"medians: before {statistics.median(before):.0f}, {name} {statistics.median(values):.0f} steps/s: "
+            f"{statistics.median(values) / statistics.median(before):.2f}x (pairs {min(ratios):.2f}-{max(ratios):.2f}x, "
+            f"median {statistics.median(ratios):.2f}x)")
 
 
 if __name__ == "__main__":
