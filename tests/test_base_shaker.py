@@ -11,7 +11,7 @@ import pytest
 
 import fsmm_gym  # noqa: F401
 from fsmm_gym.envs.sb3 import FSMMVecEnv
-from fsmm_gym.sim.physics import W_BASE_FX
+from fsmm_gym.sim.wall import W_BASE_FX
 from fsmm_gym.tasks.base_shaker import SHAKER_START_S
 
 ID = "FSMMBaseShaker-v0"

@@ -106,6 +106,6 @@ def _imported_modules(path: Path) -> set[str]:
 
 
 @pytest.mark.parametrize("path", sorted([*(PACKAGE / "envs").glob("*.py"), PACKAGE / "control" / "law.py",
-                                         PACKAGE / "control" / "controller.py", PACKAGE / "batch" / "core.py"]), ids=lambda p: p.name)
+                                         PACKAGE / "control" / "controller.py", *(PACKAGE / "batch").glob("*.py")]), ids=lambda p: p.name)
 def test_the_envs_and_the_control_layer_do_not_import_the_baselines(path):
     assert not {m for m in _imported_modules(path) if m.startswith("fsmm_gym.baselines")}

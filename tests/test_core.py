@@ -225,7 +225,7 @@ class _TaskEntryPolicy:
 def test_an_episode_does_not_depend_on_how_many_ticks_its_batch_evaluates_its_schedules_for(env_id):
     """A batch of one evaluates the task's schedules and observation entries for 3,200 ticks at a
     time, a batch of 40 for 640 (``schedule_ticks``): the same episode gives the same bits."""
-    from fsmm_gym.batch.core import schedule_ticks
+    from fsmm_gym.batch.schedules import schedule_ticks
 
     assert schedule_ticks(1) > schedule_ticks(40)
     kwargs, policy = {"controller": load_baseline("robust_force_fig4_7")}, _TaskEntryPolicy()
@@ -246,7 +246,7 @@ def test_the_task_observation_entry_after_each_step_is_the_task_s_own_value_at_t
     for _ in range(400):
         obs, _, terminated, truncated, _ = env.step(rng.uniform(-1, 1, 2).astype(np.float32))
         time_s = np.array([[core.ticks[0] * core.timing.control_dt]])
-        expected = core.task.observation(time_s, {k: v[:1] for k, v in core.schedule_params.items()})
+        expected = core.task.observation(time_s, {k: v[:1] for k, v in core.rows.schedule_params.items()})
         assert obs[-1] == np.float32(expected[0, 0])
         if terminated or truncated:
             env.reset()

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import fsmm_gym  # noqa: F401
-from fsmm_gym.sim.physics import S_BROKEN, W_LAYER_DEPTH, W_LAYER_STIFFNESS
+from fsmm_gym.sim.wall import S_BROKEN, W_LAYER_DEPTH, W_LAYER_STIFFNESS
 from fsmm_gym.tasks.layered_wall import LayeredWallTask
 
 K_S, F_PRE, F_STAR = 2e4, 10.0, 25.0

@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 import fsmm_gym  # noqa: F401
-from fsmm_gym.sim.physics import N_PATCHES, W_PATCH_Y0, W_X
+from fsmm_gym.sim.wall import N_PATCHES, W_PATCH_Y0, W_X
 from fsmm_gym.tasks.surface_follow import CONTACT_Y_M, SLIDE_START_S, SPAN_M
 
 K, MU, TILT_DEG, WAVE_M, WAVE_LENGTH_M, SPEED = 5e4, 0.4, 1.5, 3e-4, 0.03, 0.05

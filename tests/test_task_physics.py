@@ -21,7 +21,7 @@ import pytest
 import fsmm_gym  # noqa: F401
 from fsmm_gym.control.observation import FORCE_SCALE_N
 from fsmm_gym.errors import InvalidParameterError
-from fsmm_gym.sim.physics import W_X, W_X_NOMINAL
+from fsmm_gym.sim.wall import W_X, W_X_NOMINAL
 from fsmm_gym.tasks.base import Task
 from fsmm_gym.tasks.force_step import ContactTask
 from fsmm_gym.tasks.parameters import PARAMETERS

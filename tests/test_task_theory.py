@@ -21,7 +21,7 @@ import pytest
 import fsmm_gym  # noqa: F401
 from fsmm_gym import validation as S
 from fsmm_gym.baselines import load_baseline
-from fsmm_gym.sim.physics import W_X
+from fsmm_gym.sim.wall import W_X
 from fsmm_gym.tasks.contact_acquisition import ContactAcquisitionTask
 from fsmm_gym.tasks.force_tracking import SINE_MEAN_N, ForceTrackingTask
 

@@ -3,7 +3,7 @@
 ``advance_batch`` runs, for every active slot of a batch and every control tick of the step,
 the pieces that the layers below define once: the task's schedules for the tick (the
 ``StepInputs.schedule`` columns of ``fsmm_gym.tasks.base.CHANNELS``: the wall moved by
-``fsmm_gym.sim.physics.schedule_wall``, external forces on the base and tip, a command
+``fsmm_gym.sim.wall.schedule_wall``, external forces on the base and tip, a command
 disturbance, the set-point's tangential offset, F/T bias and delay), the inner law
 (``fsmm_gym.control.law.law_command``, which re-evaluates its task-space model in place), the
 torque map (``torque_map``, here), the physics with its wall (``fsmm_gym.sim.physics.advance``),
@@ -33,8 +33,9 @@ from fsmm_gym.sim.native import P_QACC, P_QPOS, f64_view
 from fsmm_gym.control.observation import FORCE_SCALE_N, INTEGRAL_LIMIT_S, encode_row
 from fsmm_gym.control.passivity import tank_step
 from fsmm_gym.control.supervisor import G_GATE, supervisor_tick
-from fsmm_gym.sim.physics import (MODEL_1D, S_FORCE, S_PENETRATION, S_TANGENTIAL, S_TIP_X, S_TIP_Y, W_BASE_FX,
-                                  W_DAMPING, W_STIFFNESS, W_TIP_FX, W_X, W_X_NOMINAL, advance, schedule_wall)
+from fsmm_gym.sim.physics import MODEL_1D, advance
+from fsmm_gym.sim.wall import (S_FORCE, S_PENETRATION, S_TANGENTIAL, S_TIP_X, S_TIP_Y, W_BASE_FX, W_DAMPING, W_STIFFNESS,
+                               W_TIP_FX, W_X, W_X_NOMINAL, schedule_wall)
 from fsmm_gym.sim.sensors import measure
 from fsmm_gym.tasks.base import (CH_BASE_FORCE, CH_FORCE_BIAS, CH_FORCE_DELAY, CH_FORCE_LOWPASS, CH_SETPOINT,
                                  CH_TIP_FORCE, CH_WALL_DAMPING, CH_WALL_POSITION, CH_WALL_STIFFNESS, COL_BASE_FORCE,
@@ -45,7 +46,7 @@ from fsmm_gym.tasks.contact_terms import COST_TERMS, N_ACCUMULATORS, REWARD_TERM
 # columns of a slot's step-output row: the task's per-tick sums first (fsmm_gym.tasks.force_step.A_*), then
 O_TICKS, O_SATURATED, O_CLIPPED, O_EFFORT, O_DIVERGED = range(N_ACCUMULATORS, N_ACCUMULATORS + 5)
 O_REWARD = N_ACCUMULATORS + 5  # then the reward terms, cost, cost terms (fsmm_gym.tasks.force_step.step_reward)
-N_STEP_TERMS = len(REWARD_TERMS) + 1 + len(COST_TERMS)  # fsmm_gym.batch.core.STEP_TERMS
+N_STEP_TERMS = len(REWARD_TERMS) + 1 + len(COST_TERMS)  # fsmm_gym.batch.readouts.STEP_TERMS
 N_OUT = O_REWARD + 1 + N_STEP_TERMS
 # columns of a slot's info row (the per-step info, written by ``write_info``): readouts after the
 # step, the step terms, then the base acceleration and the commanded force (task_dim each) and,

@@ -18,7 +18,9 @@ import mujoco
 import numpy as np
 from gymnasium import spaces
 
-from fsmm_gym.batch.core import BatchedCore, CoreOptions, Timing
+from fsmm_gym.batch.core import BatchedCore
+from fsmm_gym.batch.options import CoreOptions
+from fsmm_gym.batch.timing import Timing
 from fsmm_gym.batch.kernel import O_REWARD
 from fsmm_gym.checks import flag, require
 from fsmm_gym.control.law import law_of

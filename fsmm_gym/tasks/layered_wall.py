@@ -5,7 +5,7 @@ The target ramps from ``preload_force`` to ``target_force`` over ``RAMP_S`` (1.5
 ``force_step_time_s`` (a press into the material, rather than ``FSMMContact-v0``'s step, so that the
 layer is met inside the scored window: the force error counts from 0.5 s after the ramp starts, and
 a step's rise would be over before it); the wall's surface has the episode's ``wall_stiffness`` ``k_s`` (1e3–1e6 N/m) and
-a layer below it (``fsmm_gym.sim.physics.normal_force``), of the kind ``layer_kind`` (the floor of a
+a layer below it (``fsmm_gym.sim.wall.normal_force``), of the kind ``layer_kind`` (the floor of a
 uniform draw in [0, 2)):
 
 * 0, a **puncture**: the surface is a skin that breaks when pressed to its depth ``h`` and gives

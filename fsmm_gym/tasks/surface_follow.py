@@ -22,9 +22,10 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from fsmm_gym.sim.physics import N_PATCHES, PhysicsParameters
+from fsmm_gym.sim.physics import PhysicsParameters
 from fsmm_gym.sim.rig import CONTACT_JOINT_ANGLES_RAD, LAB_ARM
 from fsmm_gym.sim.kinematics import PlanarArm
+from fsmm_gym.sim.wall import N_PATCHES
 from fsmm_gym.tasks.base import StepTrace, Task, TickTimes
 from fsmm_gym.tasks.parameters import ParameterInfo
 
