@@ -98,6 +98,8 @@ def bound_steps_per_s(config: str, algo: str, steps: int, repeats: int) -> dict[
     training env's time over the free env's plus the physics: the most that any env-side change could
     still gain; ``bound_steps_per_s`` is the free env's rate with the physics added."""
     cfg = load_agent_config(config_path("agents", config), algo)
+    if cfg.n_envs < 2:
+        raise SystemExit(f"{config} trains one env; the bound is for a vector config (n_envs >= 2)")
     cfg.apply_torch_settings()
     env = _training_env(cfg)
     timing = env.unwrapped.core.timing
