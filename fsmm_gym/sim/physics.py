@@ -44,7 +44,7 @@ _L1, _L2 = LAB_ARM.link_lengths_m
 _X_1D = 0.05  # tip X of the 1-DOF model at ee_x = 0, m
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _runaway(kind, qpos, qvel):
     """Whether any DOF moves faster than RUNAWAY_VELOCITY or the base left its springs (or NaN)."""
     n_base = 1 if kind == MODEL_1D else 2
@@ -57,7 +57,7 @@ def _runaway(kind, qpos, qvel):
     return False
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def contact_update(kind, ptr, wall, state):
     """Set ``qfrc_applied`` to the wall's and the external forces at the current state; False if diverged."""
     n = 2 if kind == MODEL_1D else 4
@@ -114,7 +114,7 @@ def contact_update(kind, ptr, wall, state):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def advance(mj_step, kind, ptr, wall, state, torques, n_substeps):
     """Hold ``torques`` (N or N·m) for ``n_substeps`` physics steps; return whether it diverged."""
     ctrl = f64_view(ptr[P_CTRL], torques.shape[0])

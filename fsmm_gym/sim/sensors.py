@@ -89,12 +89,12 @@ def lowpass_column(n: int) -> int:
     return 5 * n + 4 + MAX_FORCE_DELAY_TICKS * n
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _clip(y, lim):
     return lim if y > lim else (-lim if y < -lim else y)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def measure(n, consts, stds, joints, force, accel, target, noise, effects, row):
     """One sample into ``row``: true joints and accelerations (arrays), the true force of the wall
     on the tip in base axes (``force``, N, ``n`` axes), the target normal force (N).

@@ -90,7 +90,7 @@ def schedule_wall(wall, stiffness, damping, position_offset, dt):
         wall[W_INTEGRABLE] = 1.0 if wall_stability_index(wall) < EXPLICIT_STABILITY_LIMIT else 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def normal_force(wall, state, d, rate, stiffness):
     """The wall's normal force (N, >= 0) at penetration ``d`` (m, from the outer surface) and its
     rate ``rate`` (m/s), the surface's stiffness ``stiffness`` (N/m): ``k d + b d'`` down to the layer
@@ -116,7 +116,7 @@ def normal_force(wall, state, d, rate, stiffness):
     return max(0.0, elastic + wall[W_DAMPING] * rate)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def surface_x(wall, y):
     """X of the wall surface at world Y (m): tilted by ``W_TILT_SLOPE`` and waved by
     ``W_WAVE_AMPLITUDE`` sin(``W_WAVE_NUMBER`` (y - y0)) about the contact point at reset, and its slope dx/dy."""
@@ -127,7 +127,7 @@ def surface_x(wall, y):
     return wall[W_X] + wall[W_TILT_SLOPE] * u + a * np.sin(kw * u), wall[W_TILT_SLOPE] + a * kw * np.cos(kw * u)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def surface_patch(wall, y):
     """The surface patch under tip Y (m)."""
     width = wall[W_PATCH_WIDTH]

@@ -38,7 +38,7 @@ K_W_FORCE, K_W_VIB, K_W_EFFORT, K_W_LOST, K_GRACE_TICKS, K_FORCE_LIMIT, K_ACCEL_
 N_ACCUMULATORS = 6
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def tick_violations(k, force, a2, tick):
     """The constraints one control tick violates: (contact lost, force limit, base acceleration).
 
@@ -48,7 +48,7 @@ def tick_violations(k, force, a2, tick):
     return force <= 0.0 and tick > k[K_GRACE_TICKS], force > k[K_FORCE_LIMIT], a2 > k[K_ACCEL_LIMIT] ** 2
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def tick_costs(k, force, target, accel, n, tick, acc):
     """Add one control tick's costs to the step's sums ``acc`` (in tick order, as the reward defines them).
 
