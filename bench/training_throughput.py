@@ -49,7 +49,7 @@ class FreeVecEnv(VecEnv):
         return self._obs.copy()
 
     def step_async(self, actions) -> None:
-        pass
+        """Nothing to hand over: every step is the same."""
 
     def step_wait(self):
         self._elapsed += 1
@@ -58,13 +58,13 @@ class FreeVecEnv(VecEnv):
         return self._obs.copy(), np.zeros(self.num_envs, np.float32), np.full(self.num_envs, done), infos
 
     def close(self) -> None:
-        pass
+        """Nothing to free: the env holds only its first observation."""
 
     def get_attr(self, attr_name, indices=None):
         return [None] * self.num_envs
 
     def set_attr(self, attr_name, value, indices=None) -> None:
-        pass
+        """Ignored: the free env has no sub-env attributes."""
 
     def env_method(self, method_name, *method_args, indices=None, **method_kwargs):
         return [None] * self.num_envs
@@ -110,8 +110,8 @@ def bound_steps_per_s(config: str, algo: str, steps: int, repeats: int) -> dict[
     for _ in range(repeats):
         real_rates.append(real())
         free_rates.append(free())
+    xml = env.unwrapped.core.physics[0].model_xml()  # the training env's own model
     env.close()
-    xml = gym.make(cfg.env_id).unwrapped.physics.model_xml()
     physics_s = timing.ticks_per_step * timing.substeps * parallel_compiled_mj_step_s(xml, 1)
     real_rate, free_rate = statistics.median(real_rates), statistics.median(free_rates)
     bound = 1.0 / (1.0 / free_rate + physics_s)

@@ -18,8 +18,8 @@ from typing import Any, Mapping
 import numba
 import numpy as np
 
-from fsmm_gym.batch.kernel import (I_TERMS, N_OUT, O_REWARD, O_TICKS, SlotTables, StepConstants, StepInputs, StepOutputs, advance_batch,
-                                   info_width, sensor_effects)
+from fsmm_gym.batch.kernel import (I_TERMS, N_OUT, O_REWARD, O_TICKS, SlotTables, StepConstants, StepInputs,
+                                   StepOutputs, advance_batch, info_width, sensor_effects)
 from fsmm_gym.batch.options import CoreOptions, check_residual_options, checked_supervisor
 from fsmm_gym.batch.readouts import STEP_TERMS, InfoReader, StepResult
 from fsmm_gym.batch.schedules import ScheduleRows
