@@ -13,6 +13,7 @@ seed and budget::
     checkpoint_freq: 10000            # env steps between checkpoints (0: none)
     keep_checkpoints: 2               # newest checkpoints kept on disk
     torch_threads: 1                  # torch.set_num_threads
+    env_threads: 2                    # threads stepping the vector env's sub-envs (num_threads; needs n_envs >= 2)
     policy: MlpPolicy
     policy_kwargs: {net_arch: [64, 64], activation_fn: relu}
     hyperparams: {learning_rate: 3.0e-4, ...}   # keyword arguments of the SB3 class
@@ -48,8 +49,8 @@ BASES: dict[str, str | None] = {  # CLI name -> configs/baselines config (None: 
     "none": None,
 }
 TOP_LEVEL_KEYS = {"algo", "env_id", "env_kwargs", "n_envs", "n_timesteps", "eval_suite", "eval_freq", "checkpoint_freq",
-                  "keep_checkpoints", "torch_threads", "policy", "policy_kwargs", "hyperparams", "lagrangian",
-                  "action_rate_weight"}
+                  "keep_checkpoints", "torch_threads", "env_threads", "policy", "policy_kwargs", "hyperparams",
+                  "lagrangian", "action_rate_weight"}
 LAGRANGIAN_KEYS = {"cost_budget", "lambda_lr", "lambda_init", "lambda_max"}
 POLICY_KWARGS_KEYS = {"net_arch", "activation_fn", "log_std_init", "ortho_init", "n_critics",
                       "share_features_extractor", "use_expln", "full_std"}
@@ -102,6 +103,7 @@ class AgentConfig:
     checkpoint_freq: int = 10_000
     keep_checkpoints: int = 2
     torch_threads: int = 1
+    env_threads: int = 1
     policy: str = "MlpPolicy"
     policy_kwargs: dict[str, Any] = field(default_factory=dict)
     hyperparams: dict[str, Any] = field(default_factory=dict)
@@ -200,8 +202,10 @@ def load_agent_config(path: str | Path | None, algo: str) -> AgentConfig:
     if data.get("algo") != algo:
         raise ConfigFileError(src, "algo", f"is {data.get('algo')!r} but the run asks for {algo!r}")
     for key, minimum in (("n_envs", 1), ("n_timesteps", 1), ("eval_freq", 0), ("checkpoint_freq", 0), ("keep_checkpoints", 1),
-                         ("torch_threads", 1)):
+                         ("torch_threads", 1), ("env_threads", 1)):
         _positive_int(data, key, src, minimum)
+    if int(data.get("env_threads", 1)) > 1 and int(data.get("n_envs", 1)) < 2:
+        raise ConfigFileError(src, "env_threads", "threads share the sub-envs of a vector env: it needs n_envs >= 2")
     for key in ("env_kwargs", "policy_kwargs", "hyperparams"):
         if not isinstance(data.get(key) or {}, dict):
             raise ConfigFileError(src, key, f"expected a mapping, got {type(data[key]).__name__}")
@@ -217,6 +221,6 @@ def load_agent_config(path: str | Path | None, algo: str) -> AgentConfig:
     if "activation_fn" in policy_kwargs and policy_kwargs["activation_fn"] not in ACTIVATIONS:
         raise ConfigFileError(src, "policy_kwargs.activation_fn", f"must be one of {ACTIVATIONS}")
     top = {k: data[k] for k in ("env_id", "n_envs", "n_timesteps", "eval_suite", "eval_freq", "checkpoint_freq",
-                                "keep_checkpoints", "torch_threads", "policy") if k in data}
+                                "keep_checkpoints", "torch_threads", "env_threads", "policy") if k in data}
     return AgentConfig(path=src, text=path.read_text(), algo=algo, env_kwargs=env_kwargs,
                        policy_kwargs=policy_kwargs, hyperparams=hyperparams, **top, **_shaping(data, src))

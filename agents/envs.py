@@ -26,6 +26,8 @@ from typing import Any
 import gymnasium as gym
 from gymnasium.envs.registration import load_env_creator
 
+from fsmm_gym.batch.core import available_threads
+
 from .stats import EPISODE_KEYS, INFO_KEYWORDS, EpisodeStats  # noqa: F401  (EPISODE_KEYS: public here too)
 
 
@@ -81,9 +83,10 @@ def make_env(env_id: str, baseline: str | None, env_kwargs: dict[str, Any] | Non
 
 
 def make_vec_env(env_id: str, baseline: str | None, env_kwargs: dict[str, Any] | None, n_envs: int,
-                 monitor_path: str | Path | None = None, append_monitor: bool = False):
-    """The training env with ``n_envs`` episodes in one batched core (``fsmm_gym.envs.sb3.FSMMVecEnv``),
-    with the same episode statistics and Monitor CSV as ``make_env``."""
+                 monitor_path: str | Path | None = None, append_monitor: bool = False, num_threads: int = 1):
+    """The training env with ``n_envs`` episodes in one batched core (``fsmm_gym.envs.sb3.FSMMVecEnv``,
+    stepped by ``num_threads`` threads, or as many as this machine has if fewer: the numbers are the
+    same at any count), with the same episode statistics and Monitor CSV as ``make_env``."""
     from stable_baselines3.common.monitor import ResultsWriter
     from stable_baselines3.common.vec_env import VecMonitor
 
@@ -91,7 +94,9 @@ def make_vec_env(env_id: str, baseline: str | None, env_kwargs: dict[str, Any] |
 
     from .vec import VecEpisodeStats  # the train extra (stable-baselines3)
 
-    venv = VecEpisodeStats(FSMMVecEnv(env_id, n_envs, controller=make_controller(baseline), **dict(env_kwargs or {})))
+    threads = min(num_threads, available_threads())
+    venv = VecEpisodeStats(FSMMVecEnv(env_id, n_envs, controller=make_controller(baseline), num_threads=threads,
+                                      **dict(env_kwargs or {})))
     monitor = VecMonitor(venv, info_keywords=INFO_KEYWORDS)
     if monitor_path is not None:
         monitor.results_writer = ResultsWriter(str(monitor_path), header={"t_start": monitor.t_start,

@@ -45,14 +45,15 @@ class EpisodeStats:
     def update(self, info: dict[str, Any]) -> None:
         """Add one step's info."""
         t, force, target = info["time_s"], info["contact_force"], info["target_force"]
-        for term in self._terms:
-            self._terms[term] += float(info[term])
+        terms = self._terms
+        for term in terms:
+            terms[term] += float(info[term])
         self._sat.append(float(info["actuator_saturation_fraction"]))
-        if math.isfinite(force):
-            self._max_force = max(self._max_force, force)
+        if force > self._max_force and math.isfinite(force):
+            self._max_force = force
         if t >= self.step_time_s:
-            self._acc_sq.append(float(sum(a * a for a in info["base_acceleration"])))
-            self._lost += int(force <= 0.0)
+            self._acc_sq.append(float(sum([a * a for a in info["base_acceleration"]])))
+            self._lost += force <= 0.0
         if t >= self.step_time_s + FORCE_ERROR_DELAY_S and target > 0:
             self._sq_err.append(((force - target) / target) ** 2)
 

@@ -38,6 +38,9 @@ from fsmm_gym.io import atomic_write_text
 from .config import BASES
 from .sweep_config import SweepSpec
 
+# CPUs Ray gives each trial; its vector env is stepped by at most as many threads (train's max_env_threads)
+TRIAL_CPUS = 1
+
 
 @dataclass(frozen=True)
 class TrialScore:
@@ -72,7 +75,7 @@ def _trial(config: dict[str, Any], spec: SweepSpec, experiment: str) -> None:
     if meta is None:
         atomic_write_text(folder / "agent_config.yaml", text)
         meta = train(spec.algo, spec.base, spec.timesteps, seed, folder / "agent_config.yaml", out=folder / "model",
-                     runs_dir=folder / "run", resume=True, progress=False).meta
+                     runs_dir=folder / "run", resume=True, progress=False, max_env_threads=TRIAL_CPUS).meta
     selection = meta["model_selection"]
     tune.report({"stability_rate": selection["stability_rate"], "iqm_force_error_rel": selection["iqm_force_error_rel"],
                  "selected_step": selection["step"], "model_dir": str(folder / "model")})
@@ -110,7 +113,8 @@ def run_sweep(spec: SweepSpec, out: str | Path, progress: bool = True) -> list[T
     stored = experiment / "sweep.yaml"
     if stored.exists() and stored.read_text() != spec.text:
         raise RunStateError(f"{experiment}: holds another sweep (its sweep.yaml differs); use another --out or remove it")
-    trainable = tune.with_resources(tune.with_parameters(_trial, spec=spec, experiment=str(experiment)), {"cpu": 1})
+    trainable = tune.with_resources(tune.with_parameters(_trial, spec=spec, experiment=str(experiment)),
+                                    {"cpu": TRIAL_CPUS})
     if tune.Tuner.can_restore(str(experiment)):
         tuner = tune.Tuner.restore(str(experiment), trainable, resume_errored=True)
     else:

@@ -153,7 +153,8 @@ def planned_steps(done: int, total: int, rollout: int | None) -> int:
 def train(algo: str, base: str = "robust_force", timesteps: int | None = None, seed: int = 0,
           config: str | Path | None = None, *, out: str | Path | None = None, runs_dir: str | Path | None = None,
           resume: bool = False, force: bool = False, eval_freq: int | None = None, checkpoint_freq: int | None = None,
-          checkpoint_interval_s: float = CHECKPOINT_INTERVAL_S, progress: bool = True, callbacks: list | None = None, verbose: int = 0) -> TrainResult:
+          checkpoint_interval_s: float = CHECKPOINT_INTERVAL_S, progress: bool = True, callbacks: list | None = None, verbose: int = 0,
+          max_env_threads: int | None = None) -> TrainResult:
     """Train one agent and write its model folder.
 
     Args:
@@ -178,6 +179,9 @@ def train(algo: str, base: str = "robust_force", timesteps: int | None = None, s
         progress: Show SB3's progress bar.
         callbacks: Extra SB3 callbacks, run after the built-in ones.
         verbose: SB3 verbosity.
+        max_env_threads: At most this many threads step the vector env (a cap on the config's
+            ``env_threads``, for a process given fewer CPUs, such as a sweep's trial); None: no cap.
+            The numbers do not depend on it.
 
     Raises:
         ConfigFileError: A bad config. RunStateError: ``runs_dir`` holds another or a
@@ -226,7 +230,9 @@ def train(algo: str, base: str = "robust_force", timesteps: int | None = None, s
         nonlocal lagrange
         if cfg.n_envs == 1:
             return make_env(cfg.env_id, baseline, cfg.env_kwargs, monitor, append_monitor=append_monitor)
-        venv = make_vec_env(cfg.env_id, baseline, cfg.env_kwargs, cfg.n_envs, monitor, append_monitor=append_monitor)
+        threads = cfg.env_threads if max_env_threads is None else max(1, min(cfg.env_threads, max_env_threads))
+        venv = make_vec_env(cfg.env_id, baseline, cfg.env_kwargs, cfg.n_envs, monitor, append_monitor=append_monitor,
+                            num_threads=threads)
         venv, lagrange = shape_env(venv, cfg.lagrangian, cfg.action_rate_weight, lam)
         return venv
 

@@ -11,7 +11,9 @@ model, same number of physics steps, a Python loop of ``mujoco.mj_step`` on a fr
   twice per step) and without a controller (random actions);
 * ``FSMMContact1D-v0`` single env;
 * ``FSMMContact-v0`` native vector env (``gym.make_vec(..., vectorization_mode="vector_entry_point")``),
-  N = 64, robust_force_fig4_7 (zero and random residuals);
+  N = 64, robust_force_fig4_7 (zero and random residuals), and with random residuals on two
+  threads (``num_threads=2``, where numba has two: the sub-envs shared among the cores, so the
+  ratio to one core's ``mj_step`` can fall below 1);
 * Gymnasium's Reacher-v5 as a peer: single, and ``SyncVectorEnv`` with N = 64.
 
 A second floor is timed beside it: ``mj_step`` called from compiled code with MuJoCo's profiling
@@ -40,6 +42,7 @@ import numpy as np
 
 import fsmm_gym
 from fsmm_gym.baselines import load_baseline
+from fsmm_gym.batch.core import available_threads
 
 VECTOR_N = 64
 
@@ -102,8 +105,10 @@ def bench(make_env, model_of, physics_per_step: int, agent_dt: float, n_sub: int
 
 
 def fsmm_case(env_id: str, baseline: str | None, n: int, n_steps: int, repeats: int,
-              amplitude: float = 1.0) -> dict[str, float]:
+              amplitude: float = 1.0, num_threads: int = 1) -> dict[str, float]:
     kwargs = {"controller": load_baseline(baseline)} if baseline else {}
+    if num_threads > 1:
+        kwargs["num_threads"] = num_threads
     probe = gym.make(env_id).unwrapped
     per_step, agent_dt = probe.ticks_per_step * probe.substeps, probe.dt
     if n == 1:
@@ -143,13 +148,15 @@ def main() -> None:
             "FSMMContact-v0", "robust_force_fig4_7", VECTOR_N, n, r, 0.0),
         f"FSMMContact-v0 vector N={VECTOR_N} + robust_force_fig4_7, random residual": fsmm_case(
             "FSMMContact-v0", "robust_force_fig4_7", VECTOR_N, n, r),
+        **({f"FSMMContact-v0 vector N={VECTOR_N} + robust_force_fig4_7, random residual, 2 threads": fsmm_case(
+            "FSMMContact-v0", "robust_force_fig4_7", VECTOR_N, n, r, num_threads=2)} if available_threads() >= 2 else {}),
         "Reacher-v5 (peer)": reacher_case(1, n * 5, r),
         f"Reacher-v5 sync vector N={VECTOR_N} (peer)": reacher_case(VECTOR_N, n * 5, r),
     }
-    print(f"{'case':<66}{'steps/s':>10}{'RTF':>8}{'step/mj_step':>14}{'mj_step us':>12}{'step/floor':>12}"
+    print(f"{'case':<80}{'steps/s':>10}{'RTF':>8}{'step/mj_step':>14}{'mj_step us':>12}{'step/floor':>12}"
           f"{'floor us':>10}{'mj_steps/step':>15}")
     for name, x in results.items():
-        print(f"{name:<66}{x['steps_per_s']:>10.0f}{x['real_time_factor']:>8.1f}"
+        print(f"{name:<80}{x['steps_per_s']:>10.0f}{x['real_time_factor']:>8.1f}"
               f"{x['step_to_mj_step_ratio']:>14.2f}{x['mj_step_us']:>12.2f}{x['step_to_floor_ratio']:>12.2f}"
               f"{x['floor_mj_step_us']:>10.2f}{x['physics_steps_per_env_step']:>15d}")
     if args.json:

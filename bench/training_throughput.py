@@ -7,9 +7,13 @@ episode statistics included), warms up, and times ``model.learn`` over ``--steps
 (8 envs, minibatches of 512); SAC uses ``sac.yaml`` and ``sac_vec.yaml`` (same update-to-data
 ratio). Issue 8's target: PPO through the vector env >= 3x the one-env steps/s.
 
+The vector configs step their 8 sub-envs with ``env_threads`` threads (``FSMMVecEnv(num_threads=)``);
+``steps_per_s(..., env_threads=1)`` times the same config on one thread.
+
 ``bound_steps_per_s`` is what no env-side work can pass: SB3's ``learn`` on a VecEnv of the same
 spaces whose step costs nothing, plus the physics alone (each transition's ``mj_step`` calls at the
-compiled, timer-free step's speed), timed in turn with the training env in one process;
+compiled, timer-free step's speed, shared by the env's threads: timed in as many processes at once
+and divided by their number), timed in turn with the training env in one process;
 ``bench/training_pairs.py --bound`` sets it beside the before/after pairs.
 
 Usage: ``python bench/training_throughput.py [--steps 8192] [--repeats 3] [--json out.json]``
@@ -18,6 +22,7 @@ Usage: ``python bench/training_throughput.py [--steps 8192] [--repeats 3] [--jso
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import statistics
 import time
 
@@ -88,7 +93,7 @@ def _timed_model(model, steps: int):
 
 def _training_env(cfg):
     return (make_env(cfg.env_id, BASELINE, cfg.env_kwargs) if cfg.n_envs == 1
-            else make_vec_env(cfg.env_id, BASELINE, cfg.env_kwargs, cfg.n_envs))
+            else make_vec_env(cfg.env_id, BASELINE, cfg.env_kwargs, cfg.n_envs, num_threads=cfg.env_threads))
 
 
 def bound_steps_per_s(config: str, algo: str, steps: int, repeats: int) -> dict[str, float]:
@@ -110,17 +115,22 @@ def bound_steps_per_s(config: str, algo: str, steps: int, repeats: int) -> dict[
     for _ in range(repeats):
         real_rates.append(real())
         free_rates.append(free())
-    xml = env.unwrapped.core.physics[0].model_xml()  # the training env's own model
+    core = env.unwrapped.core
+    xml, threads = core.physics[0].model_xml(), core.num_threads  # the training env's own model and threads
     env.close()
-    physics_s = timing.ticks_per_step * timing.substeps * parallel_compiled_mj_step_s(xml, 1)
+    physics_s = timing.ticks_per_step * timing.substeps * parallel_compiled_mj_step_s(xml, threads) / threads
     real_rate, free_rate = statistics.median(real_rates), statistics.median(free_rates)
     bound = 1.0 / (1.0 / free_rate + physics_s)
     return {"steps_per_s": real_rate, "free_env_steps_per_s": free_rate, "physics_s_per_step": physics_s,
             "bound_steps_per_s": bound, "headroom": bound / real_rate}
 
 
-def steps_per_s(config: str, algo: str, steps: int, repeats: int) -> float:
+def steps_per_s(config: str, algo: str, steps: int, repeats: int, env_threads: int | None = None) -> float:
+    """Median steps/s of ``repeats`` timed ``learn(steps)`` calls of ``config`` (with ``env_threads``
+    instead of the config's own, where given)."""
     cfg = load_agent_config(config_path("agents", config), algo)
+    if env_threads is not None:
+        cfg = dataclasses.replace(cfg, env_threads=env_threads)
     cfg.apply_torch_settings()
     env = _training_env(cfg)
     kwargs = cfg.sb3_kwargs()

@@ -78,6 +78,8 @@ def test_shipped_configs_load_and_every_key_has_a_rationale(algo):
     ("algo: sac\npolicy_kwargs: {net_arc: [8]}\n", "policy_kwargs.net_arc"),
     ("algo: ppo\n", "algo"),
     ("algo: sac\nenv_kwargs: {controller: x}\n", "env_kwargs.controller"),
+    ("algo: sac\nn_envs: 8\nenv_threads: 0\n", "env_threads"),
+    ("algo: sac\nenv_threads: 2\n", "env_threads"),  # one env: no sub-envs to share among threads
 ])
 def test_bad_config_raises_config_file_error_naming_file_and_key(tmp_path, text, field):
     path = tmp_path / "bad.yaml"
@@ -140,6 +142,33 @@ def _evaluate_saved(model_dir: Path, algo: str, baseline: str | None) -> None:
     env.close()
     _, trace = run_episode(entry, entry.members[0], suite.env_id, ep)
     assert episode_metrics(trace).force_error_rel >= 0.0
+
+
+@pytest.mark.parametrize("cap", [None, 1])
+def test_the_vector_env_trains_on_the_config_s_threads_capped_by_the_caller(tmp_path, cap):
+    """``env_threads`` reaches the training env (at most the CPUs numba has), and ``max_env_threads``
+    (a sweep's trial: one CPU) caps it; the model is the same bit for bit either way."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    from fsmm_gym.batch.core import available_threads
+
+    seen = []
+
+    class Threads(BaseCallback):
+        def _on_step(self) -> bool:
+            seen.append(self.training_env.unwrapped.core.num_threads)
+            return True
+
+    cfg = tiny_config(tmp_path, "ppo", n_envs=2, env_threads=2)
+    result = train("ppo", "robust_force", timesteps=256, seed=1, config=cfg, out=tmp_path / "model",
+                   runs_dir=tmp_path / "run", eval_freq=0, checkpoint_freq=0, progress=False, callbacks=[Threads()],
+                   max_env_threads=cap)
+    assert set(seen) == {min(2, available_threads()) if cap is None else 1}
+    one = train("ppo", "robust_force", timesteps=256, seed=1, config=cfg, out=tmp_path / "one",
+                runs_dir=tmp_path / "run_one", eval_freq=0, checkpoint_freq=0, progress=False, max_env_threads=1)
+    weights = [[p.detach().numpy().tobytes() for p in PPO.load(r.model_dir / "model.zip", device="cpu").policy.parameters()]
+               for r in (result, one)]
+    assert weights[0] == weights[1]
 
 
 @pytest.mark.parametrize("algo, base, eval_freq, baseline", [
@@ -274,6 +303,7 @@ def test_training_skips_torch_argument_checks_and_a_nan_policy_still_stops_with_
     import torch
 
     from fsmm_gym.agents.envs import make_vec_env
+    from fsmm_gym.batch.core import available_threads
     from fsmm_gym.errors import InvalidActionError
 
     cfg = load_agent_config(config_path("agents", "ppo_vec.yaml"), "ppo")
@@ -281,7 +311,8 @@ def test_training_skips_torch_argument_checks_and_a_nan_policy_still_stops_with_
     try:
         cfg.apply_torch_settings()
         assert torch.distributions.Distribution._validate_args is False and torch.get_num_threads() == cfg.torch_threads
-        env = make_vec_env(cfg.env_id, "robust_force_fig4_7", cfg.env_kwargs, 2)
+        env = make_vec_env(cfg.env_id, "robust_force_fig4_7", cfg.env_kwargs, 2, num_threads=cfg.env_threads + 99)
+        assert env.unwrapped.core.num_threads == min(cfg.env_threads + 99, available_threads())  # at most the CPUs
         model = PPO("MlpPolicy", env, n_steps=8, batch_size=16, seed=0, device="cpu")
         with torch.no_grad():
             model.policy.action_net.bias.fill_(float("nan"))

@@ -13,6 +13,7 @@ eval_freq: 20480
 checkpoint_freq: 20480
 keep_checkpoints: 2
 torch_threads: 1
+env_threads: 2                  # threads stepping the sub-envs (at most the CPUs): same numbers, faster
 policy: MlpPolicy
 policy_kwargs:
   net_arch:

@@ -12,6 +12,7 @@ eval_freq: 20480                # every 10 rollouts
 checkpoint_freq: 20480          # at most a few seconds of work lost on an interruption
 keep_checkpoints: 2             # PPO checkpoints are just the model (~100 kB)
 torch_threads: 1                # one thread is faster than two for 64-unit nets on 2 cores
+env_threads: 2                  # threads stepping the sub-envs (at most the CPUs): same numbers, faster
 policy: MlpPolicy               # the observation is a flat 9-vector
 policy_kwargs:                  # SB3 policy network options
   net_arch: [64, 64]            # SB3's PPO default size; separate actor and critic nets

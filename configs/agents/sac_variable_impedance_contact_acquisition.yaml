@@ -13,6 +13,7 @@ eval_freq: 10000                # 10 candidates over the budget
 checkpoint_freq: 10000          # at most ~30 s of work lost on an interruption
 keep_checkpoints: 2             # model + replay buffer: keep two
 torch_threads: 1                # one thread is faster than two for 64-unit nets on 2 cores
+env_threads: 2                  # threads stepping the sub-envs (at most the CPUs): same numbers, faster
 policy: MlpPolicy               # the observation is a flat 11-vector (9 + the applied impedance)
 policy_kwargs:                  # SB3 policy network options
   net_arch: [64, 64]            # small actor and critics: fast updates

@@ -15,6 +15,7 @@ eval_freq: 10000
 checkpoint_freq: 10000
 keep_checkpoints: 2
 torch_threads: 1
+env_threads: 2                  # threads stepping the sub-envs (at most the CPUs): same numbers, faster
 policy: MlpPolicy
 policy_kwargs:
   net_arch:

@@ -11,6 +11,7 @@ eval_freq: 10000                # ~33 training episodes between evaluations, ~3%
 checkpoint_freq: 10000          # at most ~1 min of work lost on an interruption
 keep_checkpoints: 2             # model + replay buffer (~20 MB each at 200k transitions): keep two
 torch_threads: 1                # one thread is faster than two for 64-unit nets on 2 cores
+env_threads: 2                  # threads stepping the sub-envs (at most the CPUs): same numbers, faster
 policy: MlpPolicy               # the observation is a flat 9-vector
 policy_kwargs:                  # SB3 policy network options
   net_arch: [64, 64]            # small actor and critics: fast updates, model.zip ~200 kB

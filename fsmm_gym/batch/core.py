@@ -19,7 +19,7 @@ import numba
 import numpy as np
 
 from fsmm_gym.batch.kernel import (I_TERMS, N_OUT, O_REWARD, O_TICKS, SlotTables, StepConstants, StepInputs,
-                                   StepOutputs, advance_batch, info_width, sensor_effects)
+                                   StepOutputs, advance_batch, advance_batch_threaded, info_width, sensor_effects)
 from fsmm_gym.batch.options import CoreOptions, check_residual_options, checked_supervisor
 from fsmm_gym.batch.readouts import STEP_TERMS, InfoReader, StepResult
 from fsmm_gym.batch.schedules import ScheduleRows
@@ -40,7 +40,7 @@ from fsmm_gym.tasks.force_step import ContactTask
 from fsmm_gym.tasks.models import ContactModel
 
 __all__ = ["BatchedCore", "CoreOptions", "MAX_PHYSICS_STEPS_PER_CALL", "MAX_SLOTS", "StepResult", "Timing",
-           "compile_kernels"]
+           "available_threads", "checked_num_threads", "compile_kernels"]
 
 # A slot takes about 0.6 MB (its MuJoCo model and data) and 2 ms to build: 16384 slots about 10 GB, 35 s.
 MAX_SLOTS = 16_384
@@ -81,10 +81,14 @@ class BatchedCore:
         law: The inner law (None: the action is the whole command; ``options.controller`` is
             resolved into it by ``fsmm_gym.envs.base.make_core``).
         options: The rest (``CoreOptions``).
+        num_threads: Threads that share a step's slots (``advance_batch_threaded``; 1: the caller's
+            thread alone). The numbers do not depend on it, only the speed: a slot's step runs
+            whole on one thread. At most ``available_threads()``.
     """
 
     def __init__(self, model: ContactModel, task: Task, num_slots: int, timing: Timing,
-                 law: ImpedanceLaw | None = None, options: CoreOptions = CoreOptions()) -> None:
+                 law: ImpedanceLaw | None = None, options: CoreOptions = CoreOptions(), num_threads: int = 1) -> None:
+        num_threads = checked_num_threads(num_threads)  # refused before any slot is built
         o = options
         sensor_noise, privileged_observation = o.sensor_noise, o.privileged_observation
         residual_scale, max_command_force, residual_lowpass_hz = o.residual_scale, o.max_command_force, o.residual_lowpass_hz
@@ -181,15 +185,27 @@ class BatchedCore:
                                     np.zeros(B, np.bool_))
         self.info_reader = InfoReader(d, variable, supervisor is not None)  # step_info, slot_infos
         self._advance: Callable[..., None] = self._first_advance
+        self.num_threads = num_threads
+
+    @property
+    def num_threads(self) -> int:
+        """Threads that share a step's slots (the constructor's argument; settable between steps)."""
+        return self._num_threads
+
+    @num_threads.setter
+    def num_threads(self, value: int) -> None:
+        self._num_threads = checked_num_threads(value)
+        self._advance = self._first_advance  # the kernel of this count is found at the next step
 
     def _first_advance(self, *args: Any) -> None:
-        """``advance_batch`` through numba's dispatcher, then its compiled entry point for these argument
-        types: the dispatcher's type resolution costs about 7 us a call, and the types never change
-        (the core owns every array it passes, and ``step`` makes the actions and mask C-contiguous
-        and writeable float64 and bool)."""
-        advance_batch(*args)
-        compiled = advance_batch.overloads.get(tuple(numba.typeof(a) for a in args))
-        self._advance = advance_batch if compiled is None else compiled.entry_point
+        """The kernel (``advance_batch``, or ``advance_batch_threaded`` for ``num_threads`` > 1) through
+        numba's dispatcher, then its compiled entry point for these argument types: the dispatcher's
+        type resolution costs about 7 us a call, and the types never change (the core owns every array
+        it passes, and ``step`` makes the actions and mask C-contiguous and writeable float64 and bool)."""
+        kernel = advance_batch_threaded if self._num_threads > 1 else advance_batch
+        kernel(*args)
+        compiled = kernel.overloads.get(tuple(numba.typeof(a) for a in args))
+        self._advance = kernel if compiled is None else compiled.entry_point
 
     def _bind_inputs(self) -> None:
         """The kernel's step inputs, over the core's own buffers: one for every slot, one for ``_active``."""
@@ -345,6 +361,8 @@ class BatchedCore:
         self.rows.refresh(act)
         outputs = self._outputs
         outputs.out.fill(0.0)
+        if self._num_threads > 1:  # numba's thread count is the calling thread's own setting
+            numba.set_num_threads(self._num_threads)
         with MujocoTimersPaused():  # no clock reads inside mj_step (fsmm_gym.sim.native)
             self._advance(MJ_STEP, self._constants, self._tables, inputs, outputs)
         r = StepResult(self.obs, outputs.out, outputs.info, outputs.diverged, {})
@@ -385,6 +403,22 @@ class BatchedCore:
             if set(info) != set(task.info_keys):
                 raise InvalidParameterError(f"{name}.info()", sorted(info), f"must give exactly {task.info_keys}")
             r.task_info = {key: np.asarray(info[key]) for key in task.info_keys}
+
+
+def available_threads() -> int:
+    """The most threads a core can use here: ``numba.config.NUMBA_NUM_THREADS`` (the CPUs, unless the
+    environment variable of that name says fewer)."""
+    return int(numba.config.NUMBA_NUM_THREADS)
+
+
+def checked_num_threads(num_threads: Any) -> int:
+    """``num_threads`` as an int in [1, ``available_threads()``], or InvalidParameterError."""
+    most = available_threads()
+    if isinstance(num_threads, bool) or not isinstance(num_threads, (int, np.integer)) or not 1 <= num_threads <= most:
+        raise InvalidParameterError("num_threads", num_threads, f"must be an integer in [1, {most}] (numba's threads "
+                                    "on this machine: NUMBA_NUM_THREADS)")
+    return int(num_threads)
+
 
 def compile_kernels() -> None:
     """Compile (or load from numba's cache) the core's kernels by stepping a tiny batch once."""

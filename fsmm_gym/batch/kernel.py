@@ -12,7 +12,9 @@ the sensors (``fsmm_gym.sim.sensors.measure``) and the compiled contact terms
 reward and cost (``step_reward``) and encodes the observation
 (``fsmm_gym.control.observation.encode_row``). It records the true signals of every tick (the trace).
 Slots are independent: a slot's numbers never depend on the others, so results do not depend
-on the batch size or on which episodes share a batch.
+on the batch size or on which episodes share a batch. ``advance_slot`` is one slot's whole step;
+``advance_batch`` runs the slots in turn and ``advance_batch_threaded`` shares them among numba's
+threads, with the same numbers.
 
 Its inputs come in four groups (named tuples of arrays and numbers, one field per option):
 ``StepConstants`` (what the batch's options fix), ``SlotTables`` (each slot's persistent rows),
@@ -24,7 +26,7 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from fsmm_gym.control.impedance import impedance_observation, impedance_tick
 from fsmm_gym.sim.kinematics import point_jacobian
@@ -206,6 +208,111 @@ def write_info(c, t, x, y, b):
 
 
 @njit(cache=True)
+def advance_slot(mj_step, c, t, x, y, b):
+    """Slot ``b``'s share of ``advance_batch`` (its whole step; it reads and writes row ``b`` of the
+    tables, inputs and outputs only, so slots can run in any order or at once)."""
+    n, n_ticks, alpha, lp = c.n, y.trace_force.shape[1], c.residual_alpha, c.law_params
+    x.offsets[b] = t.ticks[b] - x.schedule_start[b]  # the core refreshed the rows of every active slot
+    if not x.active[b]:
+        x.offsets[b] = min(max(x.offsets[b], 0), x.schedule.shape[1] - n_ticks)  # (rows of a finished episode)
+        y.diverged[b] = False
+        write_info(c, t, x, y, b)
+        return
+    cmd, tq, rr, vel = np.empty(n), np.empty(n), np.zeros(n), np.empty(n)
+    ft, effects, work = np.zeros(n), np.zeros(n + 2), np.empty(N_LAW_WORK)
+    pre_lag = lp[L_PRE_LAG] != 0.0
+    sc = c.scheduled
+    wall_moves = sc[CH_WALL_STIFFNESS] or sc[CH_WALL_DAMPING] or sc[CH_WALL_POSITION]
+    external = sc[CH_BASE_FORCE] or sc[CH_TIP_FORCE]
+    sensed = sc[CH_FORCE_BIAS] or sc[CH_FORCE_DELAY] or sc[CH_FORCE_LOWPASS]
+    supervised = c.supervisor_consts.shape[0] > 0
+    o, ptr, m, push, tm, ls, tail = y.out[b], t.pointers[b], t.meas[b], x.push[b], t.task_model[b], t.law_state[b], t.tail[b]
+    wall, sched, st, noise, resid = t.walls[b], x.schedule[b], t.states[b], x.noise[b], t.residual[b]
+    _start_step(x.actions[b], c.scale, push, o)
+    diverged = False
+    for k in range(n_ticks):
+        s = sched[x.offsets[b] + k]
+        if wall_moves:
+            schedule_wall(wall, s[COL_WALL_STIFFNESS] if sc[CH_WALL_STIFFNESS] else wall[W_STIFFNESS],
+                          s[COL_WALL_DAMPING] if sc[CH_WALL_DAMPING] else wall[W_DAMPING],
+                          s[COL_WALL_POSITION] if sc[CH_WALL_POSITION] else wall[W_X] - wall[W_X_NOMINAL],
+                          c.control_dt)
+        if external:
+            for i in range(2):
+                wall[W_BASE_FX + i] = s[COL_BASE_FORCE + i] if sc[CH_BASE_FORCE] else 0.0
+                wall[W_TIP_FX + i] = s[COL_TIP_FORCE + i] if sc[CH_TIP_FORCE] else 0.0
+        if c.impedance_at < 0:  # this tick's residual force (low-passed)
+            for i in range(n):
+                rr[i] = push[i] if alpha == 0.0 else resid[i] + alpha * (push[i] - resid[i])
+            if supervised:
+                for i in range(n):
+                    rr[i] *= t.supervisor[b, G_GATE]
+        if c.has_law:
+            law_command(lp, ls, tm, n, m, cmd, rr, work)
+        if c.impedance_at >= 0:  # the action moves the law's impedance; no force is added
+            impedance_tick(c.impedance_consts, push, ls)
+            for i in range(n):
+                cmd[i] = cmd[i] + s[COL_COMMAND + i]
+        else:
+            if alpha > 0.0:
+                for i in range(n):
+                    resid[i] = rr[i]
+            if c.tank_at >= 0:  # the energy tank pays for the residual's work (fsmm_gym.control.passivity)
+                tip_velocity(tm, n, m, vel)
+                tail[c.tank_at] = tank_step(c.tank_consts[0], c.tank_consts[1], tail[c.tank_at], rr, vel, n)
+            if not c.has_law:
+                for i in range(n):
+                    cmd[i] = rr[i]
+            elif pre_lag:  # the residual entered in front of Q^-1 (law_command)
+                for i in range(n):
+                    cmd[i] = cmd[i] + s[COL_COMMAND + i]
+            else:
+                for i in range(n):
+                    cmd[i] = (cmd[i] + s[COL_COMMAND + i]) + rr[i]
+        for i in range(n):
+            t.commands[b, i] = cmd[i]
+        sat = torque_map(c.kind, cmd, m, c.torque_consts, tq)
+        diverged = advance(mj_step, c.kind, ptr, wall, st, tq, c.substeps)
+        t.ticks[b] += 1
+        o[O_TICKS] += 1.0
+        o[O_SATURATED] += sat
+        if diverged:
+            break
+        qacc, qpos = f64_view(ptr[P_QACC], 2 * n), f64_view(ptr[P_QPOS], 2 * n)
+        force = st[S_FORCE]
+        y.trace_force[b, k] = force
+        y.trace_sat[b, k] = sat
+        y.trace_tangential[b, k] = st[S_TANGENTIAL]
+        y.trace_tip[b, k, 0], y.trace_tip[b, k, 1] = st[S_TIP_X], st[S_TIP_Y]
+        for i in range(n):
+            y.trace_accel[b, k, i] = qacc[i]
+        tick_costs(c.task_consts, force, s[COL_TARGET], qacc, n, t.ticks[b], o)
+        ft[0] = -force
+        if n == 2:
+            ft[1] = st[S_TANGENTIAL]
+        if sensed:
+            sensor_effects(n, s, sc, c.control_dt, effects)
+        measure(n, c.sensor_consts, t.stds[b], qpos[n:], ft, qacc, s[COL_TARGET], noise[k], effects, m)
+        if sc[CH_SETPOINT]:
+            m[c.setpoint_at] = s[COL_SETPOINT]
+        if supervised:
+            supervisor_tick(c.supervisor_consts, t.supervisor[b], m[2 * n], t.ticks[b])
+        if c.integral_dt > 0.0:
+            j = tail.shape[0] - 1
+            e = tail[j] + (m[4 * n] + m[2 * n]) / FORCE_SCALE_N * c.integral_dt  # F* - (-F/T_x)
+            tail[j] = max(-INTEGRAL_LIMIT_S, min(INTEGRAL_LIMIT_S, e))
+    o[O_DIVERGED] = 1.0 if diverged else 0.0
+    y.diverged[b] = diverged
+    step_reward(c.task_consts, o, o[O_TICKS], o[O_EFFORT], diverged, o[O_REWARD:N_OUT])
+    if not diverged:
+        if c.impedance_at >= 0:
+            impedance_observation(c.impedance_consts, ls, tail[c.impedance_at:])
+        encode_row(c.obs_consts, n, m, tail, t.obs[b, :c.obs_width])
+        t.measured_force[b] = -m[2 * n]
+    write_info(c, t, x, y, b)
+
+
+@njit(cache=True)
 def advance_batch(mj_step, c, t, x, y):
     """Advance every active slot of the tables ``t`` (``SlotTables``) to the end of the step or
     to a divergence, with the constants ``c`` (``StepConstants``), the step's inputs ``x``
@@ -230,104 +337,14 @@ def advance_batch(mj_step, c, t, x, y):
     ``∫ (F* - F_measured) / FORCE_SCALE_N dt`` over the episode, s, clipped to ±INTEGRAL_LIMIT_S).
     Every slot's info row ``y.info[b]`` is written (``write_info``).
     """
-    n, n_ticks, alpha, lp = c.n, y.trace_force.shape[1], c.residual_alpha, c.law_params
-    cmd, tq, rr, vel = np.empty(n), np.empty(n), np.zeros(n), np.empty(n)
-    ft, effects, work = np.zeros(n), np.zeros(n + 2), np.empty(N_LAW_WORK)
-    pre_lag = lp[L_PRE_LAG] != 0.0
-    sc = c.scheduled
-    wall_moves = sc[CH_WALL_STIFFNESS] or sc[CH_WALL_DAMPING] or sc[CH_WALL_POSITION]
-    external = sc[CH_BASE_FORCE] or sc[CH_TIP_FORCE]
-    sensed = sc[CH_FORCE_BIAS] or sc[CH_FORCE_DELAY] or sc[CH_FORCE_LOWPASS]
-    supervised = c.supervisor_consts.shape[0] > 0
-    last_offset = x.schedule.shape[1] - n_ticks
     for b in range(t.pointers.shape[0]):
-        x.offsets[b] = t.ticks[b] - x.schedule_start[b]  # the core refreshed the rows of every active slot
-        if not x.active[b]:
-            x.offsets[b] = min(max(x.offsets[b], 0), last_offset)  # (rows of a finished episode)
-            y.diverged[b] = False
-            write_info(c, t, x, y, b)
-            continue
-        o, ptr, m, push, tm, ls, tail = y.out[b], t.pointers[b], t.meas[b], x.push[b], t.task_model[b], t.law_state[b], t.tail[b]
-        wall, sched, st, noise, resid = t.walls[b], x.schedule[b], t.states[b], x.noise[b], t.residual[b]
-        _start_step(x.actions[b], c.scale, push, o)
-        diverged = False
-        for k in range(n_ticks):
-            s = sched[x.offsets[b] + k]
-            if wall_moves:
-                schedule_wall(wall, s[COL_WALL_STIFFNESS] if sc[CH_WALL_STIFFNESS] else wall[W_STIFFNESS],
-                              s[COL_WALL_DAMPING] if sc[CH_WALL_DAMPING] else wall[W_DAMPING],
-                              s[COL_WALL_POSITION] if sc[CH_WALL_POSITION] else wall[W_X] - wall[W_X_NOMINAL],
-                              c.control_dt)
-            if external:
-                for i in range(2):
-                    wall[W_BASE_FX + i] = s[COL_BASE_FORCE + i] if sc[CH_BASE_FORCE] else 0.0
-                    wall[W_TIP_FX + i] = s[COL_TIP_FORCE + i] if sc[CH_TIP_FORCE] else 0.0
-            if c.impedance_at < 0:  # this tick's residual force (low-passed)
-                for i in range(n):
-                    rr[i] = push[i] if alpha == 0.0 else resid[i] + alpha * (push[i] - resid[i])
-                if supervised:
-                    for i in range(n):
-                        rr[i] *= t.supervisor[b, G_GATE]
-            if c.has_law:
-                law_command(lp, ls, tm, n, m, cmd, rr, work)
-            if c.impedance_at >= 0:  # the action moves the law's impedance; no force is added
-                impedance_tick(c.impedance_consts, push, ls)
-                for i in range(n):
-                    cmd[i] = cmd[i] + s[COL_COMMAND + i]
-            else:
-                if alpha > 0.0:
-                    for i in range(n):
-                        resid[i] = rr[i]
-                if c.tank_at >= 0:  # the energy tank pays for the residual's work (fsmm_gym.control.passivity)
-                    tip_velocity(tm, n, m, vel)
-                    tail[c.tank_at] = tank_step(c.tank_consts[0], c.tank_consts[1], tail[c.tank_at], rr, vel, n)
-                if not c.has_law:
-                    for i in range(n):
-                        cmd[i] = rr[i]
-                elif pre_lag:  # the residual entered in front of Q^-1 (law_command)
-                    for i in range(n):
-                        cmd[i] = cmd[i] + s[COL_COMMAND + i]
-                else:
-                    for i in range(n):
-                        cmd[i] = (cmd[i] + s[COL_COMMAND + i]) + rr[i]
-            for i in range(n):
-                t.commands[b, i] = cmd[i]
-            sat = torque_map(c.kind, cmd, m, c.torque_consts, tq)
-            diverged = advance(mj_step, c.kind, ptr, wall, st, tq, c.substeps)
-            t.ticks[b] += 1
-            o[O_TICKS] += 1.0
-            o[O_SATURATED] += sat
-            if diverged:
-                break
-            qacc, qpos = f64_view(ptr[P_QACC], 2 * n), f64_view(ptr[P_QPOS], 2 * n)
-            force = st[S_FORCE]
-            y.trace_force[b, k] = force
-            y.trace_sat[b, k] = sat
-            y.trace_tangential[b, k] = st[S_TANGENTIAL]
-            y.trace_tip[b, k, 0], y.trace_tip[b, k, 1] = st[S_TIP_X], st[S_TIP_Y]
-            for i in range(n):
-                y.trace_accel[b, k, i] = qacc[i]
-            tick_costs(c.task_consts, force, s[COL_TARGET], qacc, n, t.ticks[b], o)
-            ft[0] = -force
-            if n == 2:
-                ft[1] = st[S_TANGENTIAL]
-            if sensed:
-                sensor_effects(n, s, sc, c.control_dt, effects)
-            measure(n, c.sensor_consts, t.stds[b], qpos[n:], ft, qacc, s[COL_TARGET], noise[k], effects, m)
-            if sc[CH_SETPOINT]:
-                m[c.setpoint_at] = s[COL_SETPOINT]
-            if supervised:
-                supervisor_tick(c.supervisor_consts, t.supervisor[b], m[2 * n], t.ticks[b])
-            if c.integral_dt > 0.0:
-                j = tail.shape[0] - 1
-                e = tail[j] + (m[4 * n] + m[2 * n]) / FORCE_SCALE_N * c.integral_dt  # F* - (-F/T_x)
-                tail[j] = max(-INTEGRAL_LIMIT_S, min(INTEGRAL_LIMIT_S, e))
-        o[O_DIVERGED] = 1.0 if diverged else 0.0
-        y.diverged[b] = diverged
-        step_reward(c.task_consts, o, o[O_TICKS], o[O_EFFORT], diverged, o[O_REWARD:N_OUT])
-        if not diverged:
-            if c.impedance_at >= 0:
-                impedance_observation(c.impedance_consts, ls, tail[c.impedance_at:])
-            encode_row(c.obs_consts, n, m, tail, t.obs[b, :c.obs_width])
-            t.measured_force[b] = -m[2 * n]
-        write_info(c, t, x, y, b)
+        advance_slot(mj_step, c, t, x, y, b)
+
+
+@njit(cache=True, parallel=True)
+def advance_batch_threaded(mj_step, c, t, x, y):
+    """``advance_batch`` with the slots shared among numba's threads (as many as the calling thread's
+    ``numba.set_num_threads`` says): the same numbers, bit for bit, since a slot's step runs whole on
+    one thread. (Calling ``set_num_threads`` in here would keep numba from caching the function.)"""
+    for b in prange(t.pointers.shape[0]):
+        advance_slot(mj_step, c, t, x, y, b)

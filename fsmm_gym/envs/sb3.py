@@ -33,6 +33,7 @@ from gymnasium.error import ResetNeeded
 from gymnasium.utils import seeding
 from stable_baselines3.common.vec_env import VecEnv
 
+from fsmm_gym.batch.core import checked_num_threads
 from fsmm_gym.identity import ENV_IDS, EPISODE_STEPS, TASK_ENV_IDS
 from fsmm_gym.envs.base import (SlotAttributes, SlotRendering, as_action, env_class, env_kwarg_names, env_metadata,
                                 make_env_core, require, require_options, require_seed, reset_info)
@@ -162,6 +163,8 @@ class FSMMVecEnv(VecEnv):
         env_id: A registered id (``FSMMContact-v0`` or ``FSMMContact1D-v0``).
         num_envs: Number of sub-envs.
         max_episode_steps: Steps after which an episode is truncated (None: the env id's registered limit).
+        num_threads: Threads that share each step's sub-envs (``BatchedCore.num_threads``): the same
+            numbers at any count, faster on a free core (1: the calling thread alone).
         **kwargs: The env's constructor kwargs (shared by all sub-envs), render kwargs included:
             ``render_mode`` (None, ``"rgb_array"`` or ``"depth_array"``), ``width``, ``height``,
             ``camera_name`` as on the single env. ``record_trace`` is not offered.
@@ -175,7 +178,8 @@ class FSMMVecEnv(VecEnv):
         UnknownParameterError: For a kwarg that is not one of the env's.
     """
 
-    def __init__(self, env_id: str, num_envs: int = 1, max_episode_steps: int | None = None, **kwargs: Any) -> None:
+    def __init__(self, env_id: str, num_envs: int = 1, max_episode_steps: int | None = None, *, num_threads: int = 1,
+                 **kwargs: Any) -> None:
         ids = (*ENV_IDS, *TASK_ENV_IDS)
         require("env_id", env_id, env_id in ids, f"must be one of {ids}")
         if max_episode_steps is None:  # the env id's registered time limit
@@ -184,7 +188,9 @@ class FSMMVecEnv(VecEnv):
                 "must be an integer >= 1")
         self.env_kwargs = dict(kwargs)
         render = {k: kwargs.pop(k, default) for k, default in RENDER_DEFAULTS.items()}
+        num_threads = checked_num_threads(num_threads)
         self.core = make_env_core(env_class(env_id), num_envs, kwargs)
+        self.core.num_threads = num_threads
         self.env_id, self.max_episode_steps = env_id, max_episode_steps
         self._spec = dataclasses.replace(gym.spec(env_id), kwargs=dict(self.env_kwargs),
                                          max_episode_steps=max_episode_steps)
@@ -265,7 +271,7 @@ class FSMMVecEnv(VecEnv):
         dones = r.terminated | truncated
         infos = core.slot_infos(r)
         obs = core.obs.copy()
-        for i in np.flatnonzero(dones):
+        for i in np.flatnonzero(dones) if dones.any() else ():
             infos[i]["terminal_observation"] = obs[i].copy()
             infos[i]["TimeLimit.truncated"] = bool(truncated[i] and not r.terminated[i])
             self._reset_one(int(i))

@@ -31,6 +31,7 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+from fsmm_gym.batch.core import checked_num_threads
 from fsmm_gym.envs.base import SlotRendering, as_action, require, require_options, require_seed
 from fsmm_gym.tasks.models import ContactModel
 from fsmm_gym.sim.rendering import DEFAULT_SIZE
@@ -47,6 +48,8 @@ class FSMMContactVectorEnv(VectorEnv):
         width: Frame width, px.
         height: Frame height, px.
         camera_name: A camera of the model's MJCF; None for the default (``fsmm_gym.sim.rendering``).
+        num_threads: Threads that share each step's sub-envs (``BatchedCore.num_threads``): the same
+            numbers at any count, faster on a free core (1: the calling thread alone).
         **kwargs: The single env's constructor kwargs (shared by all sub-envs).
 
     Raises:
@@ -58,7 +61,7 @@ class FSMMContactVectorEnv(VectorEnv):
 
     def __init__(self, num_envs: int = 1, max_episode_steps: int | None = None, *, render_mode: str | None = None,
                  width: int = DEFAULT_SIZE, height: int = DEFAULT_SIZE, camera_name: str | None = None,
-                 **kwargs: Any) -> None:
+                 num_threads: int = 1, **kwargs: Any) -> None:
         from fsmm_gym.envs.base import env_metadata, make_env_core
 
         max_episode_steps = self.env_class.episode_steps if max_episode_steps is None else max_episode_steps
@@ -67,7 +70,9 @@ class FSMMContactVectorEnv(VectorEnv):
                 isinstance(max_episode_steps, int) and not isinstance(max_episode_steps, bool) and max_episode_steps >= 1,
                 "must be an integer >= 1")
         model: ContactModel = self.env_class.contact_model
+        num_threads = checked_num_threads(num_threads)
         self.core = make_env_core(self.env_class, num_envs, kwargs)
+        self.core.num_threads = num_threads
         self.render_mode = render_mode
         self._rendering = SlotRendering(self.core, render_mode, width, height, camera_name, VECTOR_RENDER_MODES)
         self.metadata = {**self.metadata, "render_fps": env_metadata(self.core.timing.agent_dt)["render_fps"]}
