@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import copy
 import re
+from functools import lru_cache
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -73,9 +75,18 @@ class _NoAnchorLoader(yaml.SafeLoader):
 def parse_yaml(text: str, source: str) -> Any:
     """Parse YAML ``text`` with safe tags only and no anchors or aliases (``_NoAnchorLoader``).
 
+    A text parsed before in this process is not parsed again (PyYAML's pure-Python parser takes ~5 ms
+    for a baseline config, and a leaderboard reads each of them for every entry that names it): the
+    caller gets its own copy of the earlier result.
+
     Raises:
         ConfigFileError: Naming ``source``, for malformed YAML or an anchor or alias.
     """
+    return copy.deepcopy(_parsed(text, source))
+
+
+@lru_cache(maxsize=512)
+def _parsed(text: str, source: str) -> Any:
     try:
         return yaml.load(text, Loader=_NoAnchorLoader)  # a SafeLoader: safe tags only
     except _AnchorRefused as exc:

@@ -31,3 +31,31 @@ def test_a_run_timed_from_its_process_start_includes_what_ran_before_it():
     assert before_first_line >= -0.02  # the interpreter started before the script's first line (10 ms ticks)
     assert age >= 0.5 - 0.02 and age < 60.0  # the sleep and the import are inside it
     assert process_start() <= __import__("time").perf_counter()
+
+
+def test_the_second_ideal_is_timed_in_the_run_s_own_idle_workers(tmp_path, monkeypatch):
+    """The compiled ``mj_step`` in ``workers`` processes at once is timed by the pool that ran the
+    episodes, once they are done (no second pool to start), and reported beside the first ideal."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    from fsmm_gym.evaluation import leaderboard
+    from fsmm_gym.evaluation.entries import load_entry
+    from fsmm_gym.evaluation.suites import load_suite
+    from fsmm_gym.evaluation.work import parallel_compiled_mj_step_s
+
+    suite_file = tmp_path / "two.yaml"
+    suite_file.write_text("name: two\nenv_id: FSMMContact-v0\ndescription: two episodes\n"
+                          "parts:\n  randomized: {episodes: 2, seed: 7}\n")
+    pools = []
+
+    def spy(xml, workers, pool=None):
+        pools.append(pool)
+        return parallel_compiled_mj_step_s(xml, workers, pool)
+
+    monkeypatch.setattr(leaderboard, "parallel_compiled_mj_step_s", spy)
+    monkeypatch.setattr(leaderboard, "PARALLEL_TIMING_MIN_STEPS", 0)  # a run of any length times it
+    entries = [load_entry("robust_force_fig4_7"), load_entry("force_fig4_5")]  # two members: two pool jobs
+    text = leaderboard.build_leaderboard(entries, load_suite(suite_file), tmp_path / "out", 2, progress=False,
+                                         plots_on=False)
+    assert len(pools) == 1 and isinstance(pools[0], ProcessPoolExecutor)
+    assert re.search(r"With mj_step called from compiled code in 2 processes at once \([0-9.]+ us a step\)", text)

@@ -67,13 +67,16 @@ def run_leaderboard(entries: list[Entry], suite: Suite, out: Path, workers: int,
     work = RunWork()
     env = env_class(suite.env_id)(randomize=False)  # its MjModel, for the raw mj_step timings
     raw_times = raw_mj_step_times(env.unwrapped.model)
-    records = evaluate(entries, suite, out, workers, progress, backend, address, work)
+    substeps, xml = env.unwrapped.substeps, env.unwrapped.physics.model_xml()
+    parallel: list[float] = []
+
+    def time_in_workers(pool) -> None:  # the second ideal, in the run's own idle workers: for runs of real length
+        if work.control_ticks * substeps >= PARALLEL_TIMING_MIN_STEPS:
+            parallel.append(parallel_compiled_mj_step_s(xml, workers, pool))
+
+    records = evaluate(entries, suite, out, workers, progress, backend, address, work, after_jobs=time_in_workers)
     raw_times += raw_mj_step_times(env.unwrapped.model)
-    substeps = env.unwrapped.substeps
-    # the second ideal costs a pool of `workers` processes (a few seconds): for runs of real length only
-    parallel_raw = (parallel_compiled_mj_step_s(env.unwrapped.physics.model_xml(), workers)
-                    if work.control_ticks * substeps >= PARALLEL_TIMING_MIN_STEPS and workers > 1
-                    and backend == "process" else None)
+    parallel_raw = parallel[0] if parallel else None
     env.close()
     decades = stiffness_decades(float(r["params"]["wall_stiffness"]) for r in records)
     by_entry = {e.name: [r for r in records if r["entry"] == e.name] for e in entries}

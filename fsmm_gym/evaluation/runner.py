@@ -23,7 +23,8 @@ import signal
 import sys
 import threading
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from collections.abc import Callable
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from multiprocessing import get_context
 from pathlib import Path
 from typing import Any
@@ -103,9 +104,11 @@ BACKENDS = ("process", "ray")  # how evaluate runs the members: local worker pro
 
 def evaluate(entries: list[Entry], suite: Suite, out_dir: str | Path, workers: int = 1,
              progress: bool = True, backend: str = "process", address: str | None = None,
-             work: RunWork | None = None) -> list[dict[str, Any]]:
+             work: RunWork | None = None, after_jobs: Callable[[Executor], None] | None = None) -> list[dict[str, Any]]:
     """All episode records of ``entries`` on ``suite``, computing only the missing ones (counted into
-    ``work``, with the evaluation's wall time, where given).
+    ``work``, with the evaluation's wall time, where given). ``after_jobs`` is called with the pool of
+    worker processes, where one ran the episodes, once they are all done and before it shuts down
+    (not counted in the evaluation's wall time).
 
     ``backend="ray"`` runs the members as Ray tasks (``fsmm_gym.evaluation.ray_backend``) on
     the cluster at ``address``, or on a local Ray with ``workers`` CPUs; the records and
@@ -168,6 +171,11 @@ def evaluate(entries: list[Entry], suite: Suite, out_dir: str | Path, workers: i
                     records[Path(path)] = record
                 work.add(stored)
                 bar.update(len(futures[fut][1]))
+            bar.close()
+            work.episodes_wall_s += time.perf_counter() - started
+            if after_jobs is not None:
+                after_jobs(pool)
+            return [records[path] for _, path in tasks]
     bar.close()
     work.episodes_wall_s += time.perf_counter() - started
     return [records[path] for _, path in tasks]

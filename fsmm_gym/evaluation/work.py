@@ -19,7 +19,7 @@ from __future__ import annotations
 import os
 import statistics
 import time
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import Executor, ProcessPoolExecutor
 from dataclasses import dataclass, field
 from multiprocessing import get_context
 from typing import Any
@@ -75,11 +75,14 @@ def _time_compiled_steps(xml: str) -> list[float]:
     return times
 
 
-def parallel_compiled_mj_step_s(xml: str, workers: int) -> float:
+def parallel_compiled_mj_step_s(xml: str, workers: int, pool: Executor | None = None) -> float:
     """Seconds per ``mj_step`` of the MJCF ``xml`` called from compiled code while ``workers``
-    processes step at once (the median over all of them)."""
-    with ProcessPoolExecutor(workers, mp_context=get_context("spawn")) as pool:
+    processes step at once (the median over all of them): the processes of ``pool``, idle (a
+    leaderboard's own workers, once its episodes are done), or a pool of new ones."""
+    if pool is not None:
         return statistics.median(t for times in pool.map(_time_compiled_steps, [xml] * workers) for t in times)
+    with ProcessPoolExecutor(workers, mp_context=get_context("spawn")) as own:
+        return parallel_compiled_mj_step_s(xml, workers, own)
 
 
 @dataclass
