@@ -207,10 +207,31 @@ def write_info(c, t, x, y, b):
         row[I_BASE_ACCELERATION + 2 * n] = t.supervisor[b, G_GATE]
 
 
+class SlotScratch(NamedTuple):
+    """A slot's working vectors during its step (``slot_scratch``; one set serves slot after slot)."""
+
+    cmd: np.ndarray  # (d,) the tick's command, N
+    torques: np.ndarray  # (d,) the actuator commands
+    residual: np.ndarray  # (d,) the tick's residual force, N
+    velocity: np.ndarray  # (d,) the tip's velocity, m/s (the energy tank)
+    ft: np.ndarray  # (d,) the true F/T force
+    effects: np.ndarray  # (d + 2,) the F/T effects of the tick's schedule (sensor_effects)
+    law_work: np.ndarray  # (N_LAW_WORK,) the law's scratch
+
+
 @njit(cache=True)
-def advance_slot(mj_step, c, t, x, y, b):
+def slot_scratch(n):
+    """A ``SlotScratch`` for task dimension ``n``."""
+    return SlotScratch(np.empty(n), np.empty(n), np.zeros(n), np.empty(n), np.zeros(n), np.zeros(n + 2),
+                       np.empty(N_LAW_WORK))
+
+
+@njit(cache=True, inline="always")
+def advance_slot(mj_step, c, t, x, y, b, scratch):
     """Slot ``b``'s share of ``advance_batch`` (its whole step; it reads and writes row ``b`` of the
-    tables, inputs and outputs only, so slots can run in any order or at once)."""
+    tables, inputs and outputs only, so slots can run in any order or at once), with its working
+    vectors in ``scratch`` (``SlotScratch``). Inlined into the drivers: a call would pass every array of
+    the four tables, each with its reference count, at every slot."""
     n, n_ticks, alpha, lp = c.n, y.trace_force.shape[1], c.residual_alpha, c.law_params
     x.offsets[b] = t.ticks[b] - x.schedule_start[b]  # the core refreshed the rows of every active slot
     if not x.active[b]:
@@ -218,8 +239,7 @@ def advance_slot(mj_step, c, t, x, y, b):
         y.diverged[b] = False
         write_info(c, t, x, y, b)
         return
-    cmd, tq, rr, vel = np.empty(n), np.empty(n), np.zeros(n), np.empty(n)
-    ft, effects, work = np.zeros(n), np.zeros(n + 2), np.empty(N_LAW_WORK)
+    cmd, tq, rr, vel, ft, effects, work = scratch
     pre_lag = lp[L_PRE_LAG] != 0.0
     sc = c.scheduled
     wall_moves = sc[CH_WALL_STIFFNESS] or sc[CH_WALL_DAMPING] or sc[CH_WALL_POSITION]
@@ -337,8 +357,9 @@ def advance_batch(mj_step, c, t, x, y):
     ``∫ (F* - F_measured) / FORCE_SCALE_N dt`` over the episode, s, clipped to ±INTEGRAL_LIMIT_S).
     Every slot's info row ``y.info[b]`` is written (``write_info``).
     """
+    scratch = slot_scratch(c.n)
     for b in range(t.pointers.shape[0]):
-        advance_slot(mj_step, c, t, x, y, b)
+        advance_slot(mj_step, c, t, x, y, b, scratch)
 
 
 @njit(cache=True, parallel=True)
@@ -347,4 +368,11 @@ def advance_batch_threaded(mj_step, c, t, x, y):
     ``numba.set_num_threads`` says): the same numbers, bit for bit, since a slot's step runs whole on
     one thread. (Calling ``set_num_threads`` in here would keep numba from caching the function.)"""
     for b in prange(t.pointers.shape[0]):
-        advance_slot(mj_step, c, t, x, y, b)
+        _own_slot_step(mj_step, c, t, x, y, b)
+
+
+@njit(cache=True)
+def _own_slot_step(mj_step, c, t, x, y, b):
+    """``advance_slot`` with a scratch of its own (slots run at once), called, not inlined, from the
+    threaded loop: inlined into numba's parallel loop, the slot's tick counts were not written back."""
+    advance_slot(mj_step, c, t, x, y, b, slot_scratch(c.n))

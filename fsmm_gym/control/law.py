@@ -206,41 +206,47 @@ def refresh_task_model(lp, meas, tm):
     tm[T_INERTIA], tm[T_INERTIA + 1], tm[T_INERTIA + 2], tm[T_INERTIA + 3] = m11, m12, m12, m22
 
 
-@njit(cache=True)
-def _q_stage(lp, ls, n, u):
-    """``Q⁻¹`` per axis from its enable tick on (bumpless start); identity otherwise (in place)."""
+@njit(cache=True, inline="always")
+def _q_stage(lp, ls, n, u, at):
+    """``Q⁻¹`` per axis of ``u[at:at + n]`` from its enable tick on (bumpless start); identity otherwise (in place)."""
     if lp[L_HAS_Q] == 0.0:
         return
     if ls[S_Q_ACTIVE] == 0.0:
         if ls[S_TICK] < lp[L_Q_TICK]:
             return
         for i in range(n):
-            filter_reset(lp, L_Q, ls, Z_Q + MAX_ORDER * i, u[i])
+            filter_reset(lp, L_Q, ls, Z_Q + MAX_ORDER * i, u[at + i])
         ls[S_Q_ACTIVE] = 1.0
     for i in range(n):
-        u[i] = filter_step(lp, L_Q, ls, Z_Q + MAX_ORDER * i, u[i])
+        u[at + i] = filter_step(lp, L_Q, ls, Z_Q + MAX_ORDER * i, u[at + i])
 
 
-@njit(cache=True)
-def _times_inertia(tm, n, u):
+@njit(cache=True, inline="always")
+def _times_inertia(tm, n, u, at):
+    """``u[at:at + n] = M~ u[at:at + n]`` with the task model's M~ (in place)."""
     m = T_INERTIA
     if n == 1:
-        u[0] = tm[m] * u[0]
+        u[at] = tm[m] * u[at]
     else:
-        u0 = tm[m] * u[0] + tm[m + 1] * u[1]
-        u[1] = tm[m + 2] * u[0] + tm[m + 3] * u[1]
-        u[0] = u0
+        u0 = tm[m] * u[at] + tm[m + 1] * u[at + 1]
+        u[at + 1] = tm[m + 2] * u[at] + tm[m + 3] * u[at + 1]
+        u[at] = u0
 
 
-@njit(cache=True)
-def tip_velocity(tm, n, meas, v):
-    """``v = J(q) q̇`` (m/s, base axes) of a measurement row with the task model's J, into ``v[:n]``."""
+@njit(cache=True, inline="always")
+def tip_velocity(tm, n, meas, v, at=0):
+    """``v = J(q) q̇`` (m/s, base axes) of a measurement row with the task model's J, into ``v[at:at + n]``."""
     j = T_JAC
     if n == 1:
-        v[0] = tm[j] * meas[1]
+        v[at] = tm[j] * meas[1]
     else:
-        v[0] = tm[j] * meas[2] + tm[j + 1] * meas[3]
-        v[1] = tm[j + 2] * meas[2] + tm[j + 3] * meas[3]
+        v[at] = tm[j] * meas[2] + tm[j + 1] * meas[3]
+        v[at + 1] = tm[j + 2] * meas[2] + tm[j + 3] * meas[3]
+
+
+# where law_command keeps its vectors in its scratch ``work`` (N_LAW_WORK floats; no slices: a slice of
+# an array is a new array whose reference count compiled code keeps at every tick)
+W_X, W_V, W_X0, W_U, W_G = 0, 2, 4, 6, 8
 
 
 @njit(cache=True)
@@ -248,57 +254,56 @@ def law_command(lp, ls, tm, n, meas, out, pre_lag, work):
     """Tip force (N, base axes) into ``out`` for a measurement row, the task model ``tm`` first
     re-evaluated at these joints where they moved (``refresh_task_model``). With ``L_PRE_LAG``
     set (force-based), ``pre_lag`` (N) is added in front of ``Q⁻¹``. ``work`` is scratch of
-    ``N_LAW_WORK`` floats (the caller allocates it once, not every tick)."""
+    ``N_LAW_WORK`` floats (the caller allocates it once, not every tick): the tip position, its
+    velocity, the set-point, the force-based inner term and the position-based inertia term
+    (``W_*``). The measured force is ``meas[2 n:3 n]``."""
     refresh_task_model(lp, meas, tm)
-    x, v, x0 = work[0:2], work[2:4], work[4:6]
-    tip_velocity(tm, n, meas, v)
+    tip_velocity(tm, n, meas, work, W_V)
     if n == 1:
-        x[0] = meas[0] + lp[L_WALL_X]
+        work[W_X] = meas[0] + lp[L_WALL_X]
     else:
-        x[0], x[1] = tip_position(0.0, 0.0, lp[L_ARM + A_L1], lp[L_ARM + A_L2], meas[0], meas[1])
-        x0[1] = lp[L_CONTACT_Y]
+        work[W_X], work[W_X + 1] = tip_position(0.0, 0.0, lp[L_ARM + A_L1], lp[L_ARM + A_L2], meas[0], meas[1])
+        work[W_X0 + 1] = lp[L_CONTACT_Y]
         if meas.shape[0] > 5 * n + 2:  # a full measurement row carries the set-point's tangential offset
-            x0[1] += meas[5 * n + 2]
+            work[W_X0 + 1] += meas[5 * n + 2]
     b_d, k_d = lp[L_BD], lp[L_KD]
     if lp[L_VARIABLE] != 0.0:
         b_d, k_d = ls[S_BD], ls[S_KD]
-    fe = meas[2 * n:3 * n]
-    u = work[6:6 + n]
+    fe = 2 * n  # the measured force's first column
     if k_d != 0.0:
-        x0[0] = lp[L_WALL_X] + meas[4 * n] / k_d
+        work[W_X0] = lp[L_WALL_X] + meas[4 * n] / k_d
     if lp[L_POSITION] == 0.0:
         for i in range(n):
             kxb = 0.0
             if lp[L_HAS_BASE] != 0.0:
                 kxb = filter_step(lp, L_BASE, ls, Z_BASE + MAX_ORDER * i, meas[3 * n + i])
-            spring = k_d * (x[i] - x0[i]) if k_d != 0.0 else (-meas[4 * n] if i == 0 else 0.0)
-            u[i] = fe[i] - b_d * v[i] - spring - kxb
-        _times_inertia(tm, n, u)
+            spring = k_d * (work[W_X + i] - work[W_X0 + i]) if k_d != 0.0 else (-meas[4 * n] if i == 0 else 0.0)
+            work[W_U + i] = meas[fe + i] - b_d * work[W_V + i] - spring - kxb
+        _times_inertia(tm, n, work, W_U)
         for i in range(n):
-            u[i] *= lp[L_INV_MD]
+            work[W_U + i] *= lp[L_INV_MD]
         if lp[L_PRE_LAG] != 0.0:
             for i in range(n):
-                u[i] += pre_lag[i]
-        _q_stage(lp, ls, n, u)
+                work[W_U + i] += pre_lag[i]
+        _q_stage(lp, ls, n, work, W_U)
         for i in range(n):
-            out[i] = u[i] - fe[i]
+            out[i] = work[W_U + i] - meas[fe + i]
     else:
         for i in range(n):
-            u[i] = fe[i]
-        _q_stage(lp, ls, n, u)
+            work[W_U + i] = meas[fe + i]
+        _q_stage(lp, ls, n, work, W_U)
         if ls[S_STARTED] == 0.0:
             for i in range(n):
-                filter_reset(lp, L_SERVO, ls, Z_SERVO + MAX_ORDER * i, u[i])
-                filter_reset(lp, L_INERTIA, ls, Z_INERTIA + MAX_ORDER * i, u[i])
+                filter_reset(lp, L_SERVO, ls, Z_SERVO + MAX_ORDER * i, work[W_U + i])
+                filter_reset(lp, L_INERTIA, ls, Z_INERTIA + MAX_ORDER * i, work[W_U + i])
             ls[S_STARTED] = 1.0
-        g = work[8:8 + n]
         for i in range(n):
-            out[i] = filter_step(lp, L_SERVO, ls, Z_SERVO + MAX_ORDER * i, u[i])
-            g[i] = filter_step(lp, L_INERTIA, ls, Z_INERTIA + MAX_ORDER * i, u[i])
-        _times_inertia(tm, n, g)
+            out[i] = filter_step(lp, L_SERVO, ls, Z_SERVO + MAX_ORDER * i, work[W_U + i])
+            work[W_G + i] = filter_step(lp, L_INERTIA, ls, Z_INERTIA + MAX_ORDER * i, work[W_U + i])
+        _times_inertia(tm, n, work, W_G)
         k_s, b_s = lp[L_KS], lp[L_BS]
         for i in range(n):
-            out[i] += g[i] - fe[i] + k_s * (x0[i] - x[i]) - b_s * v[i]
+            out[i] += work[W_G + i] - meas[fe + i] + k_s * (work[W_X0 + i] - work[W_X + i]) - b_s * work[W_V + i]
     ls[S_TICK] += 1.0
 
 
