@@ -32,7 +32,6 @@ Usage: ``python bench/env_throughput.py [--steps 2000] [--repeats 5] [--json out
 from __future__ import annotations
 
 import argparse
-import json
 import statistics
 import time
 

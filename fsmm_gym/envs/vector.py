@@ -33,7 +33,6 @@ from gymnasium.vector.utils import batch_space
 
 from fsmm_gym.batch.core import checked_num_threads
 from fsmm_gym.envs.base import SlotRendering, as_action, require, require_options, require_seed
-from fsmm_gym.tasks.models import ContactModel
 from fsmm_gym.sim.rendering import DEFAULT_SIZE
 
 VECTOR_RENDER_MODES = ("rgb_array", "depth_array")  # offscreen: a frame per sub-env
@@ -69,7 +68,6 @@ class FSMMContactVectorEnv(VectorEnv):
         require("max_episode_steps", max_episode_steps,
                 isinstance(max_episode_steps, int) and not isinstance(max_episode_steps, bool) and max_episode_steps >= 1,
                 "must be an integer >= 1")
-        model: ContactModel = self.env_class.contact_model
         num_threads = checked_num_threads(num_threads)
         self.core = make_env_core(self.env_class, num_envs, kwargs)
         self.core.num_threads = num_threads
