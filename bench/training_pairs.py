@@ -31,21 +31,32 @@ BOUND_PROBE = ("import sys; sys.path.insert(0, 'bench'); from training_throughpu
                "print(bound_steps_per_s('ppo_vec.yaml', 'ppo', {steps}, {repeats})['headroom'])")
 
 
-def tree_steps_per_s(tree: Path, steps: int, repeats: int, probe: str = PROBE) -> float:
-    """PPO steps/s through the vector env (or ``probe``'s figure, the headroom), measured by ``tree``'s own code in a
-    fresh process of its venv."""
+def tree_python(tree: Path) -> Path:
+    """The Python of ``tree``'s own venv (SystemExit if it has none)."""
     python = tree / ".venv" / "bin" / "python"
     if not python.is_file():
         raise SystemExit(f"{python} is missing: run `make install` in {tree}")
-    out = subprocess.run([str(python), "-c", probe.format(steps=steps, repeats=repeats)], cwd=tree, check=True,
-                         capture_output=True, text=True).stdout
+    return python
+
+
+def tree_parser(description: str) -> argparse.ArgumentParser:
+    """A parser with ``--before`` and ``--after``, the two trees compared (each with its ``.venv``)."""
+    parser = argparse.ArgumentParser(description=description)
+    parser.add_argument("--before", type=Path, required=True, help="the tree before the change (with its .venv)")
+    parser.add_argument("--after", type=Path, default=Path(__file__).resolve().parents[1], help="default: this tree")
+    return parser
+
+
+def tree_steps_per_s(tree: Path, steps: int, repeats: int, probe: str = PROBE) -> float:
+    """PPO steps/s through the vector env (or ``probe``'s figure, the headroom), measured by ``tree``'s own code in a
+    fresh process of its venv."""
+    out = subprocess.run([str(tree_python(tree)), "-c", probe.format(steps=steps, repeats=repeats)], cwd=tree,
+                         check=True, capture_output=True, text=True).stdout
     return float(out.strip().splitlines()[-1])
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--before", type=Path, required=True, help="the tree before the change (with its .venv)")
-    parser.add_argument("--after", type=Path, default=Path(__file__).resolve().parents[1], help="default: this tree")
+    parser = tree_parser(__doc__.splitlines()[0])
     parser.add_argument("--pairs", type=int, default=5)
     parser.add_argument("--steps", type=int, default=8192, help="env steps per timed learn call")
     parser.add_argument("--repeats", type=int, default=5, help="timed learn calls per process (their median)")

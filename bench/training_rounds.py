@@ -17,10 +17,13 @@ Usage: ``python bench/training_rounds.py --before /tmp/before [--after .] [--rou
 
 from __future__ import annotations
 
-import argparse
 import statistics
 import subprocess
+import sys
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # the bench folder, when run as a script or imported
+from training_pairs import tree_parser, tree_python  # noqa: E402
 
 # a tree's worker: set up, say "ready", then time one learn() per input line and print its steps/s
 WORKER = """
@@ -58,11 +61,8 @@ class TreeWorker:
     """A live process of ``tree``'s venv that times one ``learn`` per ``rate()`` call."""
 
     def __init__(self, label: str, tree: Path, steps: int, threads: int | None = None) -> None:
-        python = tree / ".venv" / "bin" / "python"
-        if not python.is_file():
-            raise SystemExit(f"{python} is missing: run `make install` in {tree}")
         self.label = label
-        self._process = subprocess.Popen([str(python), "-c", WORKER.format(steps=steps, threads=threads)], cwd=tree,
+        self._process = subprocess.Popen([str(tree_python(tree)), "-c", WORKER.format(steps=steps, threads=threads)], cwd=tree,
                                          stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
 
     def _line(self) -> str:
@@ -72,8 +72,10 @@ class TreeWorker:
         return line.strip()
 
     def wait_ready(self) -> None:
-        while self._line() != "ready":
-            pass
+        """Read the worker's output up to its "ready" (what its imports print before it is dropped)."""
+        line = self._line()
+        while line != "ready":
+            line = self._line()
 
     def rate(self) -> float:
         self._process.stdin.write("go\n")
@@ -86,9 +88,7 @@ class TreeWorker:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--before", type=Path, required=True, help="the tree before the change (with its .venv)")
-    parser.add_argument("--after", type=Path, default=Path(__file__).resolve().parents[1], help="default: this tree")
+    parser = tree_parser(__doc__.splitlines()[0])
     parser.add_argument("--rounds", type=int, default=15)
     parser.add_argument("--steps", type=int, default=4096, help="env steps per timed learn call")
     parser.add_argument("--one-thread", action="store_true", help="also time the after tree with env_threads=1")
