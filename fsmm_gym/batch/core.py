@@ -19,7 +19,8 @@ import numba
 import numpy as np
 
 from fsmm_gym.batch.kernel import (I_TERMS, N_OUT, O_REWARD, O_TICKS, SlotTables, StepConstants, StepInputs,
-                                   StepOutputs, advance_batch, advance_batch_threaded, info_width, sensor_effects)
+                                   StepOutputs, advance_batch, advance_batch_threaded, info_width, sensor_effects,
+                                   slot_scratch)
 from fsmm_gym.batch.options import CoreOptions, check_residual_options, checked_supervisor
 from fsmm_gym.batch.readouts import STEP_TERMS, InfoReader, StepResult
 from fsmm_gym.batch.schedules import ScheduleRows
@@ -183,6 +184,7 @@ class BatchedCore:
         self._outputs = StepOutputs(np.zeros((B, N_OUT)), np.empty((B, info_width(d))), self.trace_force,
                                     self.trace_accel, self.trace_sat, self.trace_tangential, self.trace_tip,
                                     np.zeros(B, np.bool_))
+        self._scratch = slot_scratch(B, d)  # the kernel's working vectors
         self.info_reader = InfoReader(d, variable, supervisor is not None)  # step_info, slot_infos
         self._advance: Callable[..., None] = self._first_advance
         self.num_threads = num_threads
@@ -364,7 +366,7 @@ class BatchedCore:
         if self._num_threads > 1:  # numba's thread count is the calling thread's own setting
             numba.set_num_threads(self._num_threads)
         with MujocoTimersPaused():  # no clock reads inside mj_step (fsmm_gym.sim.native)
-            self._advance(MJ_STEP, self._constants, self._tables, inputs, outputs)
+            self._advance(MJ_STEP, self._constants, self._tables, inputs, outputs, self._scratch)
         r = StepResult(self.obs, outputs.out, outputs.info, outputs.diverged, {})
         if self._task_hooks:
             tick_index = self.ticks[:, None] - r.out[:, O_TICKS, None].astype(np.int64) + self._tick_offsets

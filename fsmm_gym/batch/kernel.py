@@ -16,9 +16,12 @@ on the batch size or on which episodes share a batch. ``advance_slot`` is one sl
 ``advance_batch`` runs the slots in turn and ``advance_batch_threaded`` shares them among numba's
 threads, with the same numbers.
 
-Its inputs come in four groups (named tuples of arrays and numbers, one field per option):
+Its inputs come in five groups (named tuples of arrays and numbers, one field per option):
 ``StepConstants`` (what the batch's options fix), ``SlotTables`` (each slot's persistent rows),
-``StepInputs`` (this step's actions and schedules) and ``StepOutputs`` (what the step produced).
+``StepInputs`` (this step's actions and schedules), ``StepOutputs`` (what the step produced) and
+``SlotScratch`` (each slot's working vectors). The core owns every array of them, and the drivers
+use them through borrowed views (``fsmm_gym.batch.borrowed``: no reference count to change at
+every tick).
 """
 
 from __future__ import annotations
@@ -28,6 +31,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit, prange
 
+from fsmm_gym.batch.borrowed import borrowed_fields
 from fsmm_gym.control.impedance import impedance_observation, impedance_tick
 from fsmm_gym.sim.kinematics import point_jacobian
 from fsmm_gym.control.law import L_PRE_LAG, N_LAW_WORK, S_BD, S_KD, law_command, tip_velocity
@@ -208,30 +212,27 @@ def write_info(c, t, x, y, b):
 
 
 class SlotScratch(NamedTuple):
-    """A slot's working vectors during its step (``slot_scratch``; one set serves slot after slot)."""
+    """Each slot's working vectors during its step (row ``b``: slot ``b``; ``slot_scratch``)."""
 
-    cmd: np.ndarray  # (d,) the tick's command, N
-    torques: np.ndarray  # (d,) the actuator commands
-    residual: np.ndarray  # (d,) the tick's residual force, N
-    velocity: np.ndarray  # (d,) the tip's velocity, m/s (the energy tank)
-    ft: np.ndarray  # (d,) the true F/T force
-    effects: np.ndarray  # (d + 2,) the F/T effects of the tick's schedule (sensor_effects)
-    law_work: np.ndarray  # (N_LAW_WORK,) the law's scratch
+    cmd: np.ndarray  # (B, d) the tick's command, N
+    torques: np.ndarray  # (B, d) the actuator commands
+    residual: np.ndarray  # (B, d) the tick's residual force, N
+    velocity: np.ndarray  # (B, d) the tip's velocity, m/s (the energy tank)
+    ft: np.ndarray  # (B, d) the true F/T force
+    effects: np.ndarray  # (B, d + 2) the F/T effects of the tick's schedule (sensor_effects)
+    law_work: np.ndarray  # (B, N_LAW_WORK) the law's scratch
 
 
-@njit(cache=True)
-def slot_scratch(n):
-    """A ``SlotScratch`` for task dimension ``n``."""
-    return SlotScratch(np.empty(n), np.empty(n), np.zeros(n), np.empty(n), np.zeros(n), np.zeros(n + 2),
-                       np.empty(N_LAW_WORK))
+def slot_scratch(num_slots: int, n: int) -> SlotScratch:
+    """A ``SlotScratch`` for ``num_slots`` slots of task dimension ``n`` (zeros)."""
+    return SlotScratch(*(np.zeros((num_slots, width)) for width in (n, n, n, n, n, n + 2, N_LAW_WORK)))
 
 
 @njit(cache=True, inline="always")
-def advance_slot(mj_step, c, t, x, y, b, scratch):
+def advance_slot(mj_step, c, t, x, y, w, b):
     """Slot ``b``'s share of ``advance_batch`` (its whole step; it reads and writes row ``b`` of the
-    tables, inputs and outputs only, so slots can run in any order or at once), with its working
-    vectors in ``scratch`` (``SlotScratch``). Inlined into the drivers: a call would pass every array of
-    the four tables, each with its reference count, at every slot."""
+    tables, inputs, outputs and working vectors ``w`` (``SlotScratch``) only, so slots can run in any
+    order or at once)."""
     n, n_ticks, alpha, lp = c.n, y.trace_force.shape[1], c.residual_alpha, c.law_params
     x.offsets[b] = t.ticks[b] - x.schedule_start[b]  # the core refreshed the rows of every active slot
     if not x.active[b]:
@@ -239,7 +240,7 @@ def advance_slot(mj_step, c, t, x, y, b, scratch):
         y.diverged[b] = False
         write_info(c, t, x, y, b)
         return
-    cmd, tq, rr, vel, ft, effects, work = scratch
+    cmd, tq, rr, vel, ft, effects, work = w.cmd[b], w.torques[b], w.residual[b], w.velocity[b], w.ft[b], w.effects[b], w.law_work[b]
     pre_lag = lp[L_PRE_LAG] != 0.0
     sc = c.scheduled
     wall_moves = sc[CH_WALL_STIFFNESS] or sc[CH_WALL_DAMPING] or sc[CH_WALL_POSITION]
@@ -333,10 +334,12 @@ def advance_slot(mj_step, c, t, x, y, b, scratch):
 
 
 @njit(cache=True)
-def advance_batch(mj_step, c, t, x, y):
+def advance_batch(mj_step, c, t, x, y, w):
     """Advance every active slot of the tables ``t`` (``SlotTables``) to the end of the step or
     to a divergence, with the constants ``c`` (``StepConstants``), the step's inputs ``x``
-    (``StepInputs``) and its outputs ``y`` (``StepOutputs``); ``mj_step`` is MuJoCo's C function.
+    (``StepInputs``), its outputs ``y`` (``StepOutputs``) and working vectors ``w`` (``SlotScratch``);
+    ``mj_step`` is MuJoCo's C function. The groups' arrays are used through borrowed views
+    (``fsmm_gym.batch.borrowed``): the caller owns them.
 
     Per slot ``b``: ``x.actions[b]`` is the agent's normalized action (scaled by ``c.scale`` N and
     held over the step; with ``c.residual_alpha > 0`` the applied force ``t.residual[b]`` follows it
@@ -357,22 +360,29 @@ def advance_batch(mj_step, c, t, x, y):
     ``∫ (F* - F_measured) / FORCE_SCALE_N dt`` over the episode, s, clipped to ±INTEGRAL_LIMIT_S).
     Every slot's info row ``y.info[b]`` is written (``write_info``).
     """
-    scratch = slot_scratch(c.n)
+    c, t, x, y, w = borrowed_fields(c), borrowed_fields(t), borrowed_fields(x), borrowed_fields(y), borrowed_fields(w)
     for b in range(t.pointers.shape[0]):
-        advance_slot(mj_step, c, t, x, y, b, scratch)
-
-
-@njit(cache=True, parallel=True)
-def advance_batch_threaded(mj_step, c, t, x, y):
-    """``advance_batch`` with the slots shared among numba's threads (as many as the calling thread's
-    ``numba.set_num_threads`` says): the same numbers, bit for bit, since a slot's step runs whole on
-    one thread. (Calling ``set_num_threads`` in here would keep numba from caching the function.)"""
-    for b in prange(t.pointers.shape[0]):
-        _own_slot_step(mj_step, c, t, x, y, b)
+        advance_slot(mj_step, c, t, x, y, w, b)
 
 
 @njit(cache=True)
-def _own_slot_step(mj_step, c, t, x, y, b):
-    """``advance_slot`` with a scratch of its own (slots run at once), called, not inlined, from the
-    threaded loop: inlined into numba's parallel loop, the slot's tick counts were not written back."""
-    advance_slot(mj_step, c, t, x, y, b, slot_scratch(c.n))
+def advance_batch_threaded(mj_step, c, t, x, y, w):
+    """``advance_batch`` with the slots shared among numba's threads (as many as the calling thread's
+    ``numba.set_num_threads`` says): the same numbers, bit for bit, since a slot's step runs whole on
+    one thread. (Calling ``set_num_threads`` in here would keep numba from caching the function.)"""
+    _slots_in_parallel(mj_step, borrowed_fields(c), borrowed_fields(t), borrowed_fields(x), borrowed_fields(y),
+                       borrowed_fields(w))
+
+
+@njit(cache=True, parallel=True)
+def _slots_in_parallel(mj_step, c, t, x, y, w):
+    """The threaded loop over slots, on borrowed views (numba's parallel loop cannot rebind its arguments)."""
+    for b in prange(t.pointers.shape[0]):
+        _slot_step(mj_step, c, t, x, y, w, b)
+
+
+@njit(cache=True)
+def _slot_step(mj_step, c, t, x, y, w, b):
+    """``advance_slot``, called, not inlined, from the threaded loop: inlined into numba's parallel
+    loop, the slot's tick counts were not written back."""
+    advance_slot(mj_step, c, t, x, y, w, b)

@@ -110,7 +110,8 @@ _verify_badqacc_offset()
 
 
 @intrinsic
-def _voidptr(typingctx, address):  # noqa: ARG001 (numba's intrinsic signature)
+def void_pointer(typingctx, address):  # noqa: ARG001 (numba's intrinsic signature)
+    """The integer ``address`` as a C ``void*`` (for ``numba.carray``)."""
     def codegen(context, builder, signature, args):  # noqa: ARG001
         return builder.inttoptr(args[0], cgutils.voidptr_t)
 
@@ -132,10 +133,10 @@ def call_at(typingctx, function, first, second):  # noqa: ARG001 (numba's intrin
 @njit(cache=True, inline="always")
 def f64_view(address, n):
     """The ``n`` doubles at ``address`` as an array (no copy)."""
-    return carray(_voidptr(address), (n,), np.float64)
+    return carray(void_pointer(address), (n,), np.float64)
 
 
 @njit(cache=True, inline="always")
 def i32_at(address):
     """The int at ``address``."""
-    return carray(_voidptr(address), (1,), np.int32)[0]
+    return carray(void_pointer(address), (1,), np.int32)[0]
