@@ -5,8 +5,9 @@ so MuJoCo is called from numba, not from Python: ``MJ_STEP`` is the address of t
 ``mj_step`` of the ``libmujoco`` that the ``mujoco`` package itself loaded (an integer, called by
 ``call_at``: an integer argument costs nothing to pass, where a ctypes function object costs
 about 5 us a call to unbox), and a slot's arrays (``qpos``,
-``qvel`` ...) are reached through their addresses (``slot_pointers``). Only
-``fsmm_gym.sim.physics`` uses this module.
+``qvel`` ...) are reached through their addresses (``slot_pointers``, ``f64_view``). The physics
+layer (``fsmm_gym.sim.physics``) and the batched kernel use this module; ``void_pointer`` also
+serves the kernel's borrowed views (``fsmm_gym.batch.borrowed``).
 
 ``mjData.warning[mjWARN_BADQACC].number`` (MuJoCo's own divergence counter) has no array
 view in the bindings; its byte offset follows from the layout of ``struct mjData_`` in
