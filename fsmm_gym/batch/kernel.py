@@ -240,7 +240,8 @@ def advance_slot(mj_step, c, t, x, y, w, b):
         y.diverged[b] = False
         write_info(c, t, x, y, b)
         return
-    cmd, tq, rr, vel, ft, effects, work = w.cmd[b], w.torques[b], w.residual[b], w.velocity[b], w.ft[b], w.effects[b], w.law_work[b]
+    cmd, tq, rr, vel = w.cmd[b], w.torques[b], w.residual[b], w.velocity[b]
+    ft, effects, work = w.ft[b], w.effects[b], w.law_work[b]
     pre_lag = lp[L_PRE_LAG] != 0.0
     sc = c.scheduled
     wall_moves = sc[CH_WALL_STIFFNESS] or sc[CH_WALL_DAMPING] or sc[CH_WALL_POSITION]

@@ -244,8 +244,8 @@ def tip_velocity(tm, n, meas, v, at=0):
         v[at + 1] = tm[j + 2] * meas[2] + tm[j + 3] * meas[3]
 
 
-# where law_command keeps its vectors in its scratch ``work`` (N_LAW_WORK floats; no slices: a slice of
-# an array is a new array whose reference count compiled code keeps at every tick)
+# where law_command keeps its vectors in its scratch ``work`` (N_LAW_WORK floats), at offsets rather than in
+# slices (a slice is a new array, whose reference count changes unless the scratch is a borrowed view)
 W_X, W_V, W_X0, W_U, W_G = 0, 2, 4, 6, 8
 
 

@@ -25,6 +25,7 @@ import threading
 import time
 from collections.abc import Callable
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from contextlib import ExitStack
 from multiprocessing import get_context
 from pathlib import Path
 from typing import Any
@@ -144,26 +145,28 @@ def evaluate(entries: list[Entry], suite: Suite, out_dir: str | Path, workers: i
              [str(p) for _, p in items], fingerprints[items[0][0].entry.name]) for items in pieces]
     bar = tqdm(total=len(tasks), initial=len(records), desc=f"{suite.name} episodes", disable=not progress,
                unit="ep", dynamic_ncols=True)
-    if backend == "ray":
-        from fsmm_gym.evaluation.ray_backend import run_jobs  # the optional extra [ray]
+    with ExitStack() as stack:  # a worker pool, where one runs the jobs, stays up for after_jobs
+        pool = None
+        if backend == "ray":
+            from fsmm_gym.evaluation.ray_backend import run_jobs  # the optional extra [ray]
 
-        compile_kernels()  # local Ray workers then load the compiled code from the cache
-        for paths, stored in run_jobs(jobs, workers, address):
-            for path, record in zip(paths, stored):
-                records[Path(path)] = record
-            work.add(stored)
-            bar.update(len(paths))
-    elif workers <= 1 or len(jobs) <= 1:
-        init_worker()
-        for job in jobs:
-            stored = _run_and_store(*job)
-            for path, record in zip(job[1], stored):
-                records[Path(path)] = record
-            work.add(stored)
-            bar.update(len(job[1]))
-    else:
-        compile_kernels()  # once here, so that the workers load the compiled code from the cache
-        with worker_pool(workers) as pool:
+            compile_kernels()  # local Ray workers then load the compiled code from the cache
+            for paths, stored in run_jobs(jobs, workers, address):
+                for path, record in zip(paths, stored):
+                    records[Path(path)] = record
+                work.add(stored)
+                bar.update(len(paths))
+        elif workers <= 1 or len(jobs) <= 1:
+            init_worker()
+            for job in jobs:
+                stored = _run_and_store(*job)
+                for path, record in zip(job[1], stored):
+                    records[Path(path)] = record
+                work.add(stored)
+                bar.update(len(job[1]))
+        else:
+            compile_kernels()  # once here, so that the workers load the compiled code from the cache
+            pool = stack.enter_context(worker_pool(workers))
             futures = {pool.submit(_run_and_store, *job): job for job in jobs}
             for fut in as_completed(futures):
                 stored = fut.result()
@@ -171,15 +174,11 @@ def evaluate(entries: list[Entry], suite: Suite, out_dir: str | Path, workers: i
                     records[Path(path)] = record
                 work.add(stored)
                 bar.update(len(futures[fut][1]))
-            bar.close()
-            work.episodes_wall_s += time.perf_counter() - started
-            if after_jobs is not None:
-                after_jobs(pool)
-            return [records[path] for _, path in tasks]
-    bar.close()
-    work.episodes_wall_s += time.perf_counter() - started
+        bar.close()
+        work.episodes_wall_s += time.perf_counter() - started
+        if after_jobs is not None and pool is not None:
+            after_jobs(pool)
     return [records[path] for _, path in tasks]
-
 
 def default_workers() -> int:
     return max(1, min(os.cpu_count() or 1, 8))
